@@ -1,0 +1,32 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(earshot VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(EARSHOT_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+include(tools/cmake/EarshotFlags.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(firmware)
+add_subdirectory(hal)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  enable_testing()
+  find_package(doctest 2.4 REQUIRED)
+  include(doctest)
+  add_subdirectory(sim_host)
+  add_subdirectory(tests)
+  add_subdirectory(tools/bench)
+else()
+  enable_testing()
+endif()
+
+# firmware/core must stay pure: it may not link anything from hal/ or sim_host/.
+include(tools/cmake/EarshotPurity.cmake)
+earshot_assert_pure(earshot_core)

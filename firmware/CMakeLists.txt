@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: MIT
+add_subdirectory(core)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+  add_subdirectory(app)
+endif()

@@ -1,0 +1,11 @@
+# SPDX-License-Identifier: MIT
+# The pure safety core: no HAL, no I/O, no clock, no heap, no exceptions, single precision.
+file(GLOB EARSHOT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/audio/*.cpp)
+add_library(earshot_core STATIC ${EARSHOT_CORE_SOURCES})
+target_include_directories(earshot_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(earshot_core PUBLIC Eigen3::Eigen PRIVATE earshot_warnings earshot_embedded)
+# Every translation unit that sees core headers agrees on Eigen's configuration.
+target_compile_definitions(earshot_core PUBLIC EIGEN_NO_MALLOC EIGEN_MPL2_ONLY EIGEN_NO_IO
+                           EIGEN_STACK_ALLOCATION_LIMIT=1024)
+target_compile_options(earshot_core PRIVATE -fstack-usage)

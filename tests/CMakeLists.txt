@@ -1,0 +1,21 @@
+# SPDX-License-Identifier: MIT
+# earshot_add_doctest(NAME <name> SOURCES <src...> LIBS <lib...> [EMBEDDED])
+#   A doctest executable registered case by case with ctest. EMBEDDED builds it with the
+#   firmware language subset (-fno-exceptions -fno-rtti), so the code under test is the same code.
+function(earshot_add_doctest)
+  cmake_parse_arguments(T "EMBEDDED" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} doctest::doctest earshot_warnings earshot_test_support)
+  if(T_EMBEDDED)
+    target_link_libraries(${T_NAME} PRIVATE earshot_embedded)
+    target_compile_definitions(${T_NAME} PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  endif()
+  doctest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:")
+endfunction()
+
+add_subdirectory(support)
+foreach(dir unit audio sil fuzz nomalloc)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
