@@ -2,6 +2,10 @@
 # earshot_add_doctest(NAME <name> SOURCES <src...> LIBS <lib...> [EMBEDDED])
 #   A doctest executable registered case by case with ctest. EMBEDDED builds it with the
 #   firmware language subset (-fno-exceptions -fno-rtti), so the code under test is the same code.
+# Tests compare float results with double references on purpose (linked last so it wins).
+add_library(earshot_test_relax INTERFACE)
+target_compile_options(earshot_test_relax INTERFACE -Wno-double-promotion -Wno-float-conversion)
+
 function(earshot_add_doctest)
   cmake_parse_arguments(T "EMBEDDED" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -10,6 +14,7 @@ function(earshot_add_doctest)
     target_link_libraries(${T_NAME} PRIVATE earshot_embedded)
     target_compile_definitions(${T_NAME} PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   endif()
+  target_link_libraries(${T_NAME} PRIVATE earshot_test_relax)
   doctest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:")
 endfunction()
 

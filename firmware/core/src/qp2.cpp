@@ -37,17 +37,86 @@ struct Rows {
 }
 
 /// Narrows [lo, hi] by the box along one axis of the line p0 + t d. Returns false if empty.
-[[nodiscard]] bool narrowByAxis(float p0, float d, float lower, float upper, const Tolerances& tol,
-                                float& lo, float& hi) {
+/// Also records which side set each end (lowerSide/upperSide codes) for vertex refinement.
+[[nodiscard]] bool narrowByAxis(float p0, float d, float lower, float upper, int lowerSide, int upperSide,
+                                const Tolerances& tol, float& lo, float& hi, int& loBy, int& hiBy) {
     if (std::fabs(d) <= tol.parallel) {
         return p0 >= lower - tol.feasibility && p0 <= upper + tol.feasibility;
     }
     const float inv = 1.0f / d;
-    const float t1 = (lower - p0) * inv;
-    const float t2 = (upper - p0) * inv;
-    lo = std::fmax(lo, std::fmin(t1, t2));
-    hi = std::fmin(hi, std::fmax(t1, t2));
+    const float tLower = (lower - p0) * inv;
+    const float tUpper = (upper - p0) * inv;
+    const bool increasing = d > 0.0f;
+    const float tMin = increasing ? tLower : tUpper;
+    const float tMax = increasing ? tUpper : tLower;
+    if (tMin > lo) {
+        lo = tMin;
+        loBy = increasing ? lowerSide : upperSide;
+    }
+    if (tMax < hi) {
+        hi = tMax;
+        hiBy = increasing ? upperSide : lowerSide;
+    }
     return true;
+}
+
+// Error-free transformations (Dekker/Knuth), exact under IEEE float with no FMA contraction.
+struct FloatPair {
+    float hi;
+    float lo;
+};
+
+[[nodiscard]] FloatPair twoSum(float a, float b) {
+    const float s = a + b;
+    const float bb = s - a;
+    return {s, (a - (s - bb)) + (b - bb)};
+}
+
+[[nodiscard]] FloatPair twoProduct(float a, float b) {
+    constexpr float kSplitter = 4097.0f;  // 2^12 + 1 splits a 24-bit significand in halves
+    const float p = a * b;
+    const float ca = kSplitter * a;
+    const float ah = ca - (ca - a);
+    const float al = a - ah;
+    const float cb = kSplitter * b;
+    const float bh = cb - (cb - b);
+    const float bl = b - bh;
+    return {p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
+}
+
+/// a*b - c*d to about one rounding, even under cancellation (Kahan's 2x2 determinant trick).
+[[nodiscard]] float differenceOfProducts(float a, float b, float c, float d) {
+    const FloatPair x = twoProduct(a, b);
+    const FloatPair y = twoProduct(c, d);
+    const FloatPair s = twoSum(x.hi, -y.hi);
+    return s.hi + (s.lo + (x.lo - y.lo));
+}
+
+/// A constraint line in the original (unweighted) u-space: n . u = b.
+struct LineRef {
+    float nx;
+    float ny;
+    float b;
+};
+
+// Box sides encoded as negative "row" indices for vertex tracking.
+constexpr int kNoBound = -1;
+constexpr int kBoxLowerX = -2;
+constexpr int kBoxUpperX = -3;
+constexpr int kBoxLowerY = -4;
+constexpr int kBoxUpperY = -5;
+
+[[nodiscard]] LineRef lineOf(const Problem& p, int index) {
+    switch (index) {
+        case kBoxLowerX: return {1.0f, 0.0f, p.lower.x()};
+        case kBoxUpperX: return {1.0f, 0.0f, p.upper.x()};
+        case kBoxLowerY: return {0.0f, 1.0f, p.lower.y()};
+        case kBoxUpperY: return {0.0f, 1.0f, p.upper.y()};
+        default: {
+            const HalfPlane& r = p.rows[static_cast<unsigned>(index)];
+            return {r.normal.x(), r.normal.y(), r.offset};
+        }
+    }
 }
 
 }  // namespace
@@ -105,6 +174,8 @@ Result solve(const Problem& problem, const Tolerances& tol) {
     float x = math::clampFinite(tx, lox, hix);
     float y = math::clampFinite(ty, loy, hiy);
     std::uint32_t keptMask = 0;  // rows that constrain later lines (not dropped, not zero)
+    int lastLine = kNoBound;     // row whose line holds the final point
+    int lastBound = kNoBound;    // the row or box side that fixes the point on that line
 
     for (int i = 0; i < m; ++i) {
         const float nx = rows.nx[i];
@@ -121,8 +192,10 @@ Result solve(const Problem& problem, const Tolerances& tol) {
             }
             continue;
         }
+        // Any violation, however small, moves the point: skipping violations below the
+        // tolerance would let a nearly parallel row shift the optimum by tol / sin(angle).
         const float slack = nx * x + ny * y - b;
-        if (slack >= 0.0f || slack * slack <= feas2 * n2) {
+        if (slack >= 0.0f) {
             keptMask |= bit;
             continue;
         }
@@ -139,8 +212,10 @@ Result solve(const Problem& problem, const Tolerances& tol) {
 
         float lo = -kInfinity;
         float hi = kInfinity;
-        bool feasible = narrowByAxis(p0x, dx, lox, hix, tol, lo, hi) &&
-                        narrowByAxis(p0y, dy, loy, hiy, tol, lo, hi);
+        int loBy = kNoBound;
+        int hiBy = kNoBound;
+        bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, tol, lo, hi, loBy, hiBy) &&
+                        narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, tol, lo, hi, loBy, hiBy);
         for (int j = 0; feasible && j < i; ++j) {
             if ((keptMask & (1u << static_cast<unsigned>(j))) == 0u) {
                 continue;
@@ -155,9 +230,13 @@ Result solve(const Problem& problem, const Tolerances& tol) {
             }
             const float t = gap / nd;
             if (nd > 0.0f) {
-                lo = std::fmax(lo, t);
-            } else {
-                hi = std::fmin(hi, t);
+                if (t > lo) {
+                    lo = t;
+                    loBy = j;
+                }
+            } else if (t < hi) {
+                hi = t;
+                hiBy = j;
             }
         }
         if (feasible && lo > hi) {
@@ -166,6 +245,8 @@ Result solve(const Problem& problem, const Tolerances& tol) {
                 const float mid = 0.5f * (lo + hi);
                 lo = mid;
                 hi = mid;
+                loBy = kNoBound;
+                hiBy = kNoBound;
             } else {
                 feasible = false;
             }
@@ -180,11 +261,31 @@ Result solve(const Problem& problem, const Tolerances& tol) {
         x = p0x + t * dx;
         y = p0y + t * dy;
         keptMask |= bit;
+        lastLine = i;
+        lastBound = tStar < lo ? loBy : (tStar > hi ? hiBy : kNoBound);
     }
 
     // Back to u, and inside the box exactly (the line solution is inside up to rounding).
-    const float uxOut = weighted ? x / sx : x;
-    const float uyOut = weighted ? y / sy : y;
+    float uxOut = weighted ? x / sx : x;
+    float uyOut = weighted ? y / sy : y;
+    if (lastLine != kNoBound && lastBound != kNoBound) {
+        // The optimum is the vertex of two lines. When they are nearly parallel, the float path
+        // above loses accuracy as 1/sin(angle); recompute the vertex from the original data
+        // with error-free products (Cramer's rule), accurate to a few ulp at any angle.
+        const LineRef a = lineOf(problem, lastLine);
+        const LineRef c = lineOf(problem, lastBound);
+        const float det = differenceOfProducts(a.nx, c.ny, a.ny, c.nx);
+        if (det != 0.0f) {
+            const float vx = differenceOfProducts(a.b, c.ny, a.ny, c.b) / det;
+            const float vy = differenceOfProducts(a.nx, c.b, a.b, c.nx) / det;
+            const float scale = std::fabs(uxOut) + std::fabs(uyOut) + 1.0f;
+            // Accept only a refinement, never a different point (guards against a stale bound).
+            if (std::fabs(vx - uxOut) + std::fabs(vy - uyOut) <= 1e-2f * scale) {
+                uxOut = vx;
+                uyOut = vy;
+            }
+        }
+    }
     result.u = Vec2f(math::clampFinite(uxOut, problem.lower.x(), problem.upper.x()),
                      math::clampFinite(uyOut, problem.lower.y(), problem.upper.y()));
     result.status = result.dropped == 0 ? Status::Optimal : Status::Infeasible;

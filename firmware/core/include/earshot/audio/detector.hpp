@@ -1,0 +1,453 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Streaming jackhammer detectors (docs/audio.md). Feed PCM frames of any length (float in
+// [-1, 1] or int16) at a fixed rate of 8-48 kHz; each completed hop calls sink(const HopReport&).
+// No heap: every buffer is sized at compile time for 48 kHz and the largest window.
+//
+//   PaperDetector  - the paper's detector exactly as printed (kept to reproduce the paper).
+//   RobustDetector - the product default; fixes the paper detector's weaknesses.
+//   EnergyDetector - a plain energy threshold with hysteresis (evaluation baseline only).
+//
+// Fail-safe (all three): a hop that contains a NaN/Inf sample or samples that never arrived
+// (noteMissing) is a fault hop: it is counted (faultCount) and flagged in its report, and it is
+// left out of the analysis. Once faults have lasted faultTimeoutMs without a break, the output
+// is forced ON (the safety filter assumes risk) and stays ON until valid audio has flowed for
+// faultRecoverMs without a fault.
+#include <cstdint>
+
+#include "earshot/audio/features.hpp"
+#include "earshot/math/scalar.hpp"
+
+namespace earshot::audio {
+
+inline constexpr int kMinSampleRateHz = 8000;
+inline constexpr int kMaxSampleRateHz = 48000;
+inline constexpr int kMaxHopSamples = 480;  ///< 10 ms at 48 kHz
+inline constexpr int kMaxFrameHops = 16;    ///< a frame is 1..16 hops long
+inline constexpr int kMaxFloorValues = 2048;
+inline constexpr int kMaxPeriodFrames = 512;
+inline constexpr int kMaxLagHops = 64;
+inline constexpr float kInt16Scale = 1.0f / 32768.0f;
+
+struct HopReport {              // emitted once per hop
+    std::uint64_t endSample;    ///< samples consumed (incl. missing ones) since reset(), at hop end
+    std::uint8_t state;         ///< z in {0, 1} (after the fail-safe)
+    float snrDb;                ///< level cue; unit documented per detector (see docs/audio.md)
+    float periodicity;          ///< periodicity cue
+    float impulsiveness;        ///< impulsiveness cue (0 for PaperDetector)
+    float score;                ///< combined score in [0, 1] (0 for detectors without one)
+    std::uint8_t fault;         ///< 1: this hop saw invalid or missing input; 2: fail-safe active
+    float rms;                  ///< current frame RMS (linear full scale; HP-filtered for Robust)
+    float floorRms;             ///< noise-floor RMS the SNR is taken against
+};
+
+/// Configuration of PaperDetector (and the time base shared by all detectors). Out-of-range
+/// values are clamped to the nearest supported value and valid() reports false.
+struct DetectorConfig {
+    int sampleRateHz = 16000;    ///< 8000..48000
+    float frameMs = 16.0f;       ///< N = 256 samples at 16 kHz; whole number of hops (rounded)
+    float hopMs = 4.0f;          ///< 64 samples at 16 kHz (rounded to whole samples)
+    float floorWindowS = 3.0f;   ///< M: median over the last M frame RMS values
+    float periodWindowS = 1.0f;  ///< K: autocorrelation window of frame RMS values
+    float lagMinMs = 28.0f;      ///< lag band of f_peak = max rho(tau): 10-35.7 Hz
+    float lagMaxMs = 100.0f;
+    float snrOnDb = 2.0f;        ///< mu_on  (SNR_dB = 10 log10 of an RMS ratio, as printed)
+    float snrOffDb = -1.0f;      ///< mu_off
+    float periodOn = 0.22f;      ///< gamma_on
+    float periodOff = 0.12f;     ///< gamma_off
+    float onDelayMs = 180.0f;
+    float offDelayMs = 400.0f;
+    float faultTimeoutMs = 100.0f;   ///< continuous fault time before the fail-safe forces ON
+    float faultRecoverMs = 1000.0f;  ///< fault-free time before the fail-safe lets go
+};
+
+/// Tracks fault hops and the fail-safe latch; shared by the detectors.
+class FailSafe {
+public:
+    void configure(int timeoutHops, int recoverHops) {
+        timeoutHops_ = timeoutHops < 1 ? 1 : timeoutHops;
+        recoverHops_ = recoverHops < 1 ? 1 : recoverHops;
+        reset();
+    }
+    void reset() {
+        faultRun_ = 0;
+        cleanRun_ = 0;
+        active_ = false;
+        faults_ = 0;
+    }
+    /// One hop; returns true while the fail-safe forces the output ON.
+    bool step(bool faultHop) {
+        if (faultHop) {
+            ++faults_;
+            cleanRun_ = 0;
+            if (faultRun_ < timeoutHops_) {
+                ++faultRun_;
+            }
+            if (faultRun_ >= timeoutHops_) {
+                active_ = true;
+            }
+        } else {
+            faultRun_ = 0;
+            if (active_ && ++cleanRun_ >= recoverHops_) {
+                active_ = false;
+                cleanRun_ = 0;
+            }
+        }
+        return active_;
+    }
+    [[nodiscard]] bool active() const { return active_; }
+    [[nodiscard]] std::uint32_t faults() const { return faults_; }
+
+private:
+    int timeoutHops_ = 1;
+    int recoverHops_ = 1;
+    int faultRun_ = 0;
+    int cleanRun_ = 0;
+    bool active_ = false;
+    std::uint32_t faults_ = 0;
+};
+
+/// Time base derived from a config: hop and frame lengths in samples, durations in hops.
+struct HopTiming {
+    int sampleRateHz = 16000;
+    int hopSamples = 64;
+    int frameHops = 4;
+    bool valid = true;
+    /// Hops closest to a duration (at least minHops).
+    [[nodiscard]] int hops(float ms, int minHops = 1) const;
+    static HopTiming make(int sampleRateHz, float hopMs, float frameMs);
+};
+
+namespace detail {
+[[nodiscard]] inline float toFloat(float x) { return x; }
+[[nodiscard]] inline float toFloat(std::int16_t x) { return static_cast<float>(x) * kInt16Scale; }
+}  // namespace detail
+
+/// The paper's detector, read literally (docs/audio.md):
+///   e_t = frame RMS over N samples (frames advance by one hop), E_current = e_t,
+///   E_floor = median(e_{t-1} .. e_{t-M}),  SNR_dB = 10 log10(E_current / E_floor)  [RMS ratio,
+///   i.e. half the power dB], rho(tau) over the last K values of e, f_peak = max rho in the lag
+///   band; ON when SNR_dB >= mu_on and f_peak >= gamma_on (held for the on-delay), OFF when
+///   SNR_dB < mu_off and f_peak < gamma_off (held for the off-delay).
+/// Guards only where the paper is undefined: E_floor = E_current = 0 (digital silence) gives
+/// SNR 0 dB, a zero floor under a non-zero frame gives +60 dB; rho is 0 for a flat envelope and
+/// until the window holds 2 * maxLag values.
+class PaperDetector {
+public:
+    explicit PaperDetector(const DetectorConfig& config = {});
+
+    template <class Sink>
+    void process(const float* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    template <class Sink>
+    void process(const std::int16_t* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    /// Samples that never arrived: time advances, the hops they fall in are fault hops.
+    template <class Sink>
+    void noteMissing(int samples, Sink&& sink) {
+        int left = samples;
+        while (left > 0) {
+            const int take = left < timing_.hopSamples - hopFill_ ? left : timing_.hopSamples - hopFill_;
+            hopFill_ += take;
+            left -= take;
+            hopInvalid_ = true;
+            if (hopFill_ == timing_.hopSamples) {
+                sink(finishHop());
+            }
+        }
+    }
+
+    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
+    [[nodiscard]] int frameSamples() const { return timing_.hopSamples * timing_.frameHops; }
+    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
+    [[nodiscard]] std::uint8_t state() const { return state_; }
+    [[nodiscard]] bool valid() const { return valid_; }
+    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
+    [[nodiscard]] const DetectorConfig& config() const { return config_; }
+    [[nodiscard]] int lagMinHops() const { return lagMin_; }
+    [[nodiscard]] int lagMaxHops() const { return lagMax_; }
+    void reset();
+
+private:
+    template <class T, class Sink>
+    void run(const T* samples, int count, Sink& sink) {
+        if (samples == nullptr) {
+            return;
+        }
+        for (int i = 0; i < count; ++i) {
+            float x = detail::toFloat(samples[i]);
+            if (!math::isFinite(x)) {
+                hopInvalid_ = true;
+                x = 0.0f;
+            }
+            hopSumSq_ += x * x;
+            if (++hopFill_ == timing_.hopSamples) {
+                sink(finishHop());
+            }
+        }
+    }
+    HopReport finishHop();
+
+    DetectorConfig config_;
+    HopTiming timing_;
+    bool valid_ = true;
+    int lagMin_ = 7;
+    int lagMax_ = 25;
+    // Per-hop accumulation.
+    float hopSumSq_ = 0.0f;
+    int hopFill_ = 0;
+    bool hopInvalid_ = false;
+    std::uint64_t samples_ = 0;
+    // Last frameHops hop energies (a frame = the last frameHops hops).
+    std::array<float, kMaxFrameHops> hopEnergy_{};
+    int hopEnergyHead_ = 0;
+    int hopsSinceInvalid_ = 0;  // valid hops since the last fault hop (frames need frameHops)
+    SlidingQuantile<kMaxFloorValues> floor_;
+    SlidingAutocorr<kMaxPeriodFrames, kMaxLagHops> period_;
+    DelayedHysteresis gate_;
+    FailSafe failSafe_;
+    std::uint8_t state_ = 0;
+    float lastSnrDb_ = 0.0f;
+    float lastPeriod_ = 0.0f;
+    float lastRms_ = 0.0f;
+    float lastFloor_ = 0.0f;
+};
+
+/// Configuration of RobustDetector. Cue definitions: docs/audio.md.
+struct RobustConfig {
+    int sampleRateHz = 16000;
+    float frameMs = 8.0f;          ///< envelope frame (2 hops): keeps 33 Hz blows sharp
+    float hopMs = 4.0f;            ///< 250 Hz envelope rate (Nyquist 125 Hz: no aliasing of 15-45 Hz)
+    float highPassHz = 700.0f;     ///< pre-filter: blows are broadband, engines and rumble are not
+    // Level cue: power dB of the high-passed frame over a low-percentile floor.
+    float floorWindowS = 6.0f;
+    float floorQuantile = 0.2f;
+    int floorDecimation = 4;       ///< floor takes every n-th hop's level
+    float floorFreezeMaxS = 10.0f; ///< floor frozen while ON, for at most this long
+    float snrLowDb = 0.5f;         ///< level score ramps from 0 at snrLowDb ...
+    float snrHighDb = 2.5f;        ///< ... to 1 at snrHighDb (power dB)
+    // Periodicity cue: detrended envelope, exponentially weighted autocorrelation, peak prominence.
+    float detrendMs = 40.0f;
+    float periodTauMs = 300.0f;
+    float lagMinMs = 28.0f;        ///< 35.7 Hz
+    float lagMaxMs = 72.0f;        ///< 13.9 Hz
+    float periodLow = 0.15f;
+    float periodHigh = 0.40f;
+    // Impulsiveness cue: crest of the 1 ms envelope over a window, smoothed.
+    float crestWindowMs = 64.0f;
+    float crestTauMs = 150.0f;
+    float crestLowDb = 6.0f;
+    float crestHighDb = 9.0f;
+    // Decision on the combined score (min of the three cue scores).
+    float scoreOn = 0.5f;
+    float scoreOff = 0.2f;
+    float onDelayMs = 60.0f;
+    float offDelayMs = 200.0f;
+    float silenceDbfs = -90.0f;    ///< below this frame level the input is digital silence (score 0)
+    float faultTimeoutMs = 100.0f;
+    float faultRecoverMs = 500.0f;
+};
+
+class RobustDetector {
+public:
+    explicit RobustDetector(const RobustConfig& config = {});
+
+    template <class Sink>
+    void process(const float* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    template <class Sink>
+    void process(const std::int16_t* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    template <class Sink>
+    void noteMissing(int samples, Sink&& sink) {
+        int left = samples;
+        while (left > 0) {
+            const int take = left < timing_.hopSamples - hopFill_ ? left : timing_.hopSamples - hopFill_;
+            hopFill_ += take;
+            left -= take;
+            hopInvalid_ = true;
+            if (hopFill_ == timing_.hopSamples) {
+                sink(finishHop());
+            }
+        }
+    }
+
+    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
+    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
+    [[nodiscard]] std::uint8_t state() const { return state_; }
+    [[nodiscard]] bool valid() const { return valid_; }
+    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
+    [[nodiscard]] const RobustConfig& config() const { return config_; }
+    void reset();
+
+private:
+    static constexpr int kSubBlocks = 4;  // fine envelope: 4 sub-blocks per hop (1 ms at 4 ms hops)
+    template <class T, class Sink>
+    void run(const T* samples, int count, Sink& sink) {
+        if (samples == nullptr) {
+            return;
+        }
+        for (int i = 0; i < count; ++i) {
+            float x = detail::toFloat(samples[i]);
+            if (!math::isFinite(x)) {
+                hopInvalid_ = true;
+                x = 0.0f;
+            }
+            const float y = highPass_.step(x);
+            const float y2 = y * y;
+            subSumSq_ += y2;
+            if (++subFill_ == subSamples_ && subIndex_ < kSubBlocks - 1) {
+                closeSubBlock();
+            }
+            if (++hopFill_ == timing_.hopSamples) {
+                closeSubBlock();
+                sink(finishHop());
+            }
+        }
+    }
+    void closeSubBlock() {
+        hopSumSq_ += subSumSq_;
+        if (subSumSq_ > hopPeakSub_) {
+            hopPeakSub_ = subSumSq_;
+        }
+        subSumSq_ = 0.0f;
+        subFill_ = 0;
+        ++subIndex_;
+    }
+    HopReport finishHop();
+
+    RobustConfig config_;
+    HopTiming timing_;
+    bool valid_ = true;
+    Biquad highPass_;
+    int subSamples_ = 16;
+    // Per-hop accumulation.
+    float subSumSq_ = 0.0f;
+    int subFill_ = 0;
+    int subIndex_ = 0;
+    float hopSumSq_ = 0.0f;
+    float hopPeakSub_ = 0.0f;
+    int hopFill_ = 0;
+    bool hopInvalid_ = false;
+    std::uint64_t samples_ = 0;
+    std::array<float, kMaxFrameHops> hopEnergy_{};
+    int hopEnergyHead_ = 0;
+    int hopsSinceInvalid_ = 0;
+    // Level.
+    SlidingQuantile<1024> floor_;
+    int floorPhase_ = 0;
+    int frozenHops_ = 0;
+    int freezeMaxHops_ = 0;
+    // Periodicity.
+    float detrendAlpha_ = 0.1f;
+    float envMean_ = 0.0f;
+    bool envMeanInit_ = false;
+    float corrAlpha_ = 0.01f;
+    std::array<float, kMaxLagHops + 1> history_{};  // detrended envelope, newest at historyHead_
+    int historyHead_ = 0;
+    int historyCount_ = 0;
+    std::array<float, kMaxLagHops + 1> corr_{};  // exponentially weighted sum d_t d_{t-tau}
+    int lagMin_ = 7;
+    int lagMax_ = 18;
+    // Impulsiveness.
+    std::array<float, 64> crestPeak_{};    // per-hop max sub-block energy
+    std::array<float, 64> crestEnergy_{};  // per-hop energy
+    int crestHops_ = 16;
+    int crestHead_ = 0;
+    int crestCount_ = 0;
+    float crestAlpha_ = 0.03f;
+    float crestDbSmooth_ = 0.0f;
+    // Decision.
+    DelayedHysteresis gate_;
+    FailSafe failSafe_;
+    std::uint8_t state_ = 0;
+    HopReport last_{};
+};
+
+/// Baseline: power-dB level over a 3 s median floor, ON >= onDb, OFF < offDb, with delays.
+struct EnergyConfig {
+    int sampleRateHz = 16000;
+    float frameMs = 16.0f;
+    float hopMs = 4.0f;
+    float floorWindowS = 3.0f;
+    float onDb = 6.0f;
+    float offDb = 3.0f;
+    float onDelayMs = 100.0f;
+    float offDelayMs = 300.0f;
+    float faultTimeoutMs = 100.0f;
+    float faultRecoverMs = 500.0f;
+};
+
+class EnergyDetector {
+public:
+    explicit EnergyDetector(const EnergyConfig& config = {});
+    template <class Sink>
+    void process(const float* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    template <class Sink>
+    void process(const std::int16_t* samples, int count, Sink&& sink) {
+        run(samples, count, sink);
+    }
+    template <class Sink>
+    void noteMissing(int samples, Sink&& sink) {
+        int left = samples;
+        while (left > 0) {
+            const int take = left < timing_.hopSamples - hopFill_ ? left : timing_.hopSamples - hopFill_;
+            hopFill_ += take;
+            left -= take;
+            hopInvalid_ = true;
+            if (hopFill_ == timing_.hopSamples) {
+                sink(finishHop());
+            }
+        }
+    }
+    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
+    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
+    [[nodiscard]] std::uint8_t state() const { return state_; }
+    [[nodiscard]] bool valid() const { return valid_; }
+    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
+    void reset();
+
+private:
+    template <class T, class Sink>
+    void run(const T* samples, int count, Sink& sink) {
+        if (samples == nullptr) {
+            return;
+        }
+        for (int i = 0; i < count; ++i) {
+            float x = detail::toFloat(samples[i]);
+            if (!math::isFinite(x)) {
+                hopInvalid_ = true;
+                x = 0.0f;
+            }
+            hopSumSq_ += x * x;
+            if (++hopFill_ == timing_.hopSamples) {
+                sink(finishHop());
+            }
+        }
+    }
+    HopReport finishHop();
+
+    EnergyConfig config_;
+    HopTiming timing_;
+    bool valid_ = true;
+    float hopSumSq_ = 0.0f;
+    int hopFill_ = 0;
+    bool hopInvalid_ = false;
+    std::uint64_t samples_ = 0;
+    std::array<float, kMaxFrameHops> hopEnergy_{};
+    int hopEnergyHead_ = 0;
+    int hopsSinceInvalid_ = 0;
+    SlidingQuantile<kMaxFloorValues> floor_;
+    DelayedHysteresis gate_;
+    FailSafe failSafe_;
+    std::uint8_t state_ = 0;
+    HopReport last_{};
+};
+
+}  // namespace earshot::audio

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// Time base and filter design shared by the detectors.
+#include <cmath>
+
+#include "earshot/audio/detector.hpp"
+#include "earshot/math/scalar.hpp"
+
+namespace earshot::audio {
+
+namespace {
+[[nodiscard]] int roundPositive(float x) { return x <= 0.0f ? 0 : static_cast<int>(x + 0.5f); }
+}  // namespace
+
+int HopTiming::hops(float ms, int minHops) const {
+    if (!math::isFinite(ms) || ms <= 0.0f) {
+        return minHops;
+    }
+    const float hopMs = 1000.0f * static_cast<float>(hopSamples) / static_cast<float>(sampleRateHz);
+    const float n = ms / hopMs;
+    const int h = n > 1.0e6f ? 1000000 : roundPositive(n);
+    return h < minHops ? minHops : h;
+}
+
+HopTiming HopTiming::make(int sampleRateHz, float hopMs, float frameMs) {
+    HopTiming t;
+    t.valid = true;
+    t.sampleRateHz = sampleRateHz;
+    if (sampleRateHz < kMinSampleRateHz || sampleRateHz > kMaxSampleRateHz) {
+        t.sampleRateHz = sampleRateHz < kMinSampleRateHz ? kMinSampleRateHz : kMaxSampleRateHz;
+        t.valid = false;
+    }
+    const float rate = static_cast<float>(t.sampleRateHz);
+    float hop = math::isFinite(hopMs) ? hopMs * rate / 1000.0f : 0.0f;
+    int hopSamples = roundPositive(hop);
+    if (hopSamples < 1 || hopSamples > kMaxHopSamples) {
+        hopSamples = hopSamples < 1 ? 1 : kMaxHopSamples;
+        t.valid = false;
+    }
+    t.hopSamples = hopSamples;
+    const float actualHopMs = 1000.0f * static_cast<float>(hopSamples) / rate;
+    int frameHops = math::isFinite(frameMs) ? roundPositive(frameMs / actualHopMs) : 0;
+    if (frameHops < 1 || frameHops > kMaxFrameHops) {
+        frameHops = frameHops < 1 ? 1 : kMaxFrameHops;
+        t.valid = false;
+    }
+    t.frameHops = frameHops;
+    return t;
+}
+
+Biquad Biquad::highPass(float cutoffHz, float sampleRateHz) {
+    Biquad q;
+    const float nyquist = 0.5f * sampleRateHz;
+    if (!(cutoffHz > 0.0f) || !(cutoffHz < 0.9f * nyquist)) {
+        return q;  // pass-through
+    }
+    const float w0 = math::kTwoPi * cutoffHz / sampleRateHz;
+    const float cw = std::cos(w0);
+    const float alpha = std::sin(w0) / (2.0f * 0.70710678f);
+    const float a0 = 1.0f + alpha;
+    q.b0 = (1.0f + cw) / (2.0f * a0);
+    q.b1 = -(1.0f + cw) / a0;
+    q.b2 = q.b0;
+    q.a1 = -2.0f * cw / a0;
+    q.a2 = (1.0f - alpha) / a0;
+    return q;
+}
+
+}  // namespace earshot::audio
