@@ -10,7 +10,7 @@
 
 namespace m = earshot::math;
 
-TEST_CASE("sinCos is within 2 ulp-ish of double sin/cos over [-100, 100]") {
+TEST_CASE("sinCos is within 2 ulp-ish of double sin/cos over -100..100") {
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> d(-100.0f, 100.0f);
     double maxErr = 0;
@@ -44,7 +44,7 @@ TEST_CASE("atan2 matches double atan2 in every quadrant and on the axes") {
     CHECK(std::isnan(m::atan2(NAN, 1.0f)));
 }
 
-TEST_CASE("wrapAngle maps to [-pi, pi) and keeps the angle") {
+TEST_CASE("wrapAngle maps into -pi..pi and keeps the angle") {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> d(-1000.0f, 1000.0f);
     for (int k = 0; k < 100000; ++k) {

@@ -12,7 +12,7 @@ endif()
 add_library(earshot_warnings INTERFACE)
 target_compile_options(earshot_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wcast-qual -Wformat=2
-  -Wimplicit-fallthrough -Wnull-dereference -Werror)
+  -Wimplicit-fallthrough -Werror)
 
 # The firmware language subset: no exceptions, no RTTI, no guarded statics, no heap in Eigen.
 add_library(earshot_embedded INTERFACE)

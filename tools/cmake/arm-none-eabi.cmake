@@ -29,7 +29,9 @@ else()
 endif()
 
 set(_earshot_mcu_flags "${EARSHOT_CPU_FLAGS} -mthumb -mfloat-abi=hard")
-set(_earshot_common "${_earshot_mcu_flags} -ffunction-sections -fdata-sections -ffp-contract=off -fno-math-errno")
+# -fstack-usage/-fcallgraph-info=su feed the worst-case stack gate (tools/fw/stack_gate.py).
+set(_earshot_common
+    "${_earshot_mcu_flags} -ffunction-sections -fdata-sections -ffp-contract=off -fno-math-errno -fstack-usage -fcallgraph-info=su")
 set(CMAKE_C_FLAGS_INIT "${_earshot_common}")
 set(CMAKE_CXX_FLAGS_INIT
     "${_earshot_common} -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")

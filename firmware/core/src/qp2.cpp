@@ -15,48 +15,32 @@ namespace {
 
 constexpr float kInfinity = 3.0e38f;
 
-struct Rows {
-    float nx[kMaxHalfPlanes];
-    float ny[kMaxHalfPlanes];
-    float b[kMaxHalfPlanes];
-    float norm2[kMaxHalfPlanes];
+/// A bound t >= num/den (or t <= num/den) kept as a fraction with den > 0, so that tightening it
+/// costs two multiplications instead of a division per row.
+struct Bound {
+    float num;
+    float den;
+    int by;  ///< the row or box side that set it (for vertex refinement)
 };
 
-[[nodiscard]] bool finiteProblem(const Problem& p) {
-    if (!math::isFinite(p.target) || !math::isFinite(p.weight) || !math::isFinite(p.lower) ||
-        !math::isFinite(p.upper)) {
-        return false;
-    }
-    for (int i = 0; i < p.count; ++i) {
-        const HalfPlane& r = p.rows[static_cast<unsigned>(i)];
-        if (!math::isFinite(r.normal) || !math::isFinite(r.offset)) {
-            return false;
-        }
-    }
-    return true;
-}
+[[nodiscard]] [[gnu::always_inline]] inline bool tighterLower(float num, float den, const Bound& lo) { return num * lo.den > lo.num * den; }
+[[nodiscard]] [[gnu::always_inline]] inline bool tighterUpper(float num, float den, const Bound& hi) { return num * hi.den < hi.num * den; }
 
-/// Narrows [lo, hi] by the box along one axis of the line p0 + t d. Returns false if empty.
-/// Also records which side set each end (lowerSide/upperSide codes) for vertex refinement.
-[[nodiscard]] bool narrowByAxis(float p0, float d, float lower, float upper, int lowerSide, int upperSide,
-                                const Tolerances& tol, float& lo, float& hi, int& loBy, int& hiBy) {
-    if (std::fabs(d) <= tol.parallel) {
+/// Narrows the bounds by the box along one axis of the line p0 + t d (|d|^2 = dNorm2). False if
+/// the line misses the box.
+[[nodiscard]] [[gnu::always_inline]] inline bool narrowByAxis(float p0, float d, float lower, float upper,
+                                                              int lowerSide, int upperSide, float dNorm2,
+                                                              const Tolerances& tol, Bound& lo, Bound& hi) {
+    if (d * d <= tol.parallel * tol.parallel * dNorm2) {
         return p0 >= lower - tol.feasibility && p0 <= upper + tol.feasibility;
     }
-    const float inv = 1.0f / d;
-    const float tLower = (lower - p0) * inv;
-    const float tUpper = (upper - p0) * inv;
+    // With den = |d| > 0: t >= (lower - p0)/d when d > 0, t >= (p0 - upper)/(-d) when d < 0.
     const bool increasing = d > 0.0f;
-    const float tMin = increasing ? tLower : tUpper;
-    const float tMax = increasing ? tUpper : tLower;
-    if (tMin > lo) {
-        lo = tMin;
-        loBy = increasing ? lowerSide : upperSide;
-    }
-    if (tMax < hi) {
-        hi = tMax;
-        hiBy = increasing ? upperSide : lowerSide;
-    }
+    const float den = increasing ? d : -d;
+    const float loNum = increasing ? lower - p0 : p0 - upper;
+    const float hiNum = increasing ? upper - p0 : p0 - lower;
+    if (tighterLower(loNum, den, lo)) lo = {loNum, den, increasing ? lowerSide : upperSide};
+    if (tighterUpper(hiNum, den, hi)) hi = {hiNum, den, increasing ? upperSide : lowerSide};
     return true;
 }
 
@@ -126,46 +110,33 @@ float cost(const Problem& problem, const Vec2f& u) {
     return problem.weight.x() * e.x() * e.x() + problem.weight.y() * e.y() * e.y();
 }
 
-Result solve(const Problem& problem, const Tolerances& tol) {
-    Result result;
-    const bool validShape = problem.count >= 0 && problem.count <= kMaxHalfPlanes;
-    const bool valid = validShape && finiteProblem(problem) && problem.weight.x() > 0.0f &&
-                       problem.weight.y() > 0.0f && problem.lower.x() <= problem.upper.x() &&
-                       problem.lower.y() <= problem.upper.y();
-    if (!valid) {
-        result.status = Status::InvalidInput;
-        // Fallback: the clamped target if usable, else the box point nearest zero (if the box is).
-        const bool boxOk = math::isFinite(problem.lower) && math::isFinite(problem.upper) &&
-                           problem.lower.x() <= problem.upper.x() && problem.lower.y() <= problem.upper.y();
-        const Vec2f lo = boxOk ? problem.lower : Vec2f::Zero();
-        const Vec2f hi = boxOk ? problem.upper : Vec2f::Zero();
-        const Vec2f base = math::isFinite(problem.target) ? problem.target : Vec2f::Zero();
-        result.u = Vec2f(math::clampFinite(base.x(), lo.x(), hi.x()), math::clampFinite(base.y(), lo.y(), hi.y()));
-        return result;
-    }
+namespace {
 
-    // Work in the weighted space z = sqrt(W) u, where the cost is a plain squared distance.
-    const bool weighted = problem.weight.x() != 1.0f || problem.weight.y() != 1.0f;
-    const float sx = weighted ? std::sqrt(problem.weight.x()) : 1.0f;
-    const float sy = weighted ? std::sqrt(problem.weight.y()) : 1.0f;
+Result invalidResult(const Problem& problem) {
+    Result result;
+    result.status = Status::InvalidInput;
+    // Fallback: the clamped target if usable, else the box point nearest zero (if the box is).
+    const bool boxOk = math::isFinite(problem.lower) && math::isFinite(problem.upper) &&
+                       problem.lower.x() <= problem.upper.x() && problem.lower.y() <= problem.upper.y();
+    const Vec2f lo = boxOk ? problem.lower : Vec2f::Zero();
+    const Vec2f hi = boxOk ? problem.upper : Vec2f::Zero();
+    const Vec2f base = math::isFinite(problem.target) ? problem.target : Vec2f::Zero();
+    result.u = Vec2f(math::clampFinite(base.x(), lo.x(), hi.x()), math::clampFinite(base.y(), lo.y(), hi.y()));
+    return result;
+}
+
+/// The solver proper, in the space where the cost is a plain squared distance to (tx, ty).
+/// rows/box are already scaled; `problem` supplies the unscaled data for vertex refinement.
+Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
+    Result result;
+    const bool weighted = sx != 1.0f || sy != 1.0f;
     const float tx = problem.target.x() * sx;
     const float ty = problem.target.y() * sy;
     const float lox = problem.lower.x() * sx;
     const float hix = problem.upper.x() * sx;
     const float loy = problem.lower.y() * sy;
     const float hiy = problem.upper.y() * sy;
-
     const int m = problem.count;
-    Rows rows;
-    for (int i = 0; i < m; ++i) {
-        const HalfPlane& r = problem.rows[static_cast<unsigned>(i)];
-        const float nx = weighted ? r.normal.x() / sx : r.normal.x();
-        const float ny = weighted ? r.normal.y() / sy : r.normal.y();
-        rows.nx[i] = nx;
-        rows.ny[i] = ny;
-        rows.b[i] = r.offset;
-        rows.norm2[i] = nx * nx + ny * ny;
-    }
 
     const float feas2 = tol.feasibility * tol.feasibility;
     const float par2 = tol.parallel * tol.parallel;
@@ -176,12 +147,20 @@ Result solve(const Problem& problem, const Tolerances& tol) {
     std::uint32_t keptMask = 0;  // rows that constrain later lines (not dropped, not zero)
     int lastLine = kNoBound;     // row whose line holds the final point
     int lastBound = kNoBound;    // the row or box side that fixes the point on that line
+    float norm2[kMaxHalfPlanes];  // |n_i|^2, filled as rows are reached
 
     for (int i = 0; i < m; ++i) {
-        const float nx = rows.nx[i];
-        const float ny = rows.ny[i];
-        const float b = rows.b[i];
-        const float n2 = rows.norm2[i];
+        const HalfPlane& row = rows[i];
+        const float nx = row.normal.x();
+        const float ny = row.normal.y();
+        const float b = row.offset;
+        const float n2 = nx * nx + ny * ny;
+        norm2[i] = n2;
+        // One compare rejects NaN, infinity and magnitudes above ~1e19 (whose squares overflow).
+        // Checked lazily: the invalid-input fallback does not depend on the rows.
+        if (!(n2 + b * b < kInfinity)) {
+            return invalidResult(problem);
+        }
         const std::uint32_t bit = 1u << static_cast<unsigned>(i);
 
         if (n2 <= zero2) {
@@ -200,69 +179,83 @@ Result solve(const Problem& problem, const Tolerances& tol) {
             continue;
         }
 
-        // The optimum moves onto the line n . z = b: z = p0 + t d with unit n and d.
-        const float invNorm = 1.0f / std::sqrt(n2);
-        const float ux = nx * invNorm;
-        const float uy = ny * invNorm;
-        const float bn = b * invNorm;
-        const float p0x = ux * bn;
-        const float p0y = uy * bn;
-        const float dx = -uy;
-        const float dy = ux;
+        // The optimum moves onto the line n . z = b, parametrised as z = p0 + t d with p0 its
+        // point nearest the origin and d = perp(n) unnormalised (|d|^2 = n2): no square root,
+        // and bounds on t stay fractions until the one division that places the point.
+        const float scale = b / n2;
+        const float p0x = nx * scale;
+        const float p0y = ny * scale;
+        const float dx = -ny;
+        const float dy = nx;
 
-        float lo = -kInfinity;
-        float hi = kInfinity;
-        int loBy = kNoBound;
-        int hiBy = kNoBound;
-        bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, tol, lo, hi, loBy, hiBy) &&
-                        narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, tol, lo, hi, loBy, hiBy);
-        for (int j = 0; feasible && j < i; ++j) {
-            if ((keptMask & (1u << static_cast<unsigned>(j))) == 0u) {
-                continue;
-            }
+        Bound lo{-kInfinity, 1.0f, kNoBound};
+        Bound hi{kInfinity, 1.0f, kNoBound};
+        bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, n2, tol, lo, hi) &&
+                        narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, n2, tol, lo, hi);
+        // Kept rows on the line, written without data-dependent branches: on random
+        // instances every branch here is a coin flip, and mispredictions would dominate.
+        const float parallelScale = par2 * n2;
+        bool parallelConflict = false;
+        for (int j = 0; j < i; ++j) {
+            const bool active = ((keptMask >> static_cast<unsigned>(j)) & 1u) != 0u;
             // Row j on the line: (n_j . d) t >= b_j - n_j . p0.
-            const float nd = rows.nx[j] * dx + rows.ny[j] * dy;
-            const float gap = rows.b[j] - (rows.nx[j] * p0x + rows.ny[j] * p0y);
-            if (nd * nd <= par2 * rows.norm2[j]) {
-                // Parallel: the whole line satisfies row j or none of it does.
-                feasible = gap <= 0.0f || gap * gap <= feas2 * rows.norm2[j];
-                continue;
-            }
-            const float t = gap / nd;
-            if (nd > 0.0f) {
-                if (t > lo) {
-                    lo = t;
-                    loBy = j;
-                }
-            } else if (t < hi) {
-                hi = t;
-                hiBy = j;
-            }
+            const float njx = rows[j].normal.x();
+            const float njy = rows[j].normal.y();
+            const float nd = njx * dx + njy * dy;
+            const float gap = rows[j].offset - (njx * p0x + njy * p0y);
+            const float nj2 = norm2[j];
+            const bool parallel = nd * nd <= parallelScale * nj2;
+            // Parallel: the whole line satisfies row j or none of it does.
+            parallelConflict |= active & parallel & (gap > 0.0f) & (gap * gap > feas2 * nj2);
+            const bool isLower = nd > 0.0f;
+            const float den = std::fabs(nd);
+            const float num = std::copysign(1.0f, nd) * gap;
+            const bool usable = active & !parallel;
+            const bool newLo = usable & isLower & tighterLower(num, den, lo);
+            const bool newHi = usable & !isLower & tighterUpper(num, den, hi);
+            // Blends with weights exactly 0 or 1 are exact and compile without branches.
+            const float wLo = static_cast<float>(newLo);
+            const float wHi = static_cast<float>(newHi);
+            lo.num = wLo * num + (1.0f - wLo) * lo.num;
+            lo.den = wLo * den + (1.0f - wLo) * lo.den;
+            lo.by = newLo ? j : lo.by;
+            hi.num = wHi * num + (1.0f - wHi) * hi.num;
+            hi.den = wHi * den + (1.0f - wHi) * hi.den;
+            hi.by = newHi ? j : hi.by;
         }
-        if (feasible && lo > hi) {
-            // A sliver below tolerance is a touching vertex, not infeasibility.
-            if (lo - hi <= tol.feasibility) {
-                const float mid = 0.5f * (lo + hi);
-                lo = mid;
-                hi = mid;
-                loBy = kNoBound;
-                hiBy = kNoBound;
-            } else {
-                feasible = false;
-            }
+        feasible = feasible && !parallelConflict;
+        // Empty interval (lo > hi)? A sliver thinner than the tolerance is a touching vertex.
+        bool sliver = false;
+        if (feasible && lo.num * hi.den > hi.num * lo.den) {
+            const float width = (lo.num / lo.den - hi.num / hi.den) * std::sqrt(n2);  // distance units
+            sliver = width <= tol.feasibility;
+            feasible = sliver;
         }
         if (!feasible) {
             result.droppedMask |= bit;
             ++result.dropped;
             continue;
         }
-        const float tStar = (tx - p0x) * dx + (ty - p0y) * dy;
-        const float t = tStar < lo ? lo : (tStar > hi ? hi : tStar);
+        // Projection of the target onto the line, t* = (target - p0) . d / |d|^2, clamped.
+        const float starNum = (tx - p0x) * dx + (ty - p0y) * dy;
+        float t;
+        int boundBy = kNoBound;
+        if (sliver) {
+            t = 0.5f * (lo.num / lo.den + hi.num / hi.den);
+        } else if (starNum * lo.den < lo.num * n2) {
+            t = lo.num / lo.den;
+            boundBy = lo.by;
+        } else if (starNum * hi.den > hi.num * n2) {
+            t = hi.num / hi.den;
+            boundBy = hi.by;
+        } else {
+            t = starNum / n2;
+        }
         x = p0x + t * dx;
         y = p0y + t * dy;
         keptMask |= bit;
         lastLine = i;
-        lastBound = tStar < lo ? loBy : (tStar > hi ? hiBy : kNoBound);
+        lastBound = boundBy;
     }
 
     // Back to u, and inside the box exactly (the line solution is inside up to rounding).
@@ -274,7 +267,10 @@ Result solve(const Problem& problem, const Tolerances& tol) {
         // with error-free products (Cramer's rule), accurate to a few ulp at any angle.
         const LineRef a = lineOf(problem, lastLine);
         const LineRef c = lineOf(problem, lastBound);
-        const float det = differenceOfProducts(a.nx, c.ny, a.ny, c.nx);
+        const float roughDet = a.nx * c.ny - a.ny * c.nx;
+        const float norms2 = (a.nx * a.nx + a.ny * a.ny) * (c.nx * c.nx + c.ny * c.ny);
+        // Refine only when sin(angle) < 0.1: elsewhere the float path is already accurate.
+        const float det = roughDet * roughDet < 0.01f * norms2 ? differenceOfProducts(a.nx, c.ny, a.ny, c.nx) : 0.0f;
         if (det != 0.0f) {
             const float vx = differenceOfProducts(a.b, c.ny, a.ny, c.b) / det;
             const float vy = differenceOfProducts(a.nx, c.b, a.b, c.nx) / det;
@@ -290,6 +286,34 @@ Result solve(const Problem& problem, const Tolerances& tol) {
                      math::clampFinite(uyOut, problem.lower.y(), problem.upper.y()));
     result.status = result.dropped == 0 ? Status::Optimal : Status::Infeasible;
     return result;
+}
+
+}  // namespace
+
+Result solve(const Problem& problem, const Tolerances& tol) {
+    // x - x is 0 for finite x and NaN otherwise: one sum checks all eight numbers at once.
+    const float finiteProbe = (problem.target.x() - problem.target.x()) + (problem.target.y() - problem.target.y()) +
+                              (problem.weight.x() - problem.weight.x()) + (problem.weight.y() - problem.weight.y()) +
+                              (problem.lower.x() - problem.lower.x()) + (problem.lower.y() - problem.lower.y()) +
+                              (problem.upper.x() - problem.upper.x()) + (problem.upper.y() - problem.upper.y());
+    const bool valid = (problem.count >= 0) & (problem.count <= kMaxHalfPlanes) & (finiteProbe == 0.0f) &
+                       (problem.weight.x() > 0.0f) & (problem.weight.y() > 0.0f) &
+                       (problem.lower.x() <= problem.upper.x()) & (problem.lower.y() <= problem.upper.y());
+    if (!valid) {
+        return invalidResult(problem);
+    }
+    if (problem.weight.x() == 1.0f && problem.weight.y() == 1.0f) {
+        return solveScaled(problem, problem.rows.data(), 1.0f, 1.0f, tol);  // the filter's default
+    }
+    // Weighted: z = sqrt(W) u turns the cost into a plain distance; rows scale by 1/sqrt(W).
+    const float sx = std::sqrt(problem.weight.x());
+    const float sy = std::sqrt(problem.weight.y());
+    HalfPlane scaled[kMaxHalfPlanes];
+    for (int i = 0; i < problem.count; ++i) {
+        const HalfPlane& r = problem.rows[static_cast<unsigned>(i)];
+        scaled[i] = {Vec2f(r.normal.x() / sx, r.normal.y() / sy), r.offset};
+    }
+    return solveScaled(problem, scaled, sx, sy, tol);
 }
 
 }  // namespace earshot::qp

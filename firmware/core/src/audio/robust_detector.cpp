@@ -55,13 +55,13 @@ RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
     float* fields[] = {&config_.highPassHz,  &config_.floorWindowS, &config_.floorQuantile, &config_.floorFreezeMaxS,
                        &config_.snrLowDb,    &config_.snrHighDb,    &config_.detrendMs,     &config_.periodTauMs,
                        &config_.lagMinMs,    &config_.lagMaxMs,     &config_.periodLow,     &config_.periodHigh,
-                       &config_.crestWindowMs, &config_.crestTauMs, &config_.crestLowDb,    &config_.crestHighDb,
+                       &config_.crestWindowMs, &config_.crestTauMs, &config_.crestLowDb,    &config_.crestHighDb, &config_.shapeLow, &config_.shapeHigh,
                        &config_.scoreOn,     &config_.scoreOff,     &config_.onDelayMs,     &config_.offDelayMs,
                        &config_.silenceDbfs, &config_.faultTimeoutMs, &config_.faultRecoverMs};
     const float defaults[] = {d.highPassHz,  d.floorWindowS, d.floorQuantile, d.floorFreezeMaxS, d.snrLowDb,
                               d.snrHighDb,   d.detrendMs,    d.periodTauMs,   d.lagMinMs,        d.lagMaxMs,
                               d.periodLow,   d.periodHigh,   d.crestWindowMs, d.crestTauMs,      d.crestLowDb,
-                              d.crestHighDb, d.scoreOn,      d.scoreOff,      d.onDelayMs,       d.offDelayMs,
+                              d.crestHighDb, d.shapeLow, d.shapeHigh, d.scoreOn,      d.scoreOff,      d.onDelayMs,       d.offDelayMs,
                               d.silenceDbfs, d.faultTimeoutMs, d.faultRecoverMs};
     static_assert(sizeof(fields) / sizeof(fields[0]) == sizeof(defaults) / sizeof(defaults[0]));
     for (std::size_t i = 0; i < sizeof(defaults) / sizeof(defaults[0]); ++i) {
@@ -151,27 +151,11 @@ HopReport RobustDetector::finishHop() {
     }
 
     if (!fault && hopsSinceInvalid_ >= timing_.frameHops) {
-        // --- Level: power dB of the high-passed frame over a low-percentile floor.
         float frameEnergy = 0.0f;
         for (int i = 0; i < timing_.frameHops; ++i) {
             frameEnergy += hopEnergy_[static_cast<std::size_t>(i)];
         }
         const float power = frameEnergy / static_cast<float>(timing_.hopSamples * timing_.frameHops);
-        const float levelDb = 10.0f * std::log10(power + kTinyPower);
-        const bool silent = levelDb < config_.silenceDbfs;
-        const float levelForFloor = silent ? config_.silenceDbfs : levelDb;
-        const float floorDb = floor_.size() > 0 ? floor_.quantile(config_.floorQuantile) : levelForFloor;
-        const float snrDb = math::clampFinite(levelDb - floorDb, -kSnrLimitDb, kSnrLimitDb);
-        // Floor frozen while ON (so the target cannot become the floor), but never for longer
-        // than floorFreezeMaxS (so a level change cannot latch it).
-        const bool frozen = gate_.state() != 0 && frozenHops_ < freezeMaxHops_;
-        frozenHops_ = gate_.state() != 0 ? frozenHops_ + 1 : 0;
-        if (!frozen) {
-            if (++floorPhase_ >= config_.floorDecimation) {
-                floorPhase_ = 0;
-                floor_.push(levelForFloor);
-            }
-        }
 
         // --- Periodicity: detrended RMS envelope, exponentially weighted autocorrelation.
         const float env = std::sqrt(power);
@@ -199,6 +183,7 @@ HopReport RobustDetector::finishHop() {
         historyCount_ = historyCount_ < kMaxLagHops ? historyCount_ + 1 : kMaxLagHops;
 
         float periodicity = 0.0f;
+        float shape = 0.0f;
         const float r0 = corr_[0];
         if (r0 > kTinyPower) {
             const float inv = 1.0f / r0;
@@ -217,7 +202,10 @@ HopReport RobustDetector::finishHop() {
                     rHalf = 0.5f * (rHalf + corr_[static_cast<std::size_t>(half + 1)] * inv);
                 }
                 const float prominence = r - (rHalf > 0.0f ? rHalf : 0.0f);
-                periodicity = prominence > periodicity ? prominence : periodicity;
+                if (prominence > periodicity) {
+                    periodicity = prominence;
+                    shape = 0.5f * (r + rHalf);
+                }
             }
         }
 
@@ -240,10 +228,31 @@ HopReport RobustDetector::finishHop() {
         }
         crestDbSmooth_ += crestAlpha_ * (crestDb - crestDbSmooth_);
 
+        // --- Level: power dB of the high-passed signal over the crest window (about one blow
+        // period or more, so single blows do not make it flicker) over a low-percentile floor.
+        const float windowPower = energy / static_cast<float>((crestCount_ > 0 ? crestCount_ : 1) * timing_.hopSamples);
+        const float levelDb = 10.0f * std::log10(windowPower + kTinyPower);
+        const bool silent = levelDb < config_.silenceDbfs;
+        const float levelForFloor = silent ? config_.silenceDbfs : levelDb;
+        const float floorDb = floor_.size() > 0 ? floor_.quantile(config_.floorQuantile) : levelForFloor;
+        const float snrDb = math::clampFinite(levelDb - floorDb, -kSnrLimitDb, kSnrLimitDb);
+        // Floor frozen while ON (so the target cannot become the floor), but never for longer
+        // than floorFreezeMaxS (so a level change cannot latch it).
+        const bool frozen = gate_.state() != 0 && frozenHops_ < freezeMaxHops_;
+        frozenHops_ = gate_.state() != 0 ? frozenHops_ + 1 : 0;
+        if (!frozen) {
+            if (++floorPhase_ >= config_.floorDecimation) {
+                floorPhase_ = 0;
+                floor_.push(levelForFloor);
+            }
+        }
+
         // --- Combined score: all three cues must agree (fuzzy AND = min).
         const float sLevel = ramp(snrDb, config_.snrLowDb, config_.snrHighDb);
         const float sPeriod = ramp(periodicity, config_.periodLow, config_.periodHigh);
-        const float sImpulse = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);
+        const float sCrest = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);
+        const float sShape = ramp(shape, config_.shapeLow, config_.shapeHigh);
+        const float sImpulse = sCrest < sShape ? sCrest : sShape;
         float score = sLevel < sPeriod ? sLevel : sPeriod;
         score = sImpulse < score ? sImpulse : score;
         if (silent) {
@@ -256,6 +265,7 @@ HopReport RobustDetector::finishHop() {
         last_.impulsiveness = crestDbSmooth_;
         last_.score = score;
         last_.rms = env;
+        last_.shape = shape;
         last_.floorRms = std::sqrt(std::pow(10.0f, 0.1f * floorDb));
     }
     state_ = failSafeOn ? 1 : gate_.state();

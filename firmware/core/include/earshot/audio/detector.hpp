@@ -39,6 +39,7 @@ struct HopReport {              // emitted once per hop
     std::uint8_t fault;         ///< 1: this hop saw invalid or missing input; 2: fail-safe active
     float rms;                  ///< current frame RMS (linear full scale; HP-filtered for Robust)
     float floorRms;             ///< noise-floor RMS the SNR is taken against
+    float shape;                ///< Robust: envelope pulse shape (rho(T) + rho(T/2)) / 2; else 0
 };
 
 /// Configuration of PaperDetector (and the time base shared by all detectors). Out-of-range
@@ -233,13 +234,17 @@ struct RobustConfig {
     float periodTauMs = 300.0f;
     float lagMinMs = 28.0f;        ///< 35.7 Hz
     float lagMaxMs = 72.0f;        ///< 13.9 Hz
-    float periodLow = 0.15f;
-    float periodHigh = 0.40f;
+    float periodLow = 0.20f;
+    float periodHigh = 0.45f;
     // Impulsiveness cue: crest of the 1 ms envelope over a window, smoothed.
     float crestWindowMs = 64.0f;
     float crestTauMs = 150.0f;
-    float crestLowDb = 6.0f;
-    float crestHighDb = 9.0f;
+    float crestLowDb = 3.9f;
+    float crestHighDb = 4.7f;
+    // ... and a pulse-shaped envelope period: (rho(T) + rho(T/2)) / 2 is 0 for a sinusoidal
+    // (engine) modulation and positive for a train of short blows.
+    float shapeLow = 0.01f;
+    float shapeHigh = 0.05f;
     // Decision on the combined score (min of the three cue scores).
     float scoreOn = 0.5f;
     float scoreOff = 0.2f;
@@ -374,8 +379,8 @@ struct EnergyConfig {
     float frameMs = 16.0f;
     float hopMs = 4.0f;
     float floorWindowS = 3.0f;
-    float onDb = 6.0f;
-    float offDb = 3.0f;
+    float onDb = 3.0f;
+    float offDb = 1.5f;
     float onDelayMs = 100.0f;
     float offDelayMs = 300.0f;
     float faultTimeoutMs = 100.0f;

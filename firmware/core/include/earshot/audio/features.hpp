@@ -143,6 +143,10 @@ public:
     [[nodiscard]] bool full() const { return count_ == window_; }
 
     void push(float value) {
+        if (count_ == 0 && freshPushes_ == 0) {
+            live_.ref = value;  // first value of the stream: a reference near the data
+            fresh_.ref = value;
+        }
         if (count_ == window_) {
             dropOldest(live_);
         }
@@ -171,7 +175,8 @@ public:
         const float fn = static_cast<float>(n);
         const float mean = s.s1 / fn;  // relative to s.ref
         const float denom = s.s2 - fn * mean * mean;
-        if (!(denom > kTinyVariance * fn)) {
+        // Flat window: the variance is rounding residue of the sums (relative test), not signal.
+        if (!(denom > kFlatRelative * s.s2 + kTinyVariance * fn)) {
             return 0.0f;
         }
         // Sums of the first tau and last tau values (relative to ref).
@@ -199,6 +204,7 @@ public:
 
 private:
     static constexpr float kTinyVariance = 1e-20f;
+    static constexpr float kFlatRelative = 1e-4f;
     struct Sums {
         float ref = 0.0f;  // values enter the sums as (value - ref)
         float s1 = 0.0f;

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: MIT
+// The control step never touches the heap: 10,000 filter steps under an armed allocation counter,
+// with positive controls that prove the counter counts.
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "earshot/control/nominal.hpp"
+#include "earshot/safety/safety_filter.hpp"
+
+using earshot::UnicycleState;
+using earshot::Vec2f;
+namespace safety = earshot::safety;
+
+TEST_CASE("10,000 filter steps with 16 obstacles allocate nothing") {
+    safety::SafetyFilter filter;
+    safety::FilterInputs in;
+    in.goal = Vec2f(9, 5);
+    in.obstacleCount = safety::kMaxObstacles;
+    for (int i = 0; i < in.obstacleCount; ++i) {
+        in.obstacles[static_cast<unsigned>(i)] = {Vec2f(1.0f + 0.5f * float(i), 2.0f + 0.3f * float(i % 5)), 0.3f, 0.1f};
+    }
+    earshot::control::WaypointTracker tracker;
+    const Vec2f waypoints[] = {Vec2f(4, 1), Vec2f(9, 5)};
+    (void)tracker.load(waypoints, 2, 0.25f);
+    float checksum = 0.0f;
+    alloc_count::Counts counts;
+    {
+        alloc_count::Scope scope;
+        for (int k = 0; k < 10000; ++k) {
+            in.state = UnicycleState{0.001f * float(k), 1.0f + 0.0003f * float(k), 0.4f, 0.01f * float(k % 300)};
+            in.mode = static_cast<safety::BarrierMode>(k % 3);
+            in.risk = (k / 50) % 2 ? 1.0f : 0.0f;
+            (void)tracker.update(in.state.position());
+            in.goal = tracker.current();
+            const safety::FilterOutputs out = filter.step(in);
+            checksum += out.u.x() + out.u.y();
+        }
+        counts = scope.counts();
+    }
+    CHECK(std::isfinite(checksum));
+    CHECK(counts.news == 0);
+    CHECK(counts.mallocs == 0);
+}
+
+TEST_CASE("positive control: the counter sees operator new and malloc") {
+    alloc_count::Counts counts;
+    {
+        alloc_count::Scope scope;
+        std::vector<int> v(100, 1);
+        auto p = std::make_unique<double>(2.0);
+        void* raw = std::malloc(64);
+        std::free(raw);
+        counts = scope.counts();
+        CHECK(v.size() == 100);
+    }
+    CHECK(counts.news >= 2);
+    if (alloc_count::mallocCountingActive()) {
+        CHECK(counts.mallocs >= 1);
+    } else {
+        MESSAGE("malloc interposition is off under AddressSanitizer; operator new is still counted");
+    }
+}
