@@ -15,32 +15,27 @@ namespace {
 
 constexpr float kInfinity = 3.0e38f;
 
-/// A bound t >= num/den (or t <= num/den) kept as a fraction with den > 0, so that tightening it
-/// costs two multiplications instead of a division per row.
-struct Bound {
-    float num;
-    float den;
-    int by;  ///< the row or box side that set it (for vertex refinement)
-};
-
-[[nodiscard]] [[gnu::always_inline]] inline bool tighterLower(float num, float den, const Bound& lo) { return num * lo.den > lo.num * den; }
-[[nodiscard]] [[gnu::always_inline]] inline bool tighterUpper(float num, float den, const Bound& hi) { return num * hi.den < hi.num * den; }
-
-/// Narrows the bounds by the box along one axis of the line p0 + t d (|d|^2 = dNorm2). False if
-/// the line misses the box.
+/// Narrows [tLo, tHi] by the box along one axis of the line p0 + t d (|d|^2 = dNorm2), noting
+/// which box side set each end. False if the line misses the box.
 [[nodiscard]] [[gnu::always_inline]] inline bool narrowByAxis(float p0, float d, float lower, float upper,
                                                               int lowerSide, int upperSide, float dNorm2,
-                                                              const Tolerances& tol, Bound& lo, Bound& hi) {
+                                                              const Tolerances& tol, float& tLo, float& tHi,
+                                                              int& loBy, int& hiBy) {
     if (d * d <= tol.parallel * tol.parallel * dNorm2) {
         return p0 >= lower - tol.feasibility && p0 <= upper + tol.feasibility;
     }
-    // With den = |d| > 0: t >= (lower - p0)/d when d > 0, t >= (p0 - upper)/(-d) when d < 0.
+    const float inv = 1.0f / d;
+    const float atLower = (lower - p0) * inv;
+    const float atUpper = (upper - p0) * inv;
     const bool increasing = d > 0.0f;
-    const float den = increasing ? d : -d;
-    const float loNum = increasing ? lower - p0 : p0 - upper;
-    const float hiNum = increasing ? upper - p0 : p0 - lower;
-    if (tighterLower(loNum, den, lo)) lo = {loNum, den, increasing ? lowerSide : upperSide};
-    if (tighterUpper(hiNum, den, hi)) hi = {hiNum, den, increasing ? upperSide : lowerSide};
+    const float first = increasing ? atLower : atUpper;
+    const float last = increasing ? atUpper : atLower;
+    const bool raiseLo = first > tLo;
+    const bool dropHi = last < tHi;
+    loBy = raiseLo ? (increasing ? lowerSide : upperSide) : loBy;
+    hiBy = dropHi ? (increasing ? upperSide : lowerSide) : hiBy;
+    tLo = raiseLo ? first : tLo;
+    tHi = dropHi ? last : tHi;
     return true;
 }
 
@@ -188,14 +183,15 @@ Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, floa
         const float dx = -ny;
         const float dy = nx;
 
-        Bound lo{-kInfinity, 1.0f, kNoBound};
-        Bound hi{kInfinity, 1.0f, kNoBound};
-        bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, n2, tol, lo, hi) &&
-                        narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, n2, tol, lo, hi);
-        // Kept rows on the line, written without data-dependent branches: on random
-        // instances every branch here is a coin flip, and mispredictions would dominate.
+        float tLo = -kInfinity;
+        float tHi = kInfinity;
+        int loBy = kNoBound;
+        int hiBy = kNoBound;
+        bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, n2, tol, tLo, tHi, loBy, hiBy) &&
+                        narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, n2, tol, tLo, tHi, loBy, hiBy);
+        // Kept rows on the line. Only the (rare, well-predicted) parallel case branches: on
+        // random instances the bound updates are coin flips, so they are selects, not branches.
         const float parallelScale = par2 * n2;
-        bool parallelConflict = false;
         for (int j = 0; j < i; ++j) {
             const bool active = ((keptMask >> static_cast<unsigned>(j)) & 1u) != 0u;
             // Row j on the line: (n_j . d) t >= b_j - n_j . p0.
@@ -203,32 +199,30 @@ Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, floa
             const float njy = rows[j].normal.y();
             const float nd = njx * dx + njy * dy;
             const float gap = rows[j].offset - (njx * p0x + njy * p0y);
-            const float nj2 = norm2[j];
-            const bool parallel = nd * nd <= parallelScale * nj2;
-            // Parallel: the whole line satisfies row j or none of it does.
-            parallelConflict |= active & parallel & (gap > 0.0f) & (gap * gap > feas2 * nj2);
-            const bool isLower = nd > 0.0f;
-            const float den = std::fabs(nd);
-            const float num = std::copysign(1.0f, nd) * gap;
-            const bool usable = active & !parallel;
-            const bool newLo = usable & isLower & tighterLower(num, den, lo);
-            const bool newHi = usable & !isLower & tighterUpper(num, den, hi);
-            // Blends with weights exactly 0 or 1 are exact and compile without branches.
-            const float wLo = static_cast<float>(newLo);
-            const float wHi = static_cast<float>(newHi);
-            lo.num = wLo * num + (1.0f - wLo) * lo.num;
-            lo.den = wLo * den + (1.0f - wLo) * lo.den;
-            lo.by = newLo ? j : lo.by;
-            hi.num = wHi * num + (1.0f - wHi) * hi.num;
-            hi.den = wHi * den + (1.0f - wHi) * hi.den;
-            hi.by = newHi ? j : hi.by;
+            if (nd * nd <= parallelScale * norm2[j]) {
+                // Parallel: the whole line satisfies row j (within tolerance) or none of it does.
+                if (active && gap > 0.0f && gap * gap > feas2 * norm2[j]) {
+                    feasible = false;
+                }
+                continue;
+            }
+            const float t = gap / nd;
+            const bool lower = nd > 0.0f;
+            // Rows that cannot bound this end are pushed to -/+ 3e38 arithmetically (a 0-or-1
+            // weight), which GCC keeps branch-free; a ternary here compiles to coin-flip branches.
+            const float notLower = static_cast<float>(!(active & lower));
+            const float notUpper = static_cast<float>(!(active & !lower));
+            const float loCandidate = t - notLower * kInfinity;
+            const float hiCandidate = t + notUpper * kInfinity;
+            loBy = loCandidate > tLo ? j : loBy;
+            tLo = loCandidate > tLo ? loCandidate : tLo;
+            hiBy = hiCandidate < tHi ? j : hiBy;
+            tHi = hiCandidate < tHi ? hiCandidate : tHi;
         }
-        feasible = feasible && !parallelConflict;
-        // Empty interval (lo > hi)? A sliver thinner than the tolerance is a touching vertex.
+        // Empty interval? A sliver thinner than the tolerance is a touching vertex.
         bool sliver = false;
-        if (feasible && lo.num * hi.den > hi.num * lo.den) {
-            const float width = (lo.num / lo.den - hi.num / hi.den) * std::sqrt(n2);  // distance units
-            sliver = width <= tol.feasibility;
+        if (feasible && tLo > tHi) {
+            sliver = (tLo - tHi) * std::sqrt(n2) <= tol.feasibility;  // width in distance units
             feasible = sliver;
         }
         if (!feasible) {
@@ -237,19 +231,17 @@ Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, floa
             continue;
         }
         // Projection of the target onto the line, t* = (target - p0) . d / |d|^2, clamped.
-        const float starNum = (tx - p0x) * dx + (ty - p0y) * dy;
-        float t;
+        const float tStar = ((tx - p0x) * dx + (ty - p0y) * dy) / n2;
+        float t = tStar;
         int boundBy = kNoBound;
         if (sliver) {
-            t = 0.5f * (lo.num / lo.den + hi.num / hi.den);
-        } else if (starNum * lo.den < lo.num * n2) {
-            t = lo.num / lo.den;
-            boundBy = lo.by;
-        } else if (starNum * hi.den > hi.num * n2) {
-            t = hi.num / hi.den;
-            boundBy = hi.by;
-        } else {
-            t = starNum / n2;
+            t = 0.5f * (tLo + tHi);
+        } else if (tStar < tLo) {
+            t = tLo;
+            boundBy = loBy;
+        } else if (tStar > tHi) {
+            t = tHi;
+            boundBy = hiBy;
         }
         x = p0x + t * dx;
         y = p0y + t * dy;
