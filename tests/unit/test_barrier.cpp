@@ -10,6 +10,7 @@
 #include "earshot/math/scalar.hpp"
 
 using earshot::UnicycleState;
+using earshot::Mat2f;
 using earshot::Vec2f;
 namespace cbf = earshot::cbf;
 
@@ -162,4 +163,128 @@ TEST_CASE("at v = 0 the steering column of Lg h2 vanishes (the deadlock pitfall)
     CHECK(e.lgH2.y() == 0.0f);
     CHECK(e.lfH2 == 0.0f);
     CHECK(e.h2 == doctest::Approx(3.0f * e.h1));
+}
+
+// ---- Generic references: walls (capsules) and time-varying (inflating) barriers ----------
+#include <functional>
+
+namespace {
+
+using H1Fn = std::function<double(double x, double y, double t)>;
+
+struct GenericReference {
+    double h1, gx, gy, h2, lfH2, lgA, lgOmega;
+};
+
+// h2 = c1 h1 + dh1/dt along the drift (time included); Lf h2 the drift derivative of h2,
+// Lg h2 its derivatives in v and theta; all by central differences of the double h1.
+GenericReference genericReference(const H1Fn& h, const S& s, double t, double c1) {
+    auto h2 = [&](const S& q, double tq) {
+        const double dx = q.v * std::cos(q.th), dy = q.v * std::sin(q.th);
+        return c1 * h(q.x, q.y, tq) +
+               (h(q.x + kEpsIn * dx, q.y + kEpsIn * dy, tq + kEpsIn) - h(q.x - kEpsIn * dx, q.y - kEpsIn * dy, tq - kEpsIn)) /
+                   (2 * kEpsIn);
+    };
+    GenericReference r{};
+    r.h1 = h(s.x, s.y, t);
+    r.gx = (h(s.x + kEpsOut, s.y, t) - h(s.x - kEpsOut, s.y, t)) / (2 * kEpsOut);
+    r.gy = (h(s.x, s.y + kEpsOut, t) - h(s.x, s.y - kEpsOut, t)) / (2 * kEpsOut);
+    r.h2 = h2(s, t);
+    const double fx = s.v * std::cos(s.th), fy = s.v * std::sin(s.th);
+    S plus = s, minus = s;
+    plus.x += kEpsOut * fx;
+    plus.y += kEpsOut * fy;
+    minus.x -= kEpsOut * fx;
+    minus.y -= kEpsOut * fy;
+    r.lfH2 = (h2(plus, t + kEpsOut) - h2(minus, t - kEpsOut)) / (2 * kEpsOut);
+    plus = s;
+    minus = s;
+    plus.v += kEpsOut;
+    minus.v -= kEpsOut;
+    r.lgA = (h2(plus, t) - h2(minus, t)) / (2 * kEpsOut);
+    plus = s;
+    minus = s;
+    plus.th += kEpsOut;
+    minus.th -= kEpsOut;
+    r.lgOmega = (h2(plus, t) - h2(minus, t)) / (2 * kEpsOut);
+    return r;
+}
+
+void compareGeneric(const cbf::BarrierEvaluation& got, const GenericReference& want, const S& s) {
+    const double gScale = std::hypot(want.gx, want.gy);
+    checkClose(got.h1, want.h1, std::fabs(want.h1), "h1");
+    checkClose(got.gradH1.x(), want.gx, gScale, "dh1/dx");
+    checkClose(got.gradH1.y(), want.gy, gScale, "dh1/dy");
+    checkClose(got.h2, want.h2, std::fabs(want.h2) + gScale, "h2");
+    checkClose(got.lfH2, want.lfH2, std::fabs(want.lfH2) + gScale, "Lf h2");
+    checkClose(got.lgH2.x(), want.lgA, gScale, "Lg h2 [a]");
+    checkClose(got.lgH2.y(), want.lgOmega, gScale * (1 + std::fabs(s.v)), "Lg h2 [omega]");
+}
+
+S randomState(std::mt19937_64& rng, double cx, double cy, double spread) {
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    S s{};
+    s.x = cx + spread * (2 * u01(rng) - 1);
+    s.y = cy + spread * (2 * u01(rng) - 1);
+    s.v = 3.0 * u01(rng) - 1.0;
+    s.th = (2 * u01(rng) - 1) * M_PI;
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("wall (capsule) barrier matches finite differences beside and beyond the segment") {
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (int k = 0; k < 3000; ++k) {
+        const double ax = 4 * u01(rng), ay = 4 * u01(rng);
+        const double bx = ax + 3 * (u01(rng) - 0.5), by = ay + 3 * (u01(rng) - 0.5);
+        const double R = 0.1 + 0.3 * u01(rng);
+        const H1Fn h = [&](double x, double y, double) {
+            // Independent distance to a segment: minimise over the parameter by formula.
+            const double ex = bx - ax, ey = by - ay, l2 = ex * ex + ey * ey;
+            double t = ((x - ax) * ex + (y - ay) * ey) / l2;
+            t = std::min(1.0, std::max(0.0, t));
+            const double qx = ax + t * ex, qy = ay + t * ey;
+            return ((x - qx) * (x - qx) + (y - qy) * (y - qy)) / (R * R) - 1.0;
+        };
+        const S s = randomState(rng, 0.5 * (ax + bx), 0.5 * (ay + by), 2.5);
+        // Skip states within FD reach of the region boundaries, where the Hessian jumps.
+        const double ex = bx - ax, ey = by - ay;
+        const double sPar = ((s.x - ax) * ex + (s.y - ay) * ey) / (ex * ex + ey * ey);
+        if (std::fabs(sPar) < 0.02 || std::fabs(sPar - 1) < 0.02) continue;
+        const cbf::SegmentBarrier seg{Vec2f(float(ax), float(ay)), Vec2f(float(bx), float(by)), float(R)};
+        const UnicycleState state{float(s.x), float(s.y), float(s.v), float(s.th)};
+        const auto g = cbf::geometryOf(seg, state.position());
+        const auto got = cbf::evaluate(g, state, std::cos(float(s.th)), std::sin(float(s.th)), 3.0f, 1.0f);
+        compareGeneric(got, genericReference(h, s, 0.0, 3.0), s);
+    }
+}
+
+TEST_CASE("inflating barriers: the time terms match finite differences in time") {
+    std::mt19937_64 rng(22);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (const bool ellipse : {false, true}) {
+        for (int k = 0; k < 2000; ++k) {
+            const double cx = 2 * u01(rng), cy = 2 * u01(rng);
+            const double r = 0.2 + 0.5 * u01(rng), aspect = ellipse ? 1.8 : 1.0;
+            const double delta0 = 0.2 * u01(rng), w = 2.0 * u01(rng) - 1.0;  // inflation rate, m/s
+            const double phi = ellipse ? (2 * u01(rng) - 1) * M_PI : 0.0;
+            const H1Fn h = [&](double x, double y, double t) {
+                const double A = aspect * r + delta0 + w * t, B = r + delta0 + w * t;
+                const double c = std::cos(phi), sn = std::sin(phi);
+                const double u = (c * (x - cx) + sn * (y - cy)) / A, v = (-sn * (x - cx) + c * (y - cy)) / B;
+                return u * u + v * v - 1.0;
+            };
+            const S s = randomState(rng, cx, cy, 3.0 * r);
+            const float A = float(aspect * r + delta0), B = float(r + delta0);
+            const auto barrier = cbf::makeEllipse(Vec2f(float(cx), float(cy)), A, B, float(phi));
+            Mat2f dQ, d2Q;
+            cbf::ellipseInflationDerivatives(A, B, float(phi), &dQ, &d2Q);
+            const UnicycleState state{float(s.x), float(s.y), float(s.v), float(s.th)};
+            const auto g = cbf::geometryOf(barrier, state.position(), dQ * float(w), d2Q * float(w * w));
+            const auto got = cbf::evaluate(g, state, std::cos(float(s.th)), std::sin(float(s.th)), 3.0f, 1.0f);
+            compareGeneric(got, genericReference(h, s, 0.0, 3.0), s);
+        }
+    }
 }

@@ -127,11 +127,7 @@ HopReport PaperDetector::finishHop() {
         period_.push(rms);
         float fPeak = 0.0f;
         if (period_.size() >= 2 * lagMax_) {
-            fPeak = -1.0f;
-            for (int tau = lagMin_; tau <= lagMax_; ++tau) {
-                const float r = period_.rho(tau);
-                fPeak = r > fPeak ? r : fPeak;
-            }
+            fPeak = period_.maxRho(lagMin_, lagMax_);
         }
         const bool onCondition = snrDb >= config_.snrOnDb && fPeak >= config_.periodOn;
         const bool offCondition = snrDb < config_.snrOffDb && fPeak < config_.periodOff;

@@ -238,7 +238,7 @@ struct RobustConfig {
     float periodHigh = 0.45f;
     // Impulsiveness cue: crest of the 1 ms envelope over a window, smoothed.
     float crestWindowMs = 64.0f;
-    float crestTauMs = 150.0f;
+    float crestTauMs = 60.0f;
     float crestLowDb = 3.9f;
     float crestHighDb = 4.7f;
     // ... and a pulse-shaped envelope period: (rho(T) + rho(T/2)) / 2 is 0 for a sinusoidal

@@ -31,16 +31,18 @@ public:
     [[nodiscard]] bool full() const { return count_ == window_; }
 
     /// Adds a value; the oldest one leaves once the window is full. Values must be finite.
+    /// When full, the sorted view is updated with one shift between the old and the new value's
+    /// positions (short for slowly varying data such as frame levels).
     void push(float value) {
         if (count_ == window_) {
             const float oldest = ring_[static_cast<std::size_t>(head_)];
-            removeSorted(oldest);
+            replaceSorted(oldest, value);
         } else {
             ++count_;
+            insertSorted(value);
         }
         ring_[static_cast<std::size_t>(head_)] = value;
         head_ = head_ + 1 == window_ ? 0 : head_ + 1;
-        insertSorted(value);
     }
 
     /// Median of the window (mean of the two middle values for an even count); 0 when empty.
@@ -80,16 +82,20 @@ private:
         }
         return lo;
     }
-    void removeSorted(float v) {
+    void replaceSorted(float oldValue, float newValue) {
         const int n = sortedCount_;
-        int pos = lowerBound(v, n);
-        if (pos >= n) {
-            pos = n - 1;  // cannot happen for finite values; stays in bounds regardless
+        int pos = lowerBound(oldValue, n);
+        pos = pos >= n ? n - 1 : pos;  // cannot happen for finite values; stays in bounds regardless
+        // Slide the values between the two positions by one and drop the new value in the gap.
+        while (pos + 1 < n && sorted_[static_cast<std::size_t>(pos + 1)] < newValue) {
+            sorted_[static_cast<std::size_t>(pos)] = sorted_[static_cast<std::size_t>(pos + 1)];
+            ++pos;
         }
-        for (int i = pos; i + 1 < n; ++i) {
-            sorted_[static_cast<std::size_t>(i)] = sorted_[static_cast<std::size_t>(i + 1)];
+        while (pos > 0 && sorted_[static_cast<std::size_t>(pos - 1)] > newValue) {
+            sorted_[static_cast<std::size_t>(pos)] = sorted_[static_cast<std::size_t>(pos - 1)];
+            --pos;
         }
-        sortedCount_ = n - 1;
+        sorted_[static_cast<std::size_t>(pos)] = newValue;
     }
     void insertSorted(float v) {
         const int n = sortedCount_;
@@ -191,6 +197,39 @@ public:
         const float num = s.c[static_cast<std::size_t>(tau)] - mean * (a + b) +
                           static_cast<float>(n - tau) * mean * mean;
         return num / denom;
+    }
+
+    /// max rho(tau) over lagMin <= tau <= lagMax (clamped to [1, maxLag]) in O(lagMax): the
+    /// head/tail sums grow with tau instead of being recomputed per lag. -1 if no lag is valid.
+    [[nodiscard]] float maxRho(int lagMin, int lagMax) const {
+        const int n = count_;
+        const int hi = lagMax > maxLag_ ? maxLag_ : lagMax;
+        const int lo = lagMin < 1 ? 1 : lagMin;
+        float best = -1.0f;
+        if (n < 3) {
+            return best;
+        }
+        const Sums& s = live_;
+        const float fn = static_cast<float>(n);
+        const float mean = s.s1 / fn;
+        const float denom = s.s2 - fn * mean * mean;
+        if (!(denom > kFlatRelative * s.s2 + kTinyVariance * fn)) {
+            return lo <= hi ? 0.0f : best;
+        }
+        float head = 0.0f;
+        float tail = 0.0f;
+        for (int tau = 1; tau <= hi && tau + 2 <= n; ++tau) {
+            head += at(tau - 1) - s.ref;
+            tail += at(n - tau) - s.ref;
+            if (tau < lo) {
+                continue;
+            }
+            const float num = s.c[static_cast<std::size_t>(tau)] - mean * ((s.s1 - tail) + (s.s1 - head)) +
+                              static_cast<float>(n - tau) * mean * mean;
+            const float r = num / denom;
+            best = r > best ? r : best;
+        }
+        return best;
     }
 
     /// Value i of the window, 0 = oldest.
