@@ -85,14 +85,14 @@ constexpr int kBoxUpperX = -3;
 constexpr int kBoxLowerY = -4;
 constexpr int kBoxUpperY = -5;
 
-[[nodiscard]] LineRef lineOf(const Problem& p, int index) {
+[[nodiscard]] LineRef lineOf(const ProblemView& p, int index) {
     switch (index) {
         case kBoxLowerX: return {1.0f, 0.0f, p.lower.x()};
         case kBoxUpperX: return {1.0f, 0.0f, p.upper.x()};
         case kBoxLowerY: return {0.0f, 1.0f, p.lower.y()};
         case kBoxUpperY: return {0.0f, 1.0f, p.upper.y()};
         default: {
-            const HalfPlane& r = p.rows[static_cast<unsigned>(index)];
+            const HalfPlane& r = p.rows[index];
             return {r.normal.x(), r.normal.y(), r.offset};
         }
     }
@@ -100,14 +100,9 @@ constexpr int kBoxUpperY = -5;
 
 }  // namespace
 
-float cost(const Problem& problem, const Vec2f& u) {
-    const Vec2f e = u - problem.target;
-    return problem.weight.x() * e.x() * e.x() + problem.weight.y() * e.y() * e.y();
-}
-
 namespace {
 
-Result invalidResult(const Problem& problem) {
+Result invalidResult(const ProblemView& problem) {
     Result result;
     result.status = Status::InvalidInput;
     // Fallback: the clamped target if usable, else the box point nearest zero (if the box is).
@@ -122,7 +117,7 @@ Result invalidResult(const Problem& problem) {
 
 /// The solver proper, in the space where the cost is a plain squared distance to (tx, ty).
 /// rows/box are already scaled; `problem` supplies the unscaled data for vertex refinement.
-Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
+Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
     Result result;
     const bool weighted = sx != 1.0f || sy != 1.0f;
     const float tx = problem.target.x() * sx;
@@ -142,7 +137,7 @@ Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, floa
     std::uint32_t keptMask = 0;  // rows that constrain later lines (not dropped, not zero)
     int lastLine = kNoBound;     // row whose line holds the final point
     int lastBound = kNoBound;    // the row or box side that fixes the point on that line
-    float norm2[kMaxHalfPlanes];  // |n_i|^2, filled as rows are reached
+    float norm2[kMaxSupportedRows];  // |n_i|^2, filled as rows are reached
 
     for (int i = 0; i < m; ++i) {
         const HalfPlane& row = rows[i];
@@ -282,27 +277,28 @@ Result solveScaled(const Problem& problem, const HalfPlane* rows, float sx, floa
 
 }  // namespace
 
-Result solve(const Problem& problem, const Tolerances& tol) {
+Result solve(const ProblemView& problem, const Tolerances& tol) {
     // x - x is 0 for finite x and NaN otherwise: one sum checks all eight numbers at once.
     const float finiteProbe = (problem.target.x() - problem.target.x()) + (problem.target.y() - problem.target.y()) +
                               (problem.weight.x() - problem.weight.x()) + (problem.weight.y() - problem.weight.y()) +
                               (problem.lower.x() - problem.lower.x()) + (problem.lower.y() - problem.lower.y()) +
                               (problem.upper.x() - problem.upper.x()) + (problem.upper.y() - problem.upper.y());
-    const bool valid = (problem.count >= 0) & (problem.count <= kMaxHalfPlanes) & (finiteProbe == 0.0f) &
+    const bool valid = (problem.count >= 0) & (problem.count <= problem.capacity) & (problem.capacity <= kMaxSupportedRows) &
+                       (problem.rows != nullptr) & (finiteProbe == 0.0f) &
                        (problem.weight.x() > 0.0f) & (problem.weight.y() > 0.0f) &
                        (problem.lower.x() <= problem.upper.x()) & (problem.lower.y() <= problem.upper.y());
     if (!valid) {
         return invalidResult(problem);
     }
     if (problem.weight.x() == 1.0f && problem.weight.y() == 1.0f) {
-        return solveScaled(problem, problem.rows.data(), 1.0f, 1.0f, tol);  // the filter's default
+        return solveScaled(problem, problem.rows, 1.0f, 1.0f, tol);  // the filter's default
     }
     // Weighted: z = sqrt(W) u turns the cost into a plain distance; rows scale by 1/sqrt(W).
     const float sx = std::sqrt(problem.weight.x());
     const float sy = std::sqrt(problem.weight.y());
-    HalfPlane scaled[kMaxHalfPlanes];
+    HalfPlane scaled[kMaxSupportedRows];
     for (int i = 0; i < problem.count; ++i) {
-        const HalfPlane& r = problem.rows[static_cast<unsigned>(i)];
+        const HalfPlane& r = problem.rows[i];
         scaled[i] = {Vec2f(r.normal.x() / sx, r.normal.y() / sy), r.offset};
     }
     return solveScaled(problem, scaled, sx, sy, tol);

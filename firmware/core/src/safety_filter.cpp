@@ -14,11 +14,11 @@ void bump(std::uint32_t& counter, std::uint32_t by = 1u) {
 }
 
 [[nodiscard]] bool validInputs(const FilterInputs& in) {
-    if (in.obstacleCount < 0 || in.obstacleCount > kMaxObstacles) {
+    if (in.obstacleCount < 0 || in.obstacleCount > kMaxObstacles || in.wallCount < 0 || in.wallCount > kMaxWalls) {
         return false;
     }
     if (!math::isFinite(in.state) || !math::isFinite(in.goal) || !math::isFinite(in.risk) || in.risk < 0.0f ||
-        in.risk > 1.0f) {
+        in.risk > 1.0f || !math::isFinite(in.riskRate)) {
         return false;
     }
     for (int i = 0; i < in.obstacleCount; ++i) {
@@ -28,9 +28,24 @@ void bump(std::uint32_t& counter, std::uint32_t by = 1u) {
             return false;
         }
     }
+    for (int i = 0; i < in.wallCount; ++i) {
+        const Wall& w = in.walls[static_cast<unsigned>(i)];
+        if (!math::isFinite(w.a) || !math::isFinite(w.b) || !math::isFinite(w.clearanceM) || !(w.clearanceM > 0.0f)) {
+            return false;
+        }
+    }
     return in.mode == BarrierMode::Nominal || in.mode == BarrierMode::Circular ||
            in.mode == BarrierMode::Elliptical;
 }
+
+[[nodiscard]] Vec2f brakingCommand(const UnicycleState& state, float dtS, float aMax) {
+    const float v = state.v;
+    const float brake = math::isFinite(v) && dtS > 0.0f ? -v / dtS : 0.0f;
+    return Vec2f(math::clampFinite(brake, -aMax, aMax), 0.0f);
+}
+
+// Bisection steps for the largest feasible inflation scale: 1/64 of the margin.
+constexpr int kInflationBisections = 6;
 
 }  // namespace
 
@@ -55,89 +70,179 @@ cbf::QuadraticBarrier SafetyFilter::barrierFor(const Obstacle& obstacle, Barrier
     return cbf::makeEllipse(obstacle.center, major, minor, phi);
 }
 
-FilterOutputs SafetyFilter::step(const FilterInputs& in) {
+void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, FilterOutputs& out, RowProblem& problem,
+                            int* order) const {
+    const math::SinCos heading = math::sinCos(in.state.theta);
+    const Vec2f position = in.state.position();
+    const int m = in.obstacleCount;
+    const int walls = in.wallCount;
+    out.barrierCount = m;
+    out.wallCount = walls;
+    out.inflationScale = inflationScale;
+    // Rows in order of criticality (smallest h1 first), so the infeasible fallback drops the
+    // least critical barriers. Insertion sort over at most kMaxRows, bounded.
+    float rowH1[kMaxRows];
+    int n = 0;
+    auto insert = [&](int barrier, float h1, const Vec2f& lg, float rhs) {
+        int k = n++;
+        while (k > 0 && rowH1[k - 1] > h1) {
+            rowH1[k] = rowH1[k - 1];
+            order[k] = order[k - 1];
+            problem.rows[static_cast<unsigned>(k)] = problem.rows[static_cast<unsigned>(k - 1)];
+            --k;
+        }
+        rowH1[k] = h1;
+        order[k] = barrier;
+        problem.rows[static_cast<unsigned>(k)] = qp::HalfPlane{lg, rhs};
+    };
+    for (int i = 0; i < m; ++i) {
+        const Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
+        BarrierReport& report = out.barriers[static_cast<unsigned>(i)];
+        report.dropped = false;
+        const float inflation = o.dBaseM * in.risk * inflationScale;
+        const cbf::QuadraticBarrier barrier = barrierFor(o, in.mode, inflation, params_.aspect, in.goal,
+                                                         &report.semiMajorM, &report.semiMinorM, &report.phiRad);
+        // Inflating at rate w: both semi-axes grow at w, and the barrier's time derivative
+        // joins the constraint (docs/math.md, "time-varying barriers").
+        const float rate = o.dBaseM * in.riskRate * inflationScale;
+        cbf::BarrierGeometry geometry;
+        if (rate != 0.0f) {
+            Mat2f dQ;
+            Mat2f d2Q;
+            cbf::ellipseInflationDerivatives(report.semiMajorM, report.semiMinorM, report.phiRad, &dQ, &d2Q);
+            geometry = cbf::geometryOf(barrier, position, dQ * rate, d2Q * (rate * rate));
+        } else {
+            geometry = cbf::geometryOf(barrier, position);
+        }
+        const cbf::BarrierEvaluation e =
+            cbf::evaluate(geometry, in.state, heading.cos, heading.sin, params_.c1, params_.c2);
+        report.h1 = e.h1;
+        report.h2 = e.h2;
+        report.lgH2 = e.lgH2;
+        report.rhs = e.rhs;
+        insert(i, e.h1, e.lgH2, e.rhs);
+    }
+    for (int i = 0; i < walls; ++i) {
+        const Wall& w = in.walls[static_cast<unsigned>(i)];
+        BarrierReport& report = out.walls[static_cast<unsigned>(i)];
+        report.dropped = false;
+        report.semiMajorM = w.clearanceM;
+        report.semiMinorM = w.clearanceM;
+        report.phiRad = math::atan2(w.b.y() - w.a.y(), w.b.x() - w.a.x());
+        const cbf::BarrierGeometry geometry = cbf::geometryOf(cbf::SegmentBarrier{w.a, w.b, w.clearanceM}, position);
+        const cbf::BarrierEvaluation e =
+            cbf::evaluate(geometry, in.state, heading.cos, heading.sin, params_.c1, params_.c2);
+        report.h1 = e.h1;
+        report.h2 = e.h2;
+        report.lgH2 = e.lgH2;
+        report.rhs = e.rhs;
+        insert(m + i, e.h1, e.lgH2, e.rhs);
+    }
+    problem.count = n;
+}
+
+FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
     FilterOutputs out;
     out.dtS = params_.dtS;
     const control::NominalGains& gains = params_.nominal;
 
     if (!validInputs(in)) {
         // Safe behaviour for bad input: brake within bounds, steer nothing, command a stop.
-        bump(faults_.invalidInput);
         out.status = FilterStatus::InvalidInput;
         out.qpStatus = qp::Status::InvalidInput;
-        const float v = in.state.v;
-        const float brake = math::isFinite(v) && params_.dtS > 0.0f ? -v / params_.dtS : 0.0f;
-        out.u = Vec2f(math::clampFinite(brake, -gains.aMax, gains.aMax), 0.0f);
-        out.uNom = Vec2f::Zero();
+        out.u = brakingCommand(in.state, params_.dtS, gains.aMax);
         out.vCommandMps = 0.0f;
         return out;
     }
 
     out.uNom = control::nominalCommand(in.state, in.goal, gains);
-    const math::SinCos heading = math::sinCos(in.state.theta);
-
-    qp::Problem problem;
+    RowProblem problem;
     problem.target = out.uNom;
     problem.weight = params_.qpWeight;
     problem.lower = Vec2f(-gains.aMax, -gains.omegaMax);
     problem.upper = Vec2f(gains.aMax, gains.omegaMax);
-
-    // Rows in order of criticality (smallest h1 first), so the infeasible fallback drops the
-    // least critical barriers. Insertion sort: m <= 16, bounded.
-    int order[kMaxObstacles];
-    const int m = in.obstacleCount;
-    out.barrierCount = m;
-    for (int i = 0; i < m; ++i) {
-        const Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
-        BarrierReport& report = out.barriers[static_cast<unsigned>(i)];
-        const cbf::QuadraticBarrier barrier =
-            barrierFor(o, in.mode, o.dBaseM * in.risk, params_.aspect, in.goal, &report.semiMajorM,
-                       &report.semiMinorM, &report.phiRad);
-        const cbf::BarrierEvaluation e =
-            cbf::evaluate(barrier, in.state, heading.cos, heading.sin, params_.c1, params_.c2);
-        report.h1 = e.h1;
-        report.h2 = e.h2;
-        report.lgH2 = e.lgH2;
-        report.rhs = e.rhs;
-        int k = i;
-        while (k > 0 && out.barriers[static_cast<unsigned>(order[k - 1])].h1 > e.h1) {
-            order[k] = order[k - 1];
-            --k;
-        }
-        order[k] = i;
-    }
+    int order[kMaxRows];
+    assemble(in, 1.0f, out, problem, order);
 
     if (in.mode == BarrierMode::Nominal) {
-        out.u = out.uNom;
-    } else {
-        problem.count = m;
-        for (int k = 0; k < m; ++k) {
-            const BarrierReport& report = out.barriers[static_cast<unsigned>(order[k])];
-            problem.rows[static_cast<unsigned>(k)] = qp::HalfPlane{report.lgH2, report.rhs};
-        }
-        const qp::Result r = qp::solve(problem, params_.tolerances);
-        out.qpStatus = r.status;
-        out.u = r.u;
-        if (r.status == qp::Status::Infeasible) {
-            out.status = FilterStatus::Infeasible;
-            bump(faults_.infeasible);
-            bump(faults_.droppedRows, static_cast<std::uint32_t>(r.dropped));
-            for (int k = 0; k < m; ++k) {
-                if ((r.droppedMask & (1u << static_cast<unsigned>(k))) != 0u) {
-                    out.barriers[static_cast<unsigned>(order[k])].dropped = true;
+        out.u = out.uNom;  // barriers evaluated for telemetry only
+        out.vCommandMps = in.state.v + out.u.x() * params_.dtS;
+        return out;
+    }
+
+    qp::Result r = qp::solve(problem, params_.tolerances);
+    if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
+        // Relaxation level 1: the physical sizes (and input bounds) stay hard; the inflated
+        // margin gives way, as little as possible: the largest feasible fraction of it.
+        assemble(in, 0.0f, out, problem, order);
+        const qp::Result physical = qp::solve(problem, params_.tolerances);
+        if (physical.status == qp::Status::Optimal) {
+            float feasibleScale = 0.0f;
+            float infeasibleScale = 1.0f;
+            qp::Result best = physical;
+            for (int k = 0; k < kInflationBisections; ++k) {
+                const float mid = 0.5f * (feasibleScale + infeasibleScale);
+                assemble(in, mid, out, problem, order);
+                const qp::Result trial = qp::solve(problem, params_.tolerances);
+                if (trial.status == qp::Status::Optimal) {
+                    feasibleScale = mid;
+                    best = trial;
+                } else {
+                    infeasibleScale = mid;
                 }
             }
-        } else if (r.status == qp::Status::InvalidInput) {
-            // Only reachable through non-finite barrier rows (e.g. overflow at absurd ranges).
-            bump(faults_.invalidInput);
-            out.status = FilterStatus::InvalidInput;
-            const float brake = params_.dtS > 0.0f ? -in.state.v / params_.dtS : 0.0f;
-            out.u = Vec2f(math::clampFinite(brake, -gains.aMax, gains.aMax), 0.0f);
-            out.vCommandMps = 0.0f;
-            return out;
+            assemble(in, feasibleScale, out, problem, order);  // reports match the enforced sizes
+            r = best;
+            out.relaxation = Relaxation::InflationScaled;
+        } else {
+            r = physical;  // level 2: even the physical sizes conflict; drop the least critical
         }
     }
+    out.qpStatus = r.status;
+    out.u = r.u;
+    if (r.status == qp::Status::Infeasible) {
+        out.status = FilterStatus::Infeasible;
+        if (params_.relax) {
+            out.relaxation = Relaxation::RowsDropped;
+        }
+        for (int k = 0; k < problem.count; ++k) {
+            if ((r.droppedMask & (1u << static_cast<unsigned>(k))) != 0u) {
+                const int barrier = order[k];
+                if (barrier < in.obstacleCount) {
+                    out.barriers[static_cast<unsigned>(barrier)].dropped = true;
+                } else {
+                    out.walls[static_cast<unsigned>(barrier - in.obstacleCount)].dropped = true;
+                }
+            }
+        }
+    } else if (r.status == qp::Status::InvalidInput) {
+        // Only reachable through non-finite barrier rows (e.g. overflow at absurd ranges).
+        out.status = FilterStatus::InvalidInput;
+        out.u = brakingCommand(in.state, params_.dtS, gains.aMax);
+        out.vCommandMps = 0.0f;
+        return out;
+    }
     out.vCommandMps = in.state.v + out.u.x() * params_.dtS;
+    return out;
+}
+
+FilterOutputs SafetyFilter::step(const FilterInputs& in) {
+    const FilterOutputs out = evaluate(in);
+    switch (out.status) {
+        case FilterStatus::InvalidInput: bump(faults_.invalidInput); break;
+        case FilterStatus::Infeasible: {
+            bump(faults_.infeasible);
+            std::uint32_t dropped = 0;
+            for (int i = 0; i < out.barrierCount; ++i) dropped += out.barriers[static_cast<unsigned>(i)].dropped ? 1u : 0u;
+            for (int i = 0; i < out.wallCount; ++i) dropped += out.walls[static_cast<unsigned>(i)].dropped ? 1u : 0u;
+            bump(faults_.droppedRows, dropped);
+            break;
+        }
+        case FilterStatus::Ok: break;
+    }
+    if (out.relaxation == Relaxation::InflationScaled) {
+        bump(faults_.inflationScaled);
+    }
     return out;
 }
 

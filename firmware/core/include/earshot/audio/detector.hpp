@@ -231,7 +231,7 @@ struct RobustConfig {
     float snrHighDb = 2.5f;        ///< ... to 1 at snrHighDb (power dB)
     // Periodicity cue: detrended envelope, exponentially weighted autocorrelation, peak prominence.
     float detrendMs = 40.0f;
-    float periodTauMs = 300.0f;
+    float periodTauMs = 200.0f;
     float lagMinMs = 28.0f;        ///< 35.7 Hz
     float lagMaxMs = 72.0f;        ///< 13.9 Hz
     float periodLow = 0.20f;

@@ -16,8 +16,10 @@
 
 namespace earshot::qp {
 
+/// Default capacity of a Problem (the foundation's 16); BasicProblem<N> allows up to 32.
 inline constexpr int kMaxHalfPlanes = EARSHOT_QP_CAPACITY;
-static_assert(kMaxHalfPlanes > 0 && kMaxHalfPlanes <= 32, "dropped-row mask is 32 bits");
+inline constexpr int kMaxSupportedRows = 32;  ///< the dropped-row mask is 32 bits
+static_assert(kMaxHalfPlanes > 0 && kMaxHalfPlanes <= kMaxSupportedRows, "dropped-row mask is 32 bits");
 
 /// Tolerances, all in units of u after row normalisation (distance in the weighted space).
 struct Tolerances {
@@ -34,19 +36,39 @@ struct HalfPlane {
     float offset = 0.0f;
 };
 
-struct Problem {
+template <int Capacity>
+struct BasicProblem {
+    static_assert(Capacity > 0 && Capacity <= kMaxSupportedRows, "at most 32 rows");
     Vec2f target = Vec2f::Zero();       ///< u_nom
     Vec2f weight = Vec2f::Ones();       ///< diagonal of W, each > 0
     Vec2f lower = Vec2f::Constant(-1.0f);
     Vec2f upper = Vec2f::Constant(1.0f);
-    std::array<HalfPlane, kMaxHalfPlanes> rows{};
-    int count = 0;                      ///< rows in use, 0..kMaxHalfPlanes
+    std::array<HalfPlane, Capacity> rows{};
+    int count = 0;                      ///< rows in use, 0..Capacity
 };
+
+using Problem = BasicProblem<kMaxHalfPlanes>;
+
+/// What the solver reads: a problem of any capacity, without copying its rows.
+struct ProblemView {
+    Vec2f target;
+    Vec2f weight;
+    Vec2f lower;
+    Vec2f upper;
+    const HalfPlane* rows;
+    int count;
+    int capacity;
+};
+
+template <int Capacity>
+[[nodiscard]] ProblemView viewOf(const BasicProblem<Capacity>& p) {
+    return ProblemView{p.target, p.weight, p.lower, p.upper, p.rows.data(), p.count, Capacity};
+}
 
 enum class Status : std::uint8_t {
     Optimal,       ///< u is the exact optimum (within tolerances)
     Infeasible,    ///< no u meets every row; u is the documented fallback (see below)
-    InvalidInput,  ///< non-finite data, bad weights, lower > upper or bad count; u is the fallback
+    InvalidInput,  ///< non-finite or huge (> 1e19) data, bad weights, lower > upper or bad count; u is the fallback
 };
 
 /// Result of a solve.
@@ -62,9 +84,17 @@ struct Result {
     int dropped = 0;
 };
 
-[[nodiscard]] Result solve(const Problem& problem, const Tolerances& tolerances = Tolerances{});
+[[nodiscard]] Result solve(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
+
+template <int Capacity>
+[[nodiscard]] Result solve(const BasicProblem<Capacity>& problem, const Tolerances& tolerances = Tolerances{}) {
+    return solve(viewOf(problem), tolerances);
+}
 
 /// Cost (u - target)^T W (u - target), for tests and reports.
-[[nodiscard]] float cost(const Problem& problem, const Vec2f& u);
+[[nodiscard]] inline float cost(const ProblemView& problem, const Vec2f& u) {
+    const Vec2f e = u - problem.target;
+    return problem.weight.x() * e.x() * e.x() + problem.weight.y() * e.y() * e.y();
+}
 
 }  // namespace earshot::qp

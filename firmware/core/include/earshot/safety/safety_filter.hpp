@@ -15,8 +15,14 @@
 
 namespace earshot::safety {
 
+#ifndef EARSHOT_MAX_WALLS
+#define EARSHOT_MAX_WALLS 16
+#endif
+
 inline constexpr int kMaxObstacles = EARSHOT_MAX_OBSTACLES;
-static_assert(kMaxObstacles <= qp::kMaxHalfPlanes, "one QP row per obstacle");
+inline constexpr int kMaxWalls = EARSHOT_MAX_WALLS;
+inline constexpr int kMaxRows = kMaxObstacles + kMaxWalls;  ///< one QP row per barrier
+static_assert(kMaxRows <= qp::kMaxSupportedRows, "one QP row per obstacle and wall");
 
 enum class BarrierMode : std::uint8_t {
     Nominal,     ///< no filter: u = u_nom
@@ -31,6 +37,14 @@ struct Obstacle {
     float dBaseM = 0.0f;   ///< inflation at full risk (z = 1), >= 0
 };
 
+/// A wall segment a-b kept at a clearance (robot radius plus half the wall's thickness). Walls
+/// are barriers too (capsules, cbf::SegmentBarrier) but are never inflated by risk.
+struct Wall {
+    Vec2f a = Vec2f::Zero();
+    Vec2f b = Vec2f::Zero();
+    float clearanceM = 0.1f;  ///< > 0
+};
+
 struct FilterParams {
     float c1 = 3.0f;
     float c2 = 1.0f;
@@ -39,6 +53,9 @@ struct FilterParams {
     control::NominalGains nominal{};
     Vec2f qpWeight = Vec2f::Ones();  ///< diag(W) of the QP cost
     qp::Tolerances tolerances{};
+    /// Never-infeasible relaxation chain (docs/safety.md). Off: the paper's filter, whose only
+    /// fallback is the QP's (least critical rows dropped).
+    bool relax = false;
 };
 
 struct FilterInputs {
@@ -48,12 +65,24 @@ struct FilterInputs {
     int obstacleCount = 0;
     BarrierMode mode = BarrierMode::Elliptical;
     float risk = 0.0f;  ///< audio risk z in [0, 1]: inflation d = dBase * z for every obstacle
+    /// dz/dt [1/s] over the coming tick (a rate-limited inflation, InflationGovernor). Non-zero
+    /// adds the barrier's time derivative to the constraint, so inflating stays a CBF.
+    float riskRate = 0.0f;
+    std::array<Wall, kMaxWalls> walls{};
+    int wallCount = 0;
 };
 
 enum class FilterStatus : std::uint8_t {
     Ok,            ///< QP optimal (or mode Nominal)
     Infeasible,    ///< QP infeasible: least-critical rows dropped (qp::Result semantics)
     InvalidInput,  ///< non-finite or out-of-range input: braking command, no steering
+};
+
+/// Which level of the relaxation chain produced u (FilterParams::relax; docs/safety.md).
+enum class Relaxation : std::uint8_t {
+    None,              ///< every barrier at its full (inflated) size
+    InflationScaled,   ///< inflation scaled down to inflationScale (< 1) for this tick
+    RowsDropped,       ///< physical sizes, and even those infeasible: least critical rows dropped
 };
 
 /// Per-barrier report (index matches the obstacle index in the inputs).
@@ -75,6 +104,10 @@ struct FilterOutputs {
     qp::Status qpStatus = qp::Status::Optimal;
     std::array<BarrierReport, kMaxObstacles> barriers{};
     int barrierCount = 0;
+    std::array<BarrierReport, kMaxWalls> walls{};  ///< wall barriers (semi-axes: the clearance)
+    int wallCount = 0;
+    Relaxation relaxation = Relaxation::None;
+    float inflationScale = 1.0f;  ///< fraction of the requested inflation actually enforced
     float vCommandMps = 0.0f;    ///< v + a dt, for robots that take first-order commands
     float dtS = 0.1f;            ///< period the velocity command is meant for
 };
@@ -84,6 +117,7 @@ struct FilterFaults {
     std::uint32_t invalidInput = 0;
     std::uint32_t infeasible = 0;
     std::uint32_t droppedRows = 0;
+    std::uint32_t inflationScaled = 0;  ///< ticks the relaxation chain scaled the inflation down
 };
 
 class SafetyFilter {
@@ -96,6 +130,10 @@ public:
     /// omega = 0, vCommand = 0, and is counted.
     [[nodiscard]] FilterOutputs step(const FilterInputs& inputs);
 
+    /// The same computation as step() without touching the fault counters (for look-ahead,
+    /// e.g. the inflation governor probing a candidate rate).
+    [[nodiscard]] FilterOutputs evaluate(const FilterInputs& inputs) const;
+
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] const FilterFaults& faults() const { return faults_; }
 
@@ -106,6 +144,12 @@ public:
                                                          float* semiMinorM, float* phiRad);
 
 private:
+    using RowProblem = qp::BasicProblem<kMaxRows>;
+    /// Evaluates every barrier at `inflationScale` of the requested inflation into out's
+    /// reports and the QP rows (most critical first); order maps rows to barriers.
+    void assemble(const FilterInputs& in, float inflationScale, FilterOutputs& out, RowProblem& problem,
+                  int* order) const;
+
     FilterParams params_;
     FilterFaults faults_{};
 };
