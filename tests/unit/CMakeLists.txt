@@ -16,3 +16,5 @@ add_test(NAME core_purity_negative_control
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/purity_negative
                  -P ${PROJECT_SOURCE_DIR}/tools/cmake/check_core_purity.cmake)
 set_tests_properties(core_purity_negative_control PROPERTIES WILL_FAIL TRUE)
+earshot_add_doctest(NAME unit_beyond SOURCES test_beyond.cpp LIBS earshot_core EMBEDDED)
+set_source_files_properties(test_beyond.cpp PROPERTIES COMPILE_OPTIONS "-O2")

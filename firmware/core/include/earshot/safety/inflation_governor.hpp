@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Safe risk inflation: turns the detector's 0/1 risk into an inflation that changes at a bounded
+// rate and only grows while the robot stays inside the growing barrier's safe set, so switching
+// the jackhammer on never makes the filter infeasible for a safe robot nor puts it inside the
+// inflated margin (docs/safety.md).
+#include <cstdint>
+
+#include "earshot/safety/safety_filter.hpp"
+
+namespace earshot::safety {
+
+struct GovernorParams {
+    float maxRiskRatePerS = 2.0f;  ///< |dz/dt| bound: 0 -> 1 in 0.5 s
+    float dtS = 0.1f;              ///< control period
+};
+
+/// What to feed SafetyFilter this tick: FilterInputs::risk and ::riskRate.
+struct RiskCommand {
+    float risk = 0.0f;
+    float riskRate = 0.0f;
+    bool held = false;  ///< growth slowed or stopped because the robot is too close
+};
+
+class InflationGovernor {
+public:
+    explicit InflationGovernor(const GovernorParams& params = GovernorParams{}) : params_(params) {}
+
+    /// targetRisk: the detector's z (0 or 1; clamped to [0, 1], NaN counts as 1: assume risk).
+    /// inputs: this tick's filter inputs (risk fields ignored). Probes the filter (evaluate(),
+    /// no side effects) for at most four candidate rates. Shrinking is always allowed.
+    RiskCommand update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter);
+
+    [[nodiscard]] float risk() const { return risk_; }
+    [[nodiscard]] std::uint32_t heldTicks() const { return heldTicks_; }
+    void reset(float risk = 0.0f) { risk_ = risk; }
+
+private:
+    GovernorParams params_;
+    float risk_ = 0.0f;
+    std::uint32_t heldTicks_ = 0;
+};
+
+}  // namespace earshot::safety

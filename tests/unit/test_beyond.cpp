@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: MIT
+// Beyond the paper: walls as barriers, the relaxation chain and safe (governed) risk inflation,
+// including adversarial jackhammer switching next to obstacles at speed.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "earshot/safety/inflation_governor.hpp"
+#include "earshot/safety/safety_filter.hpp"
+#include "unicycle_reference.hpp"
+
+using earshot::UnicycleState;
+using earshot::Vec2f;
+namespace safety = earshot::safety;
+
+namespace {
+
+double segmentDistance(const safety::Wall& w, double x, double y) {
+    const double ex = w.b.x() - w.a.x(), ey = w.b.y() - w.a.y();
+    double t = ((x - w.a.x()) * ex + (y - w.a.y()) * ey) / (ex * ex + ey * ey);
+    t = std::min(1.0, std::max(0.0, t));
+    return std::hypot(x - (w.a.x() + t * ex), y - (w.a.y() + t * ey));
+}
+
+double ellipseH1(const Vec2f& c, double A, double B, double phi, double x, double y) {
+    const double dx = x - c.x(), dy = y - c.y();
+    const double u = (std::cos(phi) * dx + std::sin(phi) * dy) / A;
+    const double w = (-std::sin(phi) * dx + std::cos(phi) * dy) / B;
+    return u * u + w * w - 1.0;
+}
+
+}  // namespace
+
+TEST_CASE("walls are barriers: a robot aimed through a wall never crosses it") {
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<double> u01(0, 1);
+    double minClearance = 1e9;
+    for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
+        for (int trial = 0; trial < 40; ++trial) {
+            safety::SafetyFilter filter;
+            safety::FilterInputs in;
+            in.mode = mode;
+            // A 4 m x 3 m room; the goal lies outside it, beyond a wall.
+            const float c = 0.15f;
+            in.wallCount = 4;
+            in.walls[0] = {Vec2f(0, 0), Vec2f(4, 0), c};
+            in.walls[1] = {Vec2f(4, 0), Vec2f(4, 3), c};
+            in.walls[2] = {Vec2f(4, 3), Vec2f(0, 3), c};
+            in.walls[3] = {Vec2f(0, 3), Vec2f(0, 0), c};
+            in.goal = Vec2f(float(-2 + 8 * u01(rng)), trial % 2 ? -2.0f : 5.0f);
+            reference::State s{0.5 + 3 * u01(rng), 0.5 + 2 * u01(rng), 0.0, 2 * M_PI * u01(rng)};
+            for (int k = 0; k < 300; ++k) {
+                in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
+                const auto out = filter.step(in);
+                REQUIRE(out.status == safety::FilterStatus::Ok);
+                for (int j = 0; j < 100; ++j) {
+                    s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
+                    for (int w = 0; w < in.wallCount; ++w) {
+                        minClearance = std::min(minClearance, segmentDistance(in.walls[static_cast<unsigned>(w)], s.x, s.y));
+                    }
+                }
+            }
+        }
+    }
+    MESSAGE("minimum distance to a wall: " << minClearance << " m (clearance 0.15 m)");
+    CHECK(minClearance >= 0.15 - 1e-4);
+}
+
+TEST_CASE("relaxation chain: an abrupt inflation is scaled back instead of failing") {
+    safety::FilterParams params;
+    safety::FilterInputs in;
+    in.mode = safety::BarrierMode::Circular;
+    in.goal = Vec2f(5, 0);
+    in.obstacleCount = 1;
+    in.obstacles[0] = {Vec2f(1.0f, 0.0f), 0.4f, 0.5f};
+    in.state = UnicycleState{0.35f, 0.0f, 0.5f, 0.0f};  // 0.25 m outside the physical radius, closing
+    in.risk = 1.0f;                                      // margin suddenly 0.5 m: robot inside it
+
+    safety::SafetyFilter paperFilter(params);
+    const auto paper = paperFilter.step(in);
+    CHECK(paper.status == safety::FilterStatus::Infeasible);
+
+    params.relax = true;
+    safety::SafetyFilter relaxed(params);
+    const auto out = relaxed.step(in);
+    CHECK(out.status == safety::FilterStatus::Ok);
+    CHECK(out.relaxation == safety::Relaxation::InflationScaled);
+    CHECK(out.inflationScale >= 0.0f);
+    CHECK(out.inflationScale < 1.0f);
+    CHECK(relaxed.faults().inflationScaled == 1);
+    // The command satisfies the physical-radius barrier (recomputed without inflation).
+    auto physicalIn = in;
+    physicalIn.risk = 0.0f;
+    const auto phys = relaxed.evaluate(physicalIn);
+    const auto& row = phys.barriers[0];
+    CHECK(row.lgH2.dot(out.u) >= row.rhs - 1e-4f);
+    // ... and the scaled margin reported is the one enforced.
+    CHECK(out.barriers[0].semiMinorM == doctest::Approx(0.4 + 0.5 * out.inflationScale).epsilon(1e-5));
+}
+
+TEST_CASE("relaxation chain, last level: physically infeasible rows are dropped, least critical first") {
+    safety::FilterParams params;
+    params.relax = true;
+    safety::SafetyFilter filter(params);
+    safety::FilterInputs in;
+    in.mode = safety::BarrierMode::Circular;
+    in.state = UnicycleState{0, 0, 0.0f, 0};
+    in.goal = Vec2f(5, 0);
+    in.obstacleCount = 2;
+    in.obstacles[0] = {Vec2f(-0.3f, 0.0f), 0.5f, 0.1f};
+    in.obstacles[1] = {Vec2f(0.25f, 0.0f), 0.5f, 0.1f};
+    in.risk = 1.0f;
+    const auto out = filter.step(in);
+    CHECK(out.status == safety::FilterStatus::Infeasible);
+    CHECK(out.relaxation == safety::Relaxation::RowsDropped);
+    CHECK(out.inflationScale == 0.0f);
+    CHECK(out.barriers[0].dropped);
+    CHECK_FALSE(out.barriers[1].dropped);
+}
+
+namespace {
+
+struct SwitchingStats {
+    double minPhysicalH1 = 1e9;
+    double minInflatedH1 = 1e9;
+    long infeasible = 0;
+    long relaxed = 0;
+    long steps = 0;
+};
+
+// Obstacles right beside the path, robot at speed, jackhammer toggling adversarially: ON
+// whenever the robot is closest to an obstacle, OFF otherwise, plus random flips.
+void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st) {
+    std::mt19937_64 rng(governed ? 41 : 42);
+    std::uniform_real_distribution<double> u01(0, 1);
+    safety::FilterParams params;
+    params.nominal.vDesMps = 1.0f;
+    params.relax = true;
+    for (int trial = 0; trial < 40; ++trial) {
+        safety::SafetyFilter filter(params);
+        safety::InflationGovernor governor(safety::GovernorParams{4.0f, params.dtS});
+        safety::FilterInputs in;
+        in.mode = mode;
+        in.goal = Vec2f(10, 0);
+        in.obstacleCount = 3;
+        for (int i = 0; i < 3; ++i) {
+            in.obstacles[static_cast<unsigned>(i)] = {Vec2f(float(2.5 + 2.5 * i), float((u01(rng) - 0.5) * 1.2)),
+                                                      float(0.3 + 0.2 * u01(rng)), 0.3f};
+        }
+        reference::State s{0.0, (u01(rng) - 0.5) * 0.5, 0.0, 0.0};
+        float z = 0.0f;
+        for (int k = 0; k < 250; ++k) {
+            in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
+            in.risk = 0.0f;
+            in.riskRate = 0.0f;
+            const auto probe = filter.evaluate(in);
+            double nearest = 1e9;
+            for (int i = 0; i < 3; ++i) nearest = std::min(nearest, double(probe.barriers[static_cast<unsigned>(i)].h1));
+            const float detector = (nearest < 1.0 || u01(rng) < 0.2) ? 1.0f : 0.0f;
+            if (governed) {
+                const auto cmd = governor.update(detector, in, filter);
+                in.risk = cmd.risk;
+                in.riskRate = cmd.riskRate;
+            } else {
+                in.risk = detector;  // the paper: r + d_base z, switched instantly
+            }
+            const auto out = filter.step(in);
+            ++st.steps;
+            if (out.status != safety::FilterStatus::Ok) ++st.infeasible;
+            if (out.relaxation != safety::Relaxation::None) ++st.relaxed;
+            for (int j = 0; j < 100; ++j) {
+                s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
+                const double zNow = in.risk + in.riskRate * 0.001 * (j + 1);
+                for (int i = 0; i < 3; ++i) {
+                    const auto& o = in.obstacles[static_cast<unsigned>(i)];
+                    const auto& b = out.barriers[static_cast<unsigned>(i)];
+                    const double delta = o.dBaseM * zNow;
+                    const double major = mode == safety::BarrierMode::Elliptical ? 1.8 * o.radiusM : o.radiusM;
+                    st.minPhysicalH1 = std::min(st.minPhysicalH1, ellipseH1(o.center, major, o.radiusM, b.phiRad, s.x, s.y));
+                    st.minInflatedH1 = std::min(
+                        st.minInflatedH1, ellipseH1(o.center, major + delta, o.radiusM + delta, b.phiRad, s.x, s.y));
+                }
+            }
+            z = in.risk;
+        }
+        (void)z;
+    }
+}
+
+}  // namespace
+
+TEST_CASE("governed inflation under adversarial switching: never infeasible, never inside a margin") {
+    for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
+        SwitchingStats governed;
+        runAdversarial(true, mode, governed);
+        SwitchingStats instant;
+        runAdversarial(false, mode, instant);
+        const std::string name = mode == safety::BarrierMode::Circular ? "circular" : "elliptical";
+        MESSAGE(name << " governed: min h1 physical " << governed.minPhysicalH1 << ", inflated "
+                     << governed.minInflatedH1 << ", infeasible " << governed.infeasible << ", relaxed "
+                     << governed.relaxed << " of " << governed.steps);
+        MESSAGE(name << " instant (paper): min h1 physical " << instant.minPhysicalH1 << ", inflated "
+                     << instant.minInflatedH1 << ", infeasible " << instant.infeasible << ", relaxed "
+                     << instant.relaxed << " of " << instant.steps);
+        CHECK(governed.minPhysicalH1 >= -1e-3);
+        CHECK(governed.minInflatedH1 >= -1e-3);
+        CHECK(governed.infeasible == 0);
+        CHECK(governed.relaxed == 0);
+        // Negative control: switching the margin instantly does put the robot inside it.
+        CHECK(instant.minInflatedH1 < -0.05);
+    }
+}
+
+TEST_CASE("governor: NaN target assumes risk, shrinking is immediate-rate, growth bounded") {
+    safety::SafetyFilter filter;
+    safety::InflationGovernor governor(safety::GovernorParams{2.0f, 0.1f});
+    safety::FilterInputs in;
+    in.goal = Vec2f(5, 0);  // no obstacles: growth always safe
+    auto cmd = governor.update(1.0f, in, filter);
+    CHECK(cmd.risk == 0.0f);
+    CHECK(cmd.riskRate == doctest::Approx(2.0));
+    cmd = governor.update(NAN, in, filter);
+    CHECK(cmd.risk == doctest::Approx(0.2));
+    for (int k = 0; k < 10; ++k) cmd = governor.update(1.0f, in, filter);
+    CHECK(governor.risk() == doctest::Approx(1.0));
+    cmd = governor.update(0.0f, in, filter);
+    CHECK(cmd.riskRate == doctest::Approx(-2.0));
+    CHECK(governor.risk() == doctest::Approx(0.8));
+}
