@@ -17,7 +17,8 @@ void bump(std::uint32_t& counter, std::uint32_t by = 1u) {
     if (in.obstacleCount < 0 || in.obstacleCount > kMaxObstacles || in.wallCount < 0 || in.wallCount > kMaxWalls) {
         return false;
     }
-    if (!math::isFinite(in.state) || !math::isFinite(in.goal) || !math::isFinite(in.risk) || in.risk < 0.0f ||
+    if (!math::isFinite(in.state) || !math::isFinite(in.goal) || !math::isFinite(in.steerTarget) ||
+        !math::isFinite(in.risk) || in.risk < 0.0f ||
         in.risk > 1.0f || !math::isFinite(in.riskRate)) {
         return false;
     }
@@ -155,7 +156,7 @@ FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
         return out;
     }
 
-    out.uNom = control::nominalCommand(in.state, in.goal, gains);
+    out.uNom = control::nominalCommand(in.state, in.steerOverride ? in.steerTarget : in.goal, gains);
     RowProblem problem;
     problem.target = out.uNom;
     problem.weight = params_.qpWeight;

@@ -60,7 +60,11 @@ struct FilterParams {
 
 struct FilterInputs {
     UnicycleState state{};
-    Vec2f goal = Vec2f::Zero();  ///< current target waypoint
+    Vec2f goal = Vec2f::Zero();  ///< current target waypoint (aligns the ellipses)
+    /// When set, the nominal command steers to steerTarget instead of goal (an escape sub-goal
+    /// from DeadlockResolver); the barriers stay aligned to the waypoint, so they do not turn.
+    bool steerOverride = false;
+    Vec2f steerTarget = Vec2f::Zero();
     std::array<Obstacle, kMaxObstacles> obstacles{};
     int obstacleCount = 0;
     BarrierMode mode = BarrierMode::Elliptical;
