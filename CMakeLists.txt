@@ -24,7 +24,12 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tests)
   add_subdirectory(tools/bench)
 else()
+  # Cross build (mcu-* presets): hal/mps2 (added by hal/) builds the firmware ELFs and their
+  # ctest gates; tests/pil builds the host side of the processor-in-the-loop test.
   enable_testing()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/pil/CMakeLists.txt)
+    add_subdirectory(tests/pil)
+  endif()
 endif()
 
 # firmware/core must stay pure: it may not link anything from hal/ or sim_host/.

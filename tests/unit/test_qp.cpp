@@ -299,6 +299,13 @@ TEST_CASE("qp degenerate cases") {
         p = unitBox();
         p.count = qp::kMaxHalfPlanes + 1;
         CHECK(qp::solve(p).status == qp::Status::InvalidInput);
+        // Found by fuzz_qp: a huge finite target overflowed the line projection to NaN.
+        p = unitBox();
+        p.target = Vec2f(-1.7e38f, -2.0e38f);
+        p.count = 1;
+        p.rows[0] = {Vec2f(12.0f, 12.0f), 12.0f};
+        r = qp::solve(p);
+        CHECK(r.status == qp::Status::InvalidInput);
         p = unitBox();
         p.weight = Vec2f(0, 1);
         CHECK(qp::solve(p).status == qp::Status::InvalidInput);

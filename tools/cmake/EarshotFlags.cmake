@@ -3,6 +3,12 @@
 # (FMA fusion) is off everywhere and math functions never touch errno (lets sqrt inline).
 add_compile_options(-ffp-contract=off -fno-math-errno)
 
+option(EARSHOT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang++ only)" OFF)
+if(EARSHOT_FUZZ)
+  # Coverage instrumentation for everything the fuzzers reach; the fuzzer main links only into them.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 if(EARSHOT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

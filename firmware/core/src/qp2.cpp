@@ -205,8 +205,8 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
             const bool lower = nd > 0.0f;
             // Rows that cannot bound this end are pushed to -/+ 3e38 arithmetically (a 0-or-1
             // weight), which GCC keeps branch-free; a ternary here compiles to coin-flip branches.
-            const float notLower = static_cast<float>(!(active & lower));
-            const float notUpper = static_cast<float>(!(active & !lower));
+            const float notLower = static_cast<float>(!(active && lower));
+            const float notUpper = static_cast<float>(!(active && !lower));
             const float loCandidate = t - notLower * kInfinity;
             const float hiCandidate = t + notUpper * kInfinity;
             loBy = loCandidate > tLo ? j : loBy;
@@ -240,6 +240,10 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
         }
         x = p0x + t * dx;
         y = p0y + t * dy;
+        if (!(x - x == 0.0f && y - y == 0.0f)) {
+            // Overflow: the data lie outside the range the solver computes in (docs/qp.md).
+            return invalidResult(problem);
+        }
         keptMask |= bit;
         lastLine = i;
         lastBound = boundBy;
@@ -283,10 +287,16 @@ Result solve(const ProblemView& problem, const Tolerances& tol) {
                               (problem.weight.x() - problem.weight.x()) + (problem.weight.y() - problem.weight.y()) +
                               (problem.lower.x() - problem.lower.x()) + (problem.lower.y() - problem.lower.y()) +
                               (problem.upper.x() - problem.upper.x()) + (problem.upper.y() - problem.upper.y());
-    const bool valid = (problem.count >= 0) & (problem.count <= problem.capacity) & (problem.capacity <= kMaxSupportedRows) &
-                       (problem.rows != nullptr) & (finiteProbe == 0.0f) &
-                       (problem.weight.x() > 0.0f) & (problem.weight.y() > 0.0f) &
-                       (problem.lower.x() <= problem.upper.x()) & (problem.lower.y() <= problem.upper.y());
+    // Magnitudes above 1e18 would overflow products inside the solve: treat them as invalid.
+    constexpr float kRange = 1e18f;
+    const bool inRange = std::fabs(problem.target.x()) <= kRange && std::fabs(problem.target.y()) <= kRange &&
+                         std::fabs(problem.lower.x()) <= kRange && std::fabs(problem.lower.y()) <= kRange &&
+                         std::fabs(problem.upper.x()) <= kRange && std::fabs(problem.upper.y()) <= kRange &&
+                         problem.weight.x() <= kRange && problem.weight.y() <= kRange;
+    const bool valid = inRange && problem.count >= 0 && problem.count <= problem.capacity &&
+                       problem.capacity <= kMaxSupportedRows && problem.rows != nullptr && finiteProbe == 0.0f &&
+                       problem.weight.x() > 0.0f && problem.weight.y() > 0.0f &&
+                       problem.lower.x() <= problem.upper.x() && problem.lower.y() <= problem.upper.y();
     if (!valid) {
         return invalidResult(problem);
     }

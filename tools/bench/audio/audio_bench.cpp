@@ -36,7 +36,8 @@ std::vector<float> makeSignal(int rate, double seconds) {
 }
 
 struct Result {
-    double nsPerAudioSecond = 0;
+    double nsPerAudioSecond = 0;     // median pass
+    double minNsPerAudioSecond = 0;  // fastest pass (least disturbed by other load)
     double onFraction = 0;
 };
 
@@ -64,6 +65,7 @@ Result measure(const Config& cfg, const std::vector<float>& x, int rate, int pas
     const double audioSeconds = double(x.size()) / rate;
     Result r;
     r.nsPerAudioSecond = perPass[perPass.size() / 2] / audioSeconds;
+    r.minNsPerAudioSecond = perPass.front() / audioSeconds;
     r.onFraction = hops > 0 ? double(on) / double(hops) : 0.0;
     return r;
 }
@@ -83,9 +85,10 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     const int core = bench::pinToCore();
-    std::printf("audio_bench: %s, pinned to core %d, %.0f s of audio per pass, %d passes (median), %d ms frames\n",
+    std::printf("audio_bench: %s, pinned to core %d, %.0f s of audio per pass, %d passes (median and min), %d ms frames\n",
                 bench::machineDescription().c_str(), core, seconds, passes, frameMs);
-    std::printf("%-8s %-8s %16s %14s %12s\n", "rate_hz", "detector", "us_per_audio_s", "x_real_time", "on_frac");
+    std::printf("%-8s %-8s %16s %16s %14s %12s\n", "rate_hz", "detector", "us_per_audio_s", "min_us_per_s",
+                "x_real_time", "on_frac");
     for (int rate : rates) {
         const auto x = makeSignal(rate, seconds);
         const int frame = rate * frameMs / 1000;
@@ -103,8 +106,8 @@ int main(int argc, char** argv) {
             Result r;
         } rows[] = {{"paper", rp}, {"robust", rr}, {"energy", re}};
         for (const auto& row : rows) {
-            std::printf("%-8d %-8s %16.1f %14.0f %12.3f\n", rate, row.name, row.r.nsPerAudioSecond / 1000.0,
-                        1e9 / row.r.nsPerAudioSecond, row.r.onFraction);
+            std::printf("%-8d %-8s %16.1f %16.1f %14.0f %12.3f\n", rate, row.name, row.r.nsPerAudioSecond / 1000.0,
+                        row.r.minNsPerAudioSecond / 1000.0, 1e9 / row.r.nsPerAudioSecond, row.r.onFraction);
         }
     }
     std::printf("target: <= 200 us per second of 16 kHz audio (>= 5000x real time)\n");

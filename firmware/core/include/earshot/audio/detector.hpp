@@ -8,7 +8,7 @@
 //   RobustDetector - the product default; fixes the paper detector's weaknesses.
 //   EnergyDetector - a plain energy threshold with hysteresis (evaluation baseline only).
 //
-// Fail-safe (all three): a hop that contains a NaN/Inf sample or samples that never arrived
+// Fail-safe (all three): a hop that contains a NaN/Inf (or beyond +-64) sample or samples that never arrived
 // (noteMissing) is a fault hop: it is counted (faultCount) and flagged in its report, and it is
 // left out of the analysis. Once faults have lasted faultTimeoutMs without a break, the output
 // is forced ON (the safety filter assumes risk) and stays ON until valid audio has flowed for
@@ -28,6 +28,9 @@ inline constexpr int kMaxFloorValues = 2048;
 inline constexpr int kMaxPeriodFrames = 512;
 inline constexpr int kMaxLagHops = 64;
 inline constexpr float kInt16Scale = 1.0f / 32768.0f;
+/// Samples beyond +-64 full scale are not audio (and their squares could overflow the sums):
+/// they are treated like NaN (a fault hop).
+inline constexpr float kMaxAbsSample = 64.0f;
 
 struct HopReport {              // emitted once per hop
     std::uint64_t endSample;    ///< samples consumed (incl. missing ones) since reset(), at hop end
@@ -179,7 +182,7 @@ private:
         }
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
-            if (!math::isFinite(x)) {
+            if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
                 hopInvalid_ = true;
                 x = 0.0f;
             }
@@ -298,7 +301,7 @@ private:
         }
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
-            if (!math::isFinite(x)) {
+            if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
                 hopInvalid_ = true;
                 x = 0.0f;
             }
@@ -426,7 +429,7 @@ private:
         }
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
-            if (!math::isFinite(x)) {
+            if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
                 hopInvalid_ = true;
                 x = 0.0f;
             }

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/app/control_loop.hpp"
+
+#include "earshot/math/scalar.hpp"
+
+namespace earshot::app {
+
+namespace {
+
+void bump(std::uint32_t& counter) {
+    if (counter != 0xffffffffu) {
+        ++counter;
+    }
+}
+
+std::uint32_t elapsedUs(std::uint64_t fromUs, std::uint64_t toUs) {
+    if (toUs <= fromUs) {
+        return 0u;
+    }
+    const std::uint64_t d = toUs - fromUs;
+    return d > 0xffffffffull ? 0xffffffffu : static_cast<std::uint32_t>(d);
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, const hal::Clock& execClock,
+                         hal::OdometrySource& odometry, hal::ActuatorSink& actuator,
+                         hal::Telemetry* telemetry)
+    : config_(config),
+      clock_(clock),
+      execClock_(execClock),
+      odometry_(odometry),
+      actuator_(actuator),
+      telemetry_(telemetry),
+      filter_(config.filter) {
+    const int waypointCount = config_.waypointCount < 0 ? 0 : config_.waypointCount;
+    (void)tracker_.load(config_.waypoints.data(), waypointCount, config_.reachToleranceM);
+    inputs_.obstacles = config_.obstacles;
+    inputs_.obstacleCount = config_.obstacleCount;
+    inputs_.mode = config_.mode;
+}
+
+void ControlLoop::brake(float speedMps) {
+    const float dtS = config_.filter.dtS > 0.0f ? config_.filter.dtS : 0.1f;
+    const float aMax = config_.filter.nominal.aMax;
+    const float v = math::isFinite(speedMps) ? speedMps : 0.0f;
+    outputs_ = safety::FilterOutputs{};
+    outputs_.u = Vec2f(math::clampFinite(-v / dtS, -aMax, aMax), 0.0f);
+    outputs_.uNom = outputs_.u;
+    outputs_.vCommandMps = 0.0f;
+    outputs_.dtS = dtS;
+}
+
+TickOutcome ControlLoop::tick(float risk) {
+    const std::uint64_t startUs = clock_.nowUs();
+    const std::uint64_t execStartUs = execClock_.nowUs();
+    if (ticks_ > 0) {
+        const std::uint32_t intervalUs = elapsedUs(lastStartUs_, startUs);
+        stats_.period.add(intervalUs);
+        if (static_cast<std::uint64_t>(intervalUs) * 2u > static_cast<std::uint64_t>(config_.periodUs) * 3u) {
+            bump(stats_.slips);
+        }
+    }
+    lastStartUs_ = startUs;
+
+    // Risk: anything outside [0, 1] is a fault; assume the hazard is present (full margin).
+    if (!(risk >= 0.0f && risk <= 1.0f)) {
+        bump(faults_.riskInvalid);
+        risk = 1.0f;
+    }
+    risk_ = risk;
+
+    hal::OdomSample odom{};
+    const hal::Status odomStatus = odometry_.read(odom);
+    bool usable = false;
+    switch (odomStatus) {
+        case hal::Status::Ok:
+        case hal::Status::Overrun:
+            if (!odom.valid || !math::isFinite(odom.state)) {
+                bump(faults_.odomInvalid);
+            } else if (elapsedUs(odom.timestampUs, startUs) > config_.odomMaxAgeUs) {
+                bump(faults_.odomStale);
+            } else {
+                usable = true;
+            }
+            break;
+        case hal::Status::Stale: bump(faults_.odomStale); break;
+        case hal::Status::Invalid: bump(faults_.odomInvalid); break;
+        case hal::Status::NotReady: bump(faults_.odomNotReady); break;
+        case hal::Status::Error: bump(faults_.odomError); break;
+    }
+
+    TickOutcome outcome = TickOutcome::Filtered;
+    if (!usable) {
+        brake(lastGoodSpeedMps_);
+        outcome = TickOutcome::Braked;
+    } else {
+        lastGoodSpeedMps_ = odom.state.v;
+        const bool done = tracker_.update(odom.state.position());
+        if (done) {
+            brake(odom.state.v);
+            outcome = TickOutcome::GoalReached;
+        } else {
+            inputs_.state = odom.state;
+            inputs_.goal = tracker_.current();
+            inputs_.risk = risk;
+            outputs_ = filter_.step(inputs_);
+            if (outputs_.status == safety::FilterStatus::InvalidInput) {
+                bump(faults_.filterInvalid);
+            } else if (outputs_.status == safety::FilterStatus::Infeasible) {
+                bump(faults_.filterInfeasible);
+            }
+        }
+    }
+
+    command_.accelMps2 = outputs_.u.x();
+    command_.omegaRadps = outputs_.u.y();
+    command_.velocityMps = outputs_.vCommandMps;
+    command_.timestampUs = startUs;
+    if (actuator_.write(command_) != hal::Status::Ok) {
+        bump(faults_.actuatorError);
+    }
+
+    if (telemetry_ != nullptr) {
+        hal::TelemetryRecord record{};
+        record.timeUs = startUs;
+        record.tick = ticks_;
+        record.state = odom.state;
+        record.risk = risk;
+        record.waypointIndex = tracker_.index();
+        record.filter = &outputs_;
+        if (telemetry_->publish(record) != hal::Status::Ok) {
+            bump(faults_.telemetryDropped);
+        }
+    }
+
+    const std::uint32_t execUs = elapsedUs(execStartUs, execClock_.nowUs());
+    stats_.execution.add(execUs);
+    if (execUs > config_.periodUs) {
+        bump(stats_.overruns);
+    }
+    bump(ticks_);
+    return outcome;
+}
+
+}  // namespace earshot::app

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+#include "hal_host/csv_telemetry.hpp"
+
+#include <cstdio>
+
+namespace hal::host {
+
+CsvTelemetry::CsvTelemetry(const std::string& path, int barrierCount)
+    : path_(path), tmpPath_(path + ".tmp"), barrierCount_(barrierCount < 0 ? 0 : barrierCount) {
+    file_ = std::fopen(tmpPath_.c_str(), "w");
+    if (file_ == nullptr) {
+        return;
+    }
+    std::fputs("t_s,x,y,v,theta,a_nom,omega_nom,a,omega,z", file_);
+    for (int i = 0; i < barrierCount_; ++i) {
+        std::fprintf(file_, ",h1_%d,h2_%d,lg_a_%d,lg_omega_%d,rhs_%d", i, i, i, i, i);
+    }
+    std::fputc('\n', file_);
+}
+
+CsvTelemetry::~CsvTelemetry() {
+    if (file_ != nullptr) {
+        std::fclose(file_);
+        std::remove(tmpPath_.c_str());
+    }
+}
+
+Status CsvTelemetry::publish(const TelemetryRecord& r) {
+    if (file_ == nullptr || r.filter == nullptr) {
+        return Status::Error;
+    }
+    const auto& f = *r.filter;
+    const double tS = static_cast<double>(r.timeUs) * 1e-6;
+    int n = std::fprintf(file_, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tS,
+                         static_cast<double>(r.state.x), static_cast<double>(r.state.y),
+                         static_cast<double>(r.state.v), static_cast<double>(r.state.theta),
+                         static_cast<double>(f.uNom.x()), static_cast<double>(f.uNom.y()),
+                         static_cast<double>(f.u.x()), static_cast<double>(f.u.y()),
+                         static_cast<double>(r.risk));
+    for (int i = 0; i < barrierCount_ && n >= 0; ++i) {
+        if (i < f.barrierCount) {
+            const auto& b = f.barriers[static_cast<std::size_t>(i)];
+            n = std::fprintf(file_, ",%.9g,%.9g,%.9g,%.9g,%.9g", static_cast<double>(b.h1),
+                             static_cast<double>(b.h2), static_cast<double>(b.lgH2.x()),
+                             static_cast<double>(b.lgH2.y()), static_cast<double>(b.rhs));
+        } else {
+            n = std::fputs(",,,,,", file_);  // no barrier this tick (nominal mode, braking)
+        }
+    }
+    if (n < 0 || std::fputc('\n', file_) == EOF) {
+        failed_ = true;
+        return Status::Error;
+    }
+    return Status::Ok;
+}
+
+bool CsvTelemetry::finish() {
+    if (file_ == nullptr) {
+        return false;
+    }
+    const bool closedOk = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (failed_ || !closedOk || std::rename(tmpPath_.c_str(), path_.c_str()) != 0) {
+        std::remove(tmpPath_.c_str());
+        return false;
+    }
+    return true;
+}
+
+}  // namespace hal::host

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The controllers a study can run, by name. Add a row to kControllers to add one.
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "earshot/safety/safety_filter.hpp"
+
+namespace sim {
+
+struct ControllerSpec {
+    std::string_view name;   ///< command-line and JSON name
+    std::string_view label;  ///< table row, as in the paper
+    earshot::safety::BarrierMode mode;
+    bool usesAudio;          ///< label gets "(audio)" when the scenario has audio, else "(static)"
+};
+
+inline constexpr std::array<ControllerSpec, 3> kControllers{{
+    {"nominal", "Nominal Control", earshot::safety::BarrierMode::Nominal, false},
+    {"circular", "Circular CBF", earshot::safety::BarrierMode::Circular, true},
+    {"elliptical", "Elliptical CBF", earshot::safety::BarrierMode::Elliptical, true},
+}};
+
+/// Index into kControllers, or -1.
+[[nodiscard]] int findController(std::string_view name);
+
+/// "all" or a comma-separated list of names -> indices (in kControllers order, no duplicates).
+/// False with a message naming the bad entry.
+[[nodiscard]] bool parseControllers(std::string_view list, std::vector<int>& out, std::string& error);
+
+/// The table label of a controller for a scenario with or without audio.
+[[nodiscard]] std::string controllerLabel(int index, bool scenarioHasAudio);
+
+}  // namespace sim

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// A simulation scenario, read from TOML (docs/scenarios.md gives every key, its unit and default).
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sim {
+
+struct Point {
+    double x = 0.0;
+    double y = 0.0;
+};
+
+struct Wall {
+    Point from;
+    Point to;
+};
+
+struct ObstacleSpec {
+    Point center;
+    double radiusM = 0.5;  ///< physical radius
+    double dBaseM = 0.0;   ///< margin added at full audio risk (z = 1)
+};
+
+struct ControllerParams {  // defaults: the paper's table 1
+    double c1 = 3.0;
+    double c2 = 1.0;
+    double dtS = 0.1;
+    double vDesMps = 0.5;
+    double k1 = 1.0;
+    double k2 = 1.0;
+    double aMax = 2.5;
+    double omegaMax = 1.0;
+    double aspect = 1.8;
+};
+
+enum class AudioKind { None, File, Timeline };
+enum class AudioRender { Synthetic, Ideal };
+
+struct AudioSpec {
+    AudioKind kind = AudioKind::None;
+    // kind File
+    std::string file;        ///< resolved against the scenario's directory
+    double offsetS = 0.0;    ///< recording time played at simulated t = 0
+    // kind Timeline
+    std::vector<std::pair<double, double>> onIntervalsS;  ///< jackhammer ON [start, end)
+    AudioRender render = AudioRender::Synthetic;
+    int sampleRateHz = 16000;
+    double snrDb = 20.0;       ///< synthetic: jackhammer RMS over background RMS (power dB)
+    double blowRateHz = 20.0;  ///< synthetic: blows per second
+    unsigned long long seed = 1;
+};
+
+struct MetricParams {
+    double deadlockSpeedMps = 0.02;
+    double deadlockTimeS = 2.0;
+    double wallContactDistanceM = 0.0;  ///< contact when the robot centre is this close (or crosses)
+    int substeps = 20;                  ///< plant sub-intervals per tick at which metrics are sampled
+    /// Violation time counts signed distances below -tolerance: the float32 filter holds a
+    /// deadlocked robot on its barrier's zero level to within a few ulps (~1e-7 m at 5 m).
+    double violationToleranceM = 1e-6;
+};
+
+enum class PlantIntegrator { Exact, SemiImplicitEuler };
+
+struct Scenario {
+    std::string path;  ///< file it was read from
+    std::string name;
+    std::string description;
+    double arenaWidthM = 10.0;   ///< along x
+    double arenaHeightM = 5.5;   ///< along y
+    bool boundaryWalls = true;
+    std::vector<Wall> walls;     ///< including the boundary when boundaryWalls
+    std::vector<ObstacleSpec> obstacles;
+    double startX = 0.0;
+    double startY = 0.0;
+    double startThetaRad = 0.0;
+    double startVMps = 0.0;
+    std::vector<Point> waypoints;
+    double reachToleranceM = 0.25;
+    double timeLimitS = 60.0;
+    ControllerParams controller;
+    double perturbationFactor = 2.0;  ///< centres shift by U(-f r, f r) per axis per trial
+    AudioSpec audio;
+    MetricParams metrics;
+    PlantIntegrator integrator = PlantIntegrator::Exact;  ///< [plant] integrator
+};
+
+/// Reads and validates a scenario. On failure returns false and sets `error` to one line
+/// "FILE:LINE: what is wrong" (LINE omitted when the file itself cannot be read).
+[[nodiscard]] bool loadScenario(const std::string& path, Scenario& out, std::string& error);
+
+/// Same, from text (for tests); `path` is only used in messages and to resolve audio files.
+[[nodiscard]] bool parseScenario(const std::string& text, const std::string& path, Scenario& out,
+                                 std::string& error);
+
+}  // namespace sim

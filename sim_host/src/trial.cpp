@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: MIT
+#include "sim/trial.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "earshot/app/control_loop.hpp"
+#include "hal_host/clocks.hpp"
+#include "hal_host/csv_telemetry.hpp"
+#include "hal_host/simulated_plant.hpp"
+#include "sim/rng.hpp"
+
+namespace sim {
+namespace {
+
+double segmentDistance(double px, double py, const Wall& w) {
+    const double dx = w.to.x - w.from.x;
+    const double dy = w.to.y - w.from.y;
+    const double len2 = dx * dx + dy * dy;
+    double t = len2 > 0.0 ? ((px - w.from.x) * dx + (py - w.from.y) * dy) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double ex = w.from.x + t * dx - px;
+    const double ey = w.from.y + t * dy - py;
+    return std::sqrt(ex * ex + ey * ey);
+}
+
+double cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
+
+/// Proper or touching intersection of the path segment p0-p1 with a wall.
+bool crosses(double x0, double y0, double x1, double y1, const Wall& w) {
+    const double d1 = cross(w.to.x - w.from.x, w.to.y - w.from.y, x0 - w.from.x, y0 - w.from.y);
+    const double d2 = cross(w.to.x - w.from.x, w.to.y - w.from.y, x1 - w.from.x, y1 - w.from.y);
+    const double d3 = cross(x1 - x0, y1 - y0, w.from.x - x0, w.from.y - y0);
+    const double d4 = cross(x1 - x0, y1 - y0, w.to.x - x0, w.to.y - y0);
+    if (d1 == 0.0 && d2 == 0.0) {
+        // Collinear: overlapping bounding boxes mean contact.
+        return std::max(x0, x1) >= std::min(w.from.x, w.to.x) && std::min(x0, x1) <= std::max(w.from.x, w.to.x) &&
+               std::max(y0, y1) >= std::min(w.from.y, w.to.y) && std::min(y0, y1) <= std::max(w.from.y, w.to.y);
+    }
+    return d1 * d2 <= 0.0 && d3 * d4 <= 0.0;
+}
+
+/// Time within a sub-interval of length h where a linearly interpolated signed distance is < 0.
+double negativeTime(double d0, double d1, double h) {
+    if (d0 < 0.0 && d1 < 0.0) {
+        return h;
+    }
+    if (d0 >= 0.0 && d1 >= 0.0) {
+        return 0.0;
+    }
+    const double neg = d0 < 0.0 ? -d0 : -d1;
+    return h * neg / (std::fabs(d0) + std::fabs(d1));
+}
+
+}  // namespace
+
+std::uint32_t periodUs(const Scenario& scenario) {
+    return static_cast<std::uint32_t>(std::llround(scenario.controller.dtS * 1e6));
+}
+
+int tickBudget(const Scenario& scenario) {
+    return static_cast<int>(std::floor(scenario.timeLimitS / scenario.controller.dtS + 1e-9));
+}
+
+std::vector<ObstacleSpec> perturbObstacles(const Scenario& scenario, std::uint64_t seed) {
+    Rng rng(seed);
+    std::vector<ObstacleSpec> out = scenario.obstacles;
+    const double f = scenario.perturbationFactor;
+    for (auto& o : out) {
+        o.center.x += rng.uniform(-f * o.radiusM, f * o.radiusM);
+        o.center.y += rng.uniform(-f * o.radiusM, f * o.radiusM);
+    }
+    return out;
+}
+
+TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
+                      earshot::safety::BarrierMode mode, const std::vector<float>& z,
+                      hal::host::CsvTelemetry* telemetry) {
+    using earshot::Vec2f;
+    namespace app = earshot::app;
+    const auto& c = sc.controller;
+
+    app::LoopConfig config;
+    config.filter.c1 = static_cast<float>(c.c1);
+    config.filter.c2 = static_cast<float>(c.c2);
+    config.filter.dtS = static_cast<float>(c.dtS);
+    config.filter.aspect = static_cast<float>(c.aspect);
+    config.filter.nominal.k1 = static_cast<float>(c.k1);
+    config.filter.nominal.k2 = static_cast<float>(c.k2);
+    config.filter.nominal.vDesMps = static_cast<float>(c.vDesMps);
+    config.filter.nominal.aMax = static_cast<float>(c.aMax);
+    config.filter.nominal.omegaMax = static_cast<float>(c.omegaMax);
+    config.mode = mode;
+    config.obstacleCount = static_cast<int>(obstacles.size());
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+        config.obstacles[i].center = Vec2f(static_cast<float>(obstacles[i].center.x), static_cast<float>(obstacles[i].center.y));
+        config.obstacles[i].radiusM = static_cast<float>(obstacles[i].radiusM);
+        config.obstacles[i].dBaseM = static_cast<float>(obstacles[i].dBaseM);
+    }
+    config.waypointCount = static_cast<int>(sc.waypoints.size());
+    for (std::size_t i = 0; i < sc.waypoints.size(); ++i) {
+        config.waypoints[i] = Vec2f(static_cast<float>(sc.waypoints[i].x), static_cast<float>(sc.waypoints[i].y));
+    }
+    config.reachToleranceM = static_cast<float>(sc.reachToleranceM);
+    config.periodUs = periodUs(sc);
+    config.odomMaxAgeUs = 2 * config.periodUs;
+
+    hal::host::SimClock clock;
+    hal::host::WallClock wall;
+    hal::host::PlantState start;
+    start.x = sc.startX;
+    start.y = sc.startY;
+    start.v = sc.startVMps;
+    start.theta = sc.startThetaRad;
+    hal::host::SimulatedPlant plant(start, clock, sc.metrics.substeps,
+                                    sc.integrator == PlantIntegrator::Exact ? hal::host::Integrator::Exact
+                                                                            : hal::host::Integrator::SemiImplicitEuler);
+    app::ControlLoop loop(config, clock, wall, plant, plant, telemetry);
+
+    TrialMetrics m;
+    const double inf = std::numeric_limits<double>::infinity();
+    m.minSignedDistanceM = inf;
+    m.minSignedDistanceInflatedM = inf;
+
+    double zNow = 0.0;
+    // Signed distances at a point: min over obstacles, physical and inflated.
+    auto distances = [&](double x, double y, double& phys, double& infl) {
+        phys = inf;
+        infl = inf;
+        for (const auto& o : obstacles) {
+            const double dx = x - o.center.x;
+            const double dy = y - o.center.y;
+            const double d = std::sqrt(dx * dx + dy * dy);
+            phys = std::min(phys, d - o.radiusM);
+            infl = std::min(infl, d - (o.radiusM + o.dBaseM * zNow));
+        }
+    };
+    const double contactM = sc.metrics.wallContactDistanceM;
+    const double tol = sc.metrics.violationToleranceM;
+    std::vector<bool> inContact(sc.walls.size(), false);
+    auto wallCheck = [&](double x0, double y0, double x1, double y1) {
+        for (std::size_t w = 0; w < sc.walls.size(); ++w) {
+            const bool touching = segmentDistance(x1, y1, sc.walls[w]) <= contactM || crosses(x0, y0, x1, y1, sc.walls[w]);
+            if (touching && !inContact[w]) {
+                ++m.wallContacts;
+            }
+            inContact[w] = touching;
+        }
+    };
+
+    double prevPhys = 0.0;
+    double prevInfl = 0.0;
+    double prevX = start.x;
+    double prevY = start.y;
+    if (!obstacles.empty()) {
+        zNow = z.empty() ? 0.0 : static_cast<double>(z[0]);
+        distances(start.x, start.y, prevPhys, prevInfl);
+        m.minSignedDistanceM = prevPhys;
+        m.minSignedDistanceInflatedM = prevInfl;
+    }
+
+    const int ticks = tickBudget(sc);
+    const double dtS = c.dtS;
+    const std::uint32_t period = config.periodUs;
+    double stillS = 0.0;
+    bool done = false;
+    int k = 0;
+    for (; k <= ticks; ++k) {
+        const float risk = static_cast<std::size_t>(k) < z.size() ? z[static_cast<std::size_t>(k)] : 0.0f;
+        const app::TickOutcome outcome = loop.tick(risk);
+        const auto& out = loop.lastOutputs();
+        if (out.status == earshot::safety::FilterStatus::Infeasible) {
+            ++m.qpInfeasibleSteps;
+        } else if (out.status == earshot::safety::FilterStatus::InvalidInput) {
+            ++m.invalidInputSteps;
+        }
+        if (outcome == app::TickOutcome::GoalReached) {
+            done = true;
+            break;
+        }
+        // Deadlock: sampled at ticks on the true speed.
+        if (std::fabs(plant.state().v) < sc.metrics.deadlockSpeedMps) {
+            stillS += dtS;
+            if (stillS >= sc.metrics.deadlockTimeS - 1e-9 && !m.deadlock) {
+                m.deadlock = true;
+                m.deadlockStartS = k * dtS - stillS + dtS;
+            }
+        } else {
+            stillS = 0.0;
+        }
+        if (k == ticks) {
+            break;  // time limit: no integration past it
+        }
+        zNow = risk;
+        const double h = dtS / sc.metrics.substeps;
+        plant.advance(dtS, [&](double /*tS*/, const hal::host::PlantState& s, double /*travelled*/) {
+            if (!obstacles.empty()) {
+                double phys = 0.0;
+                double infl = 0.0;
+                distances(s.x, s.y, phys, infl);
+                m.minSignedDistanceM = std::min(m.minSignedDistanceM, phys);
+                m.minSignedDistanceInflatedM = std::min(m.minSignedDistanceInflatedM, infl);
+                m.violationTimeS += negativeTime(prevPhys + tol, phys + tol, h);
+                m.violationTimeInflatedS += negativeTime(prevInfl + tol, infl + tol, h);
+                prevPhys = phys;
+                prevInfl = infl;
+            }
+            wallCheck(prevX, prevY, s.x, s.y);
+            prevX = s.x;
+            prevY = s.y;
+        });
+        clock.advance(period);
+        // The inflated margin jumps with z at the next tick; restart its interpolation there.
+        if (!obstacles.empty() && static_cast<std::size_t>(k + 1) < z.size() && z[static_cast<std::size_t>(k + 1)] != risk) {
+            zNow = z[static_cast<std::size_t>(k + 1)];
+            double phys = 0.0;
+            distances(plant.state().x, plant.state().y, phys, prevInfl);
+            m.minSignedDistanceInflatedM = std::min(m.minSignedDistanceInflatedM, prevInfl);
+        }
+    }
+    m.success = done;
+    m.ticks = loop.tickCount();
+    m.completionTimeS = static_cast<double>(k) * dtS;
+    m.pathLengthM = plant.pathLengthM();
+    m.waypointsReached = loop.tracker().index();
+    const auto& goal = sc.waypoints.back();
+    m.finalGoalDistanceM = std::hypot(plant.state().x - goal.x, plant.state().y - goal.y);
+    m.execMaxUs = loop.stats().execution.maxUs();
+    m.execMeanUs = static_cast<double>(loop.stats().execution.meanUs());
+    if (obstacles.empty()) {
+        m.minSignedDistanceM = 0.0;
+        m.minSignedDistanceInflatedM = 0.0;
+    }
+    return m;
+}
+
+}  // namespace sim

@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// The firmware control loop over fake ports: fault handling, goal handling, statistics, no heap.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "earshot/app/control_loop.hpp"
+#include "earshot/app/loop_stats.hpp"
+
+namespace {
+
+class FakeClock final : public hal::Clock {
+public:
+    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_; }
+    std::uint64_t nowUs_ = 0;
+};
+
+class FakeOdometry final : public hal::OdometrySource {
+public:
+    [[nodiscard]] hal::Status read(hal::OdomSample& out) override {
+        if (status == hal::Status::Ok || status == hal::Status::Invalid) {
+            out = sample;
+        }
+        return status;
+    }
+    hal::Status status = hal::Status::Ok;
+    hal::OdomSample sample{};
+};
+
+class FakeActuator final : public hal::ActuatorSink {
+public:
+    [[nodiscard]] hal::Status write(const hal::ActuatorCommand& c) override {
+        last = c;
+        ++writes;
+        return status;
+    }
+    hal::ActuatorCommand last{};
+    int writes = 0;
+    hal::Status status = hal::Status::Ok;
+};
+
+class CountingTelemetry final : public hal::Telemetry {
+public:
+    [[nodiscard]] hal::Status publish(const hal::TelemetryRecord& r) override {
+        ++records;
+        lastRisk = r.risk;
+        hadFilter = r.filter != nullptr;
+        return hal::Status::Ok;
+    }
+    int records = 0;
+    float lastRisk = -1.0f;
+    bool hadFilter = false;
+};
+
+earshot::app::LoopConfig makeConfig() {
+    earshot::app::LoopConfig c;
+    c.mode = earshot::safety::BarrierMode::Circular;
+    c.obstacleCount = 1;
+    c.obstacles[0].center = earshot::Vec2f(3.0f, 0.0f);
+    c.obstacles[0].radiusM = 0.4f;
+    c.obstacles[0].dBaseM = 0.2f;
+    c.waypointCount = 1;
+    c.waypoints[0] = earshot::Vec2f(8.0f, 0.0f);
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("odometry faults brake without steering and are counted by kind") {
+    FakeClock clock;
+    FakeOdometry odom;
+    FakeActuator act;
+    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, nullptr);
+    odom.sample.valid = true;
+    odom.sample.state.v = 0.5f;
+    odom.sample.state.theta = 0.3f;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Filtered);
+    CHECK(act.last.omegaRadps != 0.0f);  // steering towards the goal
+
+    clock.nowUs_ = 100000;
+    odom.status = hal::Status::NotReady;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    // Brake on the last good speed: a = -v/dt clamped to a_max, no steering, speed command 0.
+    CHECK(act.last.accelMps2 == doctest::Approx(-2.5f));
+    CHECK(act.last.omegaRadps == 0.0f);
+    CHECK(act.last.velocityMps == 0.0f);
+    CHECK(loop.faults().odomNotReady == 1);
+
+    clock.nowUs_ = 200000;
+    odom.status = hal::Status::Ok;
+    odom.sample.timestampUs = 0;  // 200 ms old: stale only beyond odomMaxAgeUs = 200 ms
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Filtered);
+    clock.nowUs_ = 300000;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odomStale == 1);
+
+    odom.sample.timestampUs = 300000;
+    odom.sample.state.x = NAN;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odomInvalid == 1);
+    odom.sample.state.x = 0.0f;
+    odom.sample.valid = false;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odomInvalid == 2);
+    odom.status = hal::Status::Error;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odomError == 1);
+    CHECK(act.writes == 7);
+}
+
+TEST_CASE("invalid risk means full margin; the inflated barrier is what the filter used") {
+    FakeClock clock;
+    FakeOdometry odom;
+    FakeActuator act;
+    CountingTelemetry tel;
+    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, &tel);
+    odom.sample.valid = true;
+    odom.sample.state.x = 1.0f;
+    (void)loop.tick(NAN);
+    CHECK(loop.faults().riskInvalid == 1);
+    CHECK(loop.lastRisk() == 1.0f);
+    CHECK(tel.lastRisk == 1.0f);
+    CHECK(tel.hadFilter);
+    // h1 of the circle of radius r + d = 0.6 at distance 2: (2/0.6)^2 - 1.
+    CHECK(loop.lastOutputs().barriers[0].h1 == doctest::Approx(4.0f / 0.36f - 1.0f).epsilon(1e-5));
+    (void)loop.tick(2.0f);
+    CHECK(loop.faults().riskInvalid == 2);
+    (void)loop.tick(0.0f);
+    CHECK(loop.faults().riskInvalid == 2);
+    CHECK(loop.lastOutputs().barriers[0].h1 == doctest::Approx(4.0f / 0.16f - 1.0f).epsilon(1e-5));
+    CHECK(tel.records == 3);
+}
+
+TEST_CASE("reaching the last waypoint brakes and reports GoalReached; actuator errors are counted") {
+    FakeClock clock;
+    FakeOdometry odom;
+    FakeActuator act;
+    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, nullptr);
+    odom.sample.valid = true;
+    odom.sample.state.x = 7.9f;
+    odom.sample.state.v = 0.1f;
+    act.status = hal::Status::Error;
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::GoalReached);
+    CHECK(act.last.accelMps2 == doctest::Approx(-1.0f));
+    CHECK(loop.faults().actuatorError == 1);
+}
+
+TEST_CASE("loop statistics: Welford mean and variance match a two-pass double computation") {
+    earshot::app::DurationStats stats;
+    std::vector<double> xs;
+    std::uint32_t seed = 12345u;
+    for (int i = 0; i < 10000; ++i) {
+        seed = seed * 1664525u + 1013904223u;
+        const std::uint32_t x = 900u + (seed >> 22);  // 900..1923 us
+        stats.add(x);
+        xs.push_back(x);
+    }
+    double mean = 0.0;
+    for (const double x : xs) mean += x;
+    mean /= static_cast<double>(xs.size());
+    double var = 0.0;
+    for (const double x : xs) var += (x - mean) * (x - mean);
+    var /= static_cast<double>(xs.size() - 1);
+    CHECK(static_cast<double>(stats.meanUs()) == doctest::Approx(mean).epsilon(1e-4));
+    CHECK(static_cast<double>(stats.varianceUs2()) == doctest::Approx(var).epsilon(1e-3));
+    CHECK(stats.count() == 10000u);
+    CHECK(stats.minUs() >= 900u);
+    CHECK(stats.maxUs() <= 1923u);
+}
+
+TEST_CASE("overruns and slips are counted from the clocks") {
+    FakeClock clock;
+    FakeClock exec;
+    FakeOdometry odom;
+    FakeActuator act;
+    earshot::app::ControlLoop loop(makeConfig(), clock, exec, odom, act, nullptr);
+    odom.sample.valid = true;
+    (void)loop.tick(0.0f);
+    clock.nowUs_ = 100000;
+    (void)loop.tick(0.0f);
+    clock.nowUs_ = 260000;  // 160 ms after the previous start: a slip
+    (void)loop.tick(0.0f);
+    CHECK(loop.stats().slips == 1);
+    CHECK(loop.stats().period.count() == 2);
+    CHECK(loop.stats().period.maxUs() == 160000u);
+    CHECK(loop.stats().overruns == 0);
+}
+
+TEST_CASE("a control tick allocates nothing") {
+    FakeClock clock;
+    FakeOdometry odom;
+    FakeActuator act;
+    CountingTelemetry tel;
+    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, &tel);
+    odom.sample.valid = true;
+    odom.sample.state.v = 0.4f;
+    alloc_count::Scope scope;
+    for (int i = 0; i < 100; ++i) {
+        clock.nowUs_ += 100000;
+        odom.sample.timestampUs = clock.nowUs_;
+        odom.sample.state.x += 0.04f;
+        (void)loop.tick(i % 2 == 0 ? 0.0f : 1.0f);
+    }
+    CHECK(scope.counts().total() == 0u);
+}

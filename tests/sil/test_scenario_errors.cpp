@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+// Every scenario error is one line naming the file and, where there is one, the line.
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "sil_support.hpp"
+
+namespace {
+
+std::string errorOf(const std::string& text) {
+    sim::Scenario s;
+    std::string error;
+    const bool ok = sim::parseScenario(text, "/tmp/bad.toml", s, error);
+    CHECK_FALSE(ok);
+    CHECK(error.find('\n') == std::string::npos);
+    return error;
+}
+
+const char* kMinimal = "[route]\nwaypoints = [[1.0, 2.0]]\n";
+
+}  // namespace
+
+TEST_CASE("a minimal scenario parses with the paper's defaults") {
+    sim::Scenario s;
+    std::string error;
+    REQUIRE(sim::parseScenario(kMinimal, "/tmp/min.toml", s, error));
+    CHECK(s.name == "min");
+    CHECK(s.controller.c1 == 3.0);
+    CHECK(s.controller.aspect == 1.8);
+    CHECK(s.perturbationFactor == 2.0);
+    CHECK(s.walls.size() == 4);
+}
+
+TEST_CASE("unknown key: file, line and the key") {
+    const std::string e = errorOf(std::string(kMinimal) + "\n[controller]\nc1 = 3.0\ngain = 2\n");
+    CHECK(e.rfind("/tmp/bad.toml:6: unknown key 'controller.gain'", 0) == 0);
+    const std::string top = errorOf(std::string("colour = \"red\"\n") + kMinimal);
+    CHECK(top.rfind("/tmp/bad.toml:1: unknown key 'colour'", 0) == 0);
+    const std::string nested = errorOf(std::string(kMinimal) + "[[obstacles]]\ncenter = [1, 1]\nradius = 0.3\n");
+    CHECK(nested.rfind("/tmp/bad.toml:5: unknown key 'obstacles.radius'", 0) == 0);
+}
+
+TEST_CASE("wrong type: file, line, the key and the type found") {
+    const std::string e = errorOf(std::string(kMinimal) + "[controller]\ndt_s = \"fast\"\n");
+    CHECK(e == "/tmp/bad.toml:4: 'controller.dt_s' must be a number, not a string");
+    const std::string p = errorOf("[route]\nwaypoints = [[1.0, 2.0, 3.0]]\n");
+    CHECK(p.rfind("/tmp/bad.toml:2: 'route.waypoints[0]' must be a point [x, y]", 0) == 0);
+    const std::string b = errorOf(std::string(kMinimal) + "[arena]\nboundary_walls = 1\n");
+    CHECK(b == "/tmp/bad.toml:4: 'arena.boundary_walls' must be true or false, not an integer");
+}
+
+TEST_CASE("out-of-range values and TOML syntax errors name the line") {
+    CHECK(errorOf(std::string(kMinimal) + "[[obstacles]]\ncenter = [1, 1]\nradius_m = -0.3\n")
+              .rfind("/tmp/bad.toml:3: obstacles.radius_m must be > 0", 0) == 0);
+    CHECK(errorOf("[route\nwaypoints = 1\n").rfind("/tmp/bad.toml:1: ", 0) == 0);
+    CHECK(errorOf("[arena]\nwidth_m = 3\n").find("missing table [route]") != std::string::npos);
+}
+
+TEST_CASE("missing files: the scenario itself, and an audio file it names") {
+    sim::Scenario s;
+    std::string error;
+    CHECK_FALSE(sim::loadScenario("/nonexistent/scenario.toml", s, error));
+    CHECK(error == "/nonexistent/scenario.toml: cannot open scenario file");
+    const std::string e = errorOf(std::string(kMinimal) + "[audio]\nfile = \"no-such.wav\"\n");
+    CHECK(e == "/tmp/bad.toml:4: audio file '/tmp/no-such.wav' cannot be opened");
+}
