@@ -12,7 +12,8 @@ namespace {
 [[nodiscard]] bool growthIsSafe(FilterInputs probe, float risk, float rate, float dtS, const SafetyFilter& filter) {
     probe.risk = risk;
     probe.riskRate = rate;
-    const FilterOutputs now = filter.evaluate(probe);
+    FilterOutputs now;  // one scratch output for both probes (it is 1.3 KB)
+    filter.evaluate(probe, now);
     if (now.status != FilterStatus::Ok || now.relaxation != Relaxation::None) {
         return false;
     }
@@ -24,9 +25,9 @@ namespace {
     }
     probe.risk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
     probe.riskRate = 0.0f;
-    const FilterOutputs next = filter.evaluate(probe);
-    for (int i = 0; i < next.barrierCount; ++i) {
-        if (next.barriers[static_cast<unsigned>(i)].h1 < 0.0f) {
+    filter.evaluate(probe, now);
+    for (int i = 0; i < now.barrierCount; ++i) {
+        if (now.barriers[static_cast<unsigned>(i)].h1 < 0.0f) {
             return false;
         }
     }

@@ -144,6 +144,22 @@ void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, Filter
 
 FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
     FilterOutputs out;
+    evaluate(in, out);
+    return out;
+}
+
+void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
+    // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
+    // is set here; reports beyond barrierCount/wallCount are stale and not part of the result.
+    out.u = Vec2f::Zero();
+    out.uNom = Vec2f::Zero();
+    out.status = FilterStatus::Ok;
+    out.qpStatus = qp::Status::Optimal;
+    out.barrierCount = 0;
+    out.wallCount = 0;
+    out.relaxation = Relaxation::None;
+    out.inflationScale = 1.0f;
+    out.vCommandMps = 0.0f;
     out.dtS = params_.dtS;
     const control::NominalGains& gains = params_.nominal;
 
@@ -153,7 +169,7 @@ FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
         out.qpStatus = qp::Status::InvalidInput;
         out.u = brakingCommand(in.state, params_.dtS, gains.aMax);
         out.vCommandMps = 0.0f;
-        return out;
+        return;
     }
 
     out.uNom = control::nominalCommand(in.state, in.steerOverride ? in.steerTarget : in.goal, gains);
@@ -168,7 +184,7 @@ FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
     if (in.mode == BarrierMode::Nominal) {
         out.u = out.uNom;  // barriers evaluated for telemetry only
         out.vCommandMps = in.state.v + out.u.x() * params_.dtS;
-        return out;
+        return;
     }
 
     qp::Result r = qp::solve(problem, params_.tolerances);
@@ -221,14 +237,19 @@ FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
         out.status = FilterStatus::InvalidInput;
         out.u = brakingCommand(in.state, params_.dtS, gains.aMax);
         out.vCommandMps = 0.0f;
-        return out;
+        return;
     }
     out.vCommandMps = in.state.v + out.u.x() * params_.dtS;
-    return out;
 }
 
 FilterOutputs SafetyFilter::step(const FilterInputs& in) {
-    const FilterOutputs out = evaluate(in);
+    FilterOutputs out;
+    step(in, out);
+    return out;
+}
+
+void SafetyFilter::step(const FilterInputs& in, FilterOutputs& out) {
+    evaluate(in, out);
     switch (out.status) {
         case FilterStatus::InvalidInput: bump(faults_.invalidInput); break;
         case FilterStatus::Infeasible: {
@@ -244,7 +265,6 @@ FilterOutputs SafetyFilter::step(const FilterInputs& in) {
     if (out.relaxation == Relaxation::InflationScaled) {
         bump(faults_.inflationScaled);
     }
-    return out;
 }
 
 }  // namespace earshot::safety

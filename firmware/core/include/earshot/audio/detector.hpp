@@ -180,17 +180,31 @@ private:
         if (samples == nullptr) {
             return;
         }
+        // Hot loop on locals (the sink call would otherwise force the members through memory).
+        float sumSq = hopSumSq_;
+        int fill = hopFill_;
+        bool invalid = hopInvalid_;
+        const int hop = timing_.hopSamples;
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
             if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
-                hopInvalid_ = true;
+                invalid = true;
                 x = 0.0f;
             }
-            hopSumSq_ += x * x;
-            if (++hopFill_ == timing_.hopSamples) {
+            sumSq += x * x;
+            if (++fill == hop) {
+                hopSumSq_ = sumSq;
+                hopFill_ = fill;
+                hopInvalid_ = invalid;
                 sink(finishHop());
+                sumSq = hopSumSq_;
+                fill = hopFill_;
+                invalid = hopInvalid_;
             }
         }
+        hopSumSq_ = sumSq;
+        hopFill_ = fill;
+        hopInvalid_ = invalid;
     }
     HopReport finishHop();
 
@@ -299,31 +313,52 @@ private:
         if (samples == nullptr) {
             return;
         }
+        // Hot loop on locals (the sink call would otherwise force the members through memory).
+        Biquad hp = highPass_;
+        float subSum = subSumSq_;
+        int subFill = subFill_;
+        int fill = hopFill_;
+        bool invalid = hopInvalid_;
+        const int hop = timing_.hopSamples;
+        const int subLen = subSamples_;
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
             if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
-                hopInvalid_ = true;
+                invalid = true;
                 x = 0.0f;
             }
-            const float y = highPass_.step(x);
-            const float y2 = y * y;
-            subSumSq_ += y2;
-            if (++subFill_ == subSamples_ && subIndex_ < kSubBlocks - 1) {
-                closeSubBlock();
+            const float y = hp.step(x);
+            subSum += y * y;
+            ++fill;
+            if (++subFill == subLen && subIndex_ < kSubBlocks - 1) {
+                closeSubBlock(subSum);
+                subSum = 0.0f;
+                subFill = 0;
             }
-            if (++hopFill_ == timing_.hopSamples) {
-                closeSubBlock();
+            if (fill == hop) {
+                closeSubBlock(subSum);
+                highPass_ = hp;
+                hopFill_ = fill;
+                hopInvalid_ = invalid;
                 sink(finishHop());
+                hp = highPass_;  // finishHop may restart the filter
+                subSum = 0.0f;
+                subFill = 0;
+                fill = hopFill_;
+                invalid = hopInvalid_;
             }
         }
+        highPass_ = hp;
+        subSumSq_ = subSum;
+        subFill_ = subFill;
+        hopFill_ = fill;
+        hopInvalid_ = invalid;
     }
-    void closeSubBlock() {
-        hopSumSq_ += subSumSq_;
-        if (subSumSq_ > hopPeakSub_) {
-            hopPeakSub_ = subSumSq_;
+    void closeSubBlock(float subSum) {
+        hopSumSq_ += subSum;
+        if (subSum > hopPeakSub_) {
+            hopPeakSub_ = subSum;
         }
-        subSumSq_ = 0.0f;
-        subFill_ = 0;
         ++subIndex_;
     }
     HopReport finishHop();
@@ -427,17 +462,31 @@ private:
         if (samples == nullptr) {
             return;
         }
+        // Hot loop on locals (the sink call would otherwise force the members through memory).
+        float sumSq = hopSumSq_;
+        int fill = hopFill_;
+        bool invalid = hopInvalid_;
+        const int hop = timing_.hopSamples;
         for (int i = 0; i < count; ++i) {
             float x = detail::toFloat(samples[i]);
             if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
-                hopInvalid_ = true;
+                invalid = true;
                 x = 0.0f;
             }
-            hopSumSq_ += x * x;
-            if (++hopFill_ == timing_.hopSamples) {
+            sumSq += x * x;
+            if (++fill == hop) {
+                hopSumSq_ = sumSq;
+                hopFill_ = fill;
+                hopInvalid_ = invalid;
                 sink(finishHop());
+                sumSq = hopSumSq_;
+                fill = hopFill_;
+                invalid = hopInvalid_;
             }
         }
+        hopSumSq_ = sumSq;
+        hopFill_ = fill;
+        hopInvalid_ = invalid;
     }
     HopReport finishHop();
 

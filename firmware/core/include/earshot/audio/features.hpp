@@ -2,6 +2,7 @@
 #pragma once
 // Streaming building blocks of the jackhammer detectors. Fixed capacities, no heap, float only,
 // constant cost per push (independent of how long the stream has run).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -84,26 +85,26 @@ private:
     }
     void replaceSorted(float oldValue, float newValue) {
         const int n = sortedCount_;
-        int pos = lowerBound(oldValue, n);
-        pos = pos >= n ? n - 1 : pos;  // cannot happen for finite values; stays in bounds regardless
-        // Slide the values between the two positions by one and drop the new value in the gap.
-        while (pos + 1 < n && sorted_[static_cast<std::size_t>(pos + 1)] < newValue) {
-            sorted_[static_cast<std::size_t>(pos)] = sorted_[static_cast<std::size_t>(pos + 1)];
-            ++pos;
+        int posOld = lowerBound(oldValue, n);
+        posOld = posOld >= n ? n - 1 : posOld;  // cannot happen for finite values; stays in bounds regardless
+        const int posNew = lowerBound(newValue, n);
+        float* v = sorted_.data();
+        // Shift only the values between the two positions by one (a memmove), then drop the new
+        // value into the gap.
+        if (posNew > posOld) {
+            std::copy(v + posOld + 1, v + posNew, v + posOld);
+            v[posNew - 1] = newValue;
+        } else {
+            std::copy_backward(v + posNew, v + posOld, v + posOld + 1);
+            v[posNew] = newValue;
         }
-        while (pos > 0 && sorted_[static_cast<std::size_t>(pos - 1)] > newValue) {
-            sorted_[static_cast<std::size_t>(pos)] = sorted_[static_cast<std::size_t>(pos - 1)];
-            --pos;
-        }
-        sorted_[static_cast<std::size_t>(pos)] = newValue;
     }
-    void insertSorted(float v) {
+    void insertSorted(float value) {
         const int n = sortedCount_;
-        const int pos = lowerBound(v, n);
-        for (int i = n; i > pos; --i) {
-            sorted_[static_cast<std::size_t>(i)] = sorted_[static_cast<std::size_t>(i - 1)];
-        }
-        sorted_[static_cast<std::size_t>(pos)] = v;
+        const int pos = lowerBound(value, n);
+        float* v = sorted_.data();
+        std::copy_backward(v + pos, v + n, v + n + 1);
+        v[pos] = value;
         sortedCount_ = n + 1;
     }
 

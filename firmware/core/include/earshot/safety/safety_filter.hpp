@@ -134,9 +134,13 @@ public:
     /// omega = 0, vCommand = 0, and is counted.
     [[nodiscard]] FilterOutputs step(const FilterInputs& inputs);
 
+    /// The same, writing into `outputs` in place (no 1.3 KB temporary: the MCU loop's form).
+    void step(const FilterInputs& inputs, FilterOutputs& outputs);
+
     /// The same computation as step() without touching the fault counters (for look-ahead,
     /// e.g. the inflation governor probing a candidate rate).
     [[nodiscard]] FilterOutputs evaluate(const FilterInputs& inputs) const;
+    void evaluate(const FilterInputs& inputs, FilterOutputs& outputs) const;
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] const FilterFaults& faults() const { return faults_; }
