@@ -24,3 +24,13 @@ foreach(dir unit audio sil fuzz nomalloc)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Static analysis of firmware/ with clang-tidy's bugprone and performance checks (.clang-tidy),
+# once, in the plain Debug build (it reads that build's compile_commands.json).
+find_program(EARSHOT_CLANG_TIDY NAMES clang-tidy clang-tidy-14)
+if(EARSHOT_CLANG_TIDY AND CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT EARSHOT_SANITIZE AND NOT EARSHOT_FUZZ)
+  file(GLOB_RECURSE EARSHOT_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/*.cpp)
+  add_test(NAME clang_tidy_firmware
+           COMMAND ${EARSHOT_CLANG_TIDY} -p ${CMAKE_BINARY_DIR} --quiet ${EARSHOT_FIRMWARE_SOURCES})
+  set_tests_properties(clang_tidy_firmware PROPERTIES LABELS lint TIMEOUT 600)
+endif()
