@@ -12,12 +12,12 @@ option(EARSHOT_SANITIZE "Build everything with AddressSanitizer + UndefinedBehav
 include(tools/cmake/EarshotFlags.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+enable_testing()  # before any subdirectory, so tests anywhere (hal/mps2 included) are registered
 
 add_subdirectory(firmware)
 add_subdirectory(hal)
 
 if(NOT CMAKE_CROSSCOMPILING)
-  enable_testing()
   find_package(doctest 2.4 REQUIRED)
   include(doctest)
   add_subdirectory(sim_host)
@@ -26,7 +26,6 @@ if(NOT CMAKE_CROSSCOMPILING)
 else()
   # Cross build (mcu-* presets): hal/mps2 (added by hal/) builds the firmware ELFs and their
   # ctest gates; tests/pil builds the host side of the processor-in-the-loop test.
-  enable_testing()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/pil/CMakeLists.txt)
     add_subdirectory(tests/pil)
   endif()
