@@ -300,3 +300,103 @@ TEST_CASE("deadlock resolution: head-on obstacles are passed, the barrier is nev
         }
     }
 }
+
+#include <algorithm>
+#include <vector>
+
+#include "earshot/safety/obstacle_selection.hpp"
+
+TEST_CASE("more obstacles than capacity: the most critical are kept, the rest counted") {
+    std::mt19937_64 rng(51);
+    std::uniform_real_distribution<double> u01(0, 1);
+    for (int trial = 0; trial < 200; ++trial) {
+        const int n = 1 + trial % 48;
+        std::vector<safety::Obstacle> all(static_cast<std::size_t>(n));
+        for (auto& o : all) {
+            o = {Vec2f(float(10 * u01(rng)), float(10 * u01(rng))), float(0.1 + 0.5 * u01(rng)), float(0.3 * u01(rng))};
+        }
+        const UnicycleState s{float(10 * u01(rng)), float(10 * u01(rng)), 0.3f, 0.0f};
+        const float risk = trial % 2 ? 1.0f : 0.0f;
+        safety::FilterInputs in;
+        const int left = safety::selectMostCritical(all.data(), n, s, risk, in);
+        CHECK(left == std::max(0, n - safety::kMaxObstacles));
+        CHECK(in.obstacleCount == std::min(n, safety::kMaxObstacles));
+        // Oracle: sort all by h1 in double and compare the kept set's worst with the dropped best.
+        std::vector<double> h;
+        for (const auto& o : all) {
+            const double r = o.radiusM + o.dBaseM * risk;
+            h.push_back((std::pow(s.x - o.center.x(), 2) + std::pow(s.y - o.center.y(), 2)) / (r * r) - 1);
+        }
+        std::sort(h.begin(), h.end());
+        double keptWorst = -1e9;
+        for (int i = 0; i < in.obstacleCount; ++i) {
+            const auto& o = in.obstacles[static_cast<unsigned>(i)];
+            const double r = o.radiusM + o.dBaseM * risk;
+            keptWorst = std::max(keptWorst, (std::pow(s.x - o.center.x(), 2) + std::pow(s.y - o.center.y(), 2)) / (r * r) - 1);
+        }
+        CHECK(keptWorst == doctest::Approx(h[static_cast<std::size_t>(in.obstacleCount - 1)]).epsilon(1e-4));
+    }
+    // A bad obstacle is never the one left out (the filter must see it and brake).
+    std::vector<safety::Obstacle> all(20, safety::Obstacle{Vec2f(5, 5), 0.3f, 0.0f});
+    all[19].radiusM = NAN;
+    safety::FilterInputs in;
+    (void)safety::selectMostCritical(all.data(), 20, UnicycleState{0, 0, 0, 0}, 0.0f, in);
+    CHECK(std::isnan(in.obstacles[0].radiusM));
+    safety::SafetyFilter filter;
+    CHECK(filter.step(in).status == safety::FilterStatus::InvalidInput);
+}
+
+TEST_CASE("a robot that starts inside an inflated margin moves away from it, never toward") {
+    // "Away" is measured by h1 of the margin it is inside (the full inflated circle or
+    // goal-aligned ellipse), which must never decrease beyond the momentum allowance.
+    std::mt19937_64 rng(61);
+    std::uniform_real_distribution<double> u01(0, 1);
+    safety::FilterParams params;
+    params.relax = true;
+    int exited = 0;
+    const int trials = 200;
+    for (int trial = 0; trial < trials; ++trial) {
+        safety::SafetyFilter filter(params);
+        safety::FilterInputs in;
+        const bool ellipse = trial % 2 != 0;
+        in.mode = ellipse ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
+        in.obstacleCount = 1;
+        const float r = 0.4f, d = 0.3f;
+        in.obstacles[0] = {Vec2f(0, 0), r, d};
+        in.risk = 1.0f;
+        const double a2 = 2 * M_PI * u01(rng);
+        in.goal = Vec2f(float(4 * std::cos(a2)), float(4 * std::sin(a2)));
+        const double A = ellipse ? 1.8 * r + d : r + d, B = r + d;
+        auto marginH1 = [&](double x, double y) { return ellipseH1(Vec2f(0, 0), A, B, a2, x, y); };
+        auto physicalH1 = [&](double x, double y) { return ellipseH1(Vec2f(0, 0), ellipse ? 1.8 * r : r, r, a2, x, y); };
+        // Start inside the margin, outside the physical barrier, at rest or moving (any heading).
+        reference::State s{};
+        do {
+            const double ang = 2 * M_PI * u01(rng), dist = (ellipse ? 1.8 * r + d : r + d) * u01(rng);
+            s = {dist * std::cos(ang), dist * std::sin(ang), 0.0, 2 * M_PI * u01(rng)};
+        } while (!(marginH1(s.x, s.y) < -0.02 && physicalH1(s.x, s.y) > 0.02));
+        s.v = trial < trials / 2 ? 0.0 : 0.3 * u01(rng);
+        const double startH1 = marginH1(s.x, s.y);
+        const double v0 = s.v;
+        double minH1 = startH1, minPhysical = 1e9;
+        for (int k = 0; k < 150; ++k) {
+            in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
+            const auto out = filter.step(in);
+            REQUIRE(out.status != safety::FilterStatus::InvalidInput);
+            for (int j = 0; j < 100; ++j) {
+                s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
+                minH1 = std::min(minH1, marginH1(s.x, s.y));
+                minPhysical = std::min(minPhysical, physicalH1(s.x, s.y));
+            }
+        }
+        // Momentum allowance: the stopping distance v0^2 / (2 a_max) times the largest |grad h1|
+        // inside the margin (2 A / B^2), plus 1e-3 for the zero-order hold.
+        const double allowance = (v0 * v0 / (2 * 2.5)) * 2.0 * A / (B * B) + 1e-3;
+        INFO("trial " << trial << (ellipse ? " ellipse" : " circle") << " v0 " << v0 << " start h1 " << startH1);
+        CHECK(minH1 >= startH1 - allowance);
+        CHECK(minPhysical > 0.0);
+        if (marginH1(s.x, s.y) >= -1e-3) ++exited;
+    }
+    MESSAGE(exited << "/" << trials << " left the inflated margin within 15 s");
+    CHECK(exited >= trials * 9 / 10);
+}

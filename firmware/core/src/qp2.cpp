@@ -282,19 +282,15 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
 }  // namespace
 
 Result solve(const ProblemView& problem, const Tolerances& tol) {
-    // x - x is 0 for finite x and NaN otherwise: one sum checks all eight numbers at once.
-    const float finiteProbe = (problem.target.x() - problem.target.x()) + (problem.target.y() - problem.target.y()) +
-                              (problem.weight.x() - problem.weight.x()) + (problem.weight.y() - problem.weight.y()) +
-                              (problem.lower.x() - problem.lower.x()) + (problem.lower.y() - problem.lower.y()) +
-                              (problem.upper.x() - problem.upper.x()) + (problem.upper.y() - problem.upper.y());
     // Magnitudes above 1e18 would overflow products inside the solve: treat them as invalid.
+    // |x| <= kRange is also false for NaN and infinity, so this is the finiteness check too.
     constexpr float kRange = 1e18f;
     const bool inRange = std::fabs(problem.target.x()) <= kRange && std::fabs(problem.target.y()) <= kRange &&
                          std::fabs(problem.lower.x()) <= kRange && std::fabs(problem.lower.y()) <= kRange &&
                          std::fabs(problem.upper.x()) <= kRange && std::fabs(problem.upper.y()) <= kRange &&
                          problem.weight.x() <= kRange && problem.weight.y() <= kRange;
     const bool valid = inRange && problem.count >= 0 && problem.count <= problem.capacity &&
-                       problem.capacity <= kMaxSupportedRows && problem.rows != nullptr && finiteProbe == 0.0f &&
+                       problem.capacity <= kMaxSupportedRows && problem.rows != nullptr &&
                        problem.weight.x() > 0.0f && problem.weight.y() > 0.0f &&
                        problem.lower.x() <= problem.upper.x() && problem.lower.y() <= problem.upper.y();
     if (!valid) {

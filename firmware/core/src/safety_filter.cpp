@@ -121,6 +121,7 @@ void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, Filter
         report.h2 = e.h2;
         report.lgH2 = e.lgH2;
         report.rhs = e.rhs;
+        report.gradH1 = e.gradH1;
         insert(i, e.h1, e.lgH2, e.rhs);
     }
     for (int i = 0; i < walls; ++i) {
@@ -137,6 +138,7 @@ void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, Filter
         report.h2 = e.h2;
         report.lgH2 = e.lgH2;
         report.rhs = e.rhs;
+        report.gradH1 = e.gradH1;
         insert(m + i, e.h1, e.lgH2, e.rhs);
     }
     problem.count = n;
@@ -159,6 +161,7 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
     out.wallCount = 0;
     out.relaxation = Relaxation::None;
     out.inflationScale = 1.0f;
+    out.recovering = false;
     out.vCommandMps = 0.0f;
     out.dtS = params_.dtS;
     const control::NominalGains& gains = params_.nominal;
@@ -180,6 +183,35 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
     problem.upper = Vec2f(gains.aMax, gains.omegaMax);
     int order[kMaxRows];
     assemble(in, 1.0f, out, problem, order);
+
+    if (params_.relax && in.mode != BarrierMode::Nominal) {
+        // Recovery: inside a barrier (h1 < 0), steer toward the outward normal of the most
+        // violated one, turning in place first, then drive out; the rows still filter it.
+        const BarrierReport* worst = nullptr;
+        for (int i = 0; i < out.barrierCount; ++i) {
+            const BarrierReport& b = out.barriers[static_cast<unsigned>(i)];
+            if (b.h1 < 0.0f && (worst == nullptr || b.h1 < worst->h1)) worst = &b;
+        }
+        for (int i = 0; i < out.wallCount; ++i) {
+            const BarrierReport& b = out.walls[static_cast<unsigned>(i)];
+            if (b.h1 < 0.0f && (worst == nullptr || b.h1 < worst->h1)) worst = &b;
+        }
+        if (worst != nullptr && worst->gradH1.squaredNorm() > 0.0f) {
+            const math::SinCos heading = math::sinCos(in.state.theta);
+            const float outward = math::atan2(worst->gradH1.y(), worst->gradH1.x());
+            const float headingError = math::wrapAngle(in.state.theta - outward);
+            const bool facingOut = headingError < 1.0f && headingError > -1.0f;  // within ~57 deg
+            // Moving deeper (dh1/dt < 0): brake as hard as allowed; else turn, then drive out.
+            const float inward = in.state.v * (worst->gradH1.x() * heading.cos + worst->gradH1.y() * heading.sin);
+            const float vTarget = facingOut ? params_.recoverySpeedMps : 0.0f;
+            const float a = inward < 0.0f ? (in.state.v > 0.0f ? -gains.aMax : gains.aMax)
+                                          : -(in.state.v - vTarget) / params_.dtS;
+            out.uNom = Vec2f(math::clampFinite(a, -gains.aMax, gains.aMax),
+                             math::clampFinite(-2.0f * gains.k2 * headingError, -gains.omegaMax, gains.omegaMax));
+            problem.target = out.uNom;
+            out.recovering = true;
+        }
+    }
 
     if (in.mode == BarrierMode::Nominal) {
         out.u = out.uNom;  // barriers evaluated for telemetry only
@@ -264,6 +296,9 @@ void SafetyFilter::step(const FilterInputs& in, FilterOutputs& out) {
     }
     if (out.relaxation == Relaxation::InflationScaled) {
         bump(faults_.inflationScaled);
+    }
+    if (out.recovering) {
+        bump(faults_.recovering);
     }
 }
 

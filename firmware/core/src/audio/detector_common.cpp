@@ -8,7 +8,13 @@
 namespace earshot::audio {
 
 namespace {
-[[nodiscard]] int roundPositive(float x) { return x <= 0.0f ? 0 : static_cast<int>(x + 0.5f); }
+// Nearest integer of a non-negative value, saturated at 1e6 (callers clamp further).
+[[nodiscard]] int roundPositive(float x) {
+    if (!(x > 0.0f)) {
+        return 0;
+    }
+    return x > 1.0e6f ? 1000000 : static_cast<int>(std::lround(x));
+}
 }  // namespace
 
 int HopTiming::hops(float ms, int minHops) const {
@@ -17,7 +23,7 @@ int HopTiming::hops(float ms, int minHops) const {
     }
     const float hopMs = 1000.0f * static_cast<float>(hopSamples) / static_cast<float>(sampleRateHz);
     const float n = ms / hopMs;
-    const int h = n > 1.0e6f ? 1000000 : roundPositive(n);
+    const int h = roundPositive(n);
     return h < minHops ? minHops : h;
 }
 

@@ -188,18 +188,19 @@ HopReport RobustDetector::finishHop() {
         if (r0 > kTinyPower) {
             const float inv = 1.0f / r0;
             for (int tau = lagMin_; tau <= lagMax_; ++tau) {
-                const float r = corr_[static_cast<std::size_t>(tau)] * inv;
-                const float before = corr_[static_cast<std::size_t>(tau - 1)] * inv;
-                const float after = corr_[static_cast<std::size_t>(tau + 1)] * inv;
+                const auto lag = static_cast<std::size_t>(tau);
+                const float r = corr_[lag] * inv;
+                const float before = corr_[lag - 1] * inv;
+                const float after = corr_[lag + 1] * inv;
                 if (r < before || r < after) {
                     continue;  // not a local peak
                 }
                 // A real period T has rho(T) high and rho(T/2) low: the prominence test rejects
                 // slow envelopes and sub-harmonics.
-                const int half = tau / 2;
-                float rHalf = corr_[static_cast<std::size_t>(half)] * inv;
+                const std::size_t half = lag / 2;
+                float rHalf = corr_[half] * inv;
                 if ((tau & 1) != 0) {
-                    rHalf = 0.5f * (rHalf + corr_[static_cast<std::size_t>(half + 1)] * inv);
+                    rHalf = 0.5f * (rHalf + corr_[half + 1] * inv);
                 }
                 const float prominence = r - (rHalf > 0.0f ? rHalf : 0.0f);
                 if (prominence > periodicity) {

@@ -8,6 +8,11 @@
 
 namespace earshot::audio {
 
+namespace detail {
+inline constexpr float kTinyVariance = 1e-20f;  // below this a window has no variance at all
+inline constexpr float kFlatRelative = 1e-4f;   // variance below this fraction of the sums is rounding residue
+}  // namespace detail
+
 /// Sliding window of the last `window` values kept sorted, for an exact rolling median or any
 /// quantile. Push is O(log n) search plus one bounded memmove of at most Capacity floats.
 template <int Capacity>
@@ -183,7 +188,7 @@ public:
         const float mean = s.s1 / fn;  // relative to s.ref
         const float denom = s.s2 - fn * mean * mean;
         // Flat window: the variance is rounding residue of the sums (relative test), not signal.
-        if (!(denom > kFlatRelative * s.s2 + kTinyVariance * fn)) {
+        if (!(denom > detail::kFlatRelative * s.s2 + detail::kTinyVariance * fn)) {
             return 0.0f;
         }
         // Sums of the first tau and last tau values (relative to ref).
@@ -214,7 +219,7 @@ public:
         const float fn = static_cast<float>(n);
         const float mean = s.s1 / fn;
         const float denom = s.s2 - fn * mean * mean;
-        if (!(denom > kFlatRelative * s.s2 + kTinyVariance * fn)) {
+        if (!(denom > detail::kFlatRelative * s.s2 + detail::kTinyVariance * fn)) {
             return lo <= hi ? 0.0f : best;
         }
         float head = 0.0f;
@@ -243,8 +248,6 @@ public:
     }
 
 private:
-    static constexpr float kTinyVariance = 1e-20f;
-    static constexpr float kFlatRelative = 1e-4f;
     struct Sums {
         float ref = 0.0f;  // values enter the sums as (value - ref)
         float s1 = 0.0f;

@@ -56,6 +56,10 @@ struct FilterParams {
     /// Never-infeasible relaxation chain (docs/safety.md). Off: the paper's filter, whose only
     /// fallback is the QP's (least critical rows dropped).
     bool relax = false;
+    /// With relax: a robot inside a barrier (h1 < 0, e.g. started inside an inflated margin)
+    /// gets a recovery command instead of u_nom: turn toward the outward normal of the most
+    /// violated barrier, then drive out at this speed (docs/safety.md).
+    float recoverySpeedMps = 0.3f;
 };
 
 struct FilterInputs {
@@ -99,6 +103,7 @@ struct BarrierReport {
     float semiMinorM = 0.0f;
     float phiRad = 0.0f;
     bool dropped = false;        ///< row dropped by the infeasible fallback
+    Vec2f gradH1 = Vec2f::Zero();  ///< dh1/dp: the barrier's outward normal direction
 };
 
 struct FilterOutputs {
@@ -112,6 +117,7 @@ struct FilterOutputs {
     int wallCount = 0;
     Relaxation relaxation = Relaxation::None;
     float inflationScale = 1.0f;  ///< fraction of the requested inflation actually enforced
+    bool recovering = false;      ///< u_nom replaced by the recovery command (robot inside a barrier)
     float vCommandMps = 0.0f;    ///< v + a dt, for robots that take first-order commands
     float dtS = 0.1f;            ///< period the velocity command is meant for
 };
@@ -122,6 +128,7 @@ struct FilterFaults {
     std::uint32_t infeasible = 0;
     std::uint32_t droppedRows = 0;
     std::uint32_t inflationScaled = 0;  ///< ticks the relaxation chain scaled the inflation down
+    std::uint32_t recovering = 0;       ///< ticks spent recovering from inside a barrier
 };
 
 class SafetyFilter {
