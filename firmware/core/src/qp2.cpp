@@ -117,15 +117,17 @@ Result invalidResult(const ProblemView& problem) {
 
 /// The solver proper, in the space where the cost is a plain squared distance to (tx, ty).
 /// rows/box are already scaled; `problem` supplies the unscaled data for vertex refinement.
+/// Instantiated twice: the unweighted path (the filter's default) carries no scaling at all.
+template <bool kWeighted>
 Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
     Result result;
-    const bool weighted = sx != 1.0f || sy != 1.0f;
-    const float tx = problem.target.x() * sx;
-    const float ty = problem.target.y() * sy;
-    const float lox = problem.lower.x() * sx;
-    const float hix = problem.upper.x() * sx;
-    const float loy = problem.lower.y() * sy;
-    const float hiy = problem.upper.y() * sy;
+    constexpr bool weighted = kWeighted;
+    const float tx = kWeighted ? problem.target.x() * sx : problem.target.x();
+    const float ty = kWeighted ? problem.target.y() * sy : problem.target.y();
+    const float lox = kWeighted ? problem.lower.x() * sx : problem.lower.x();
+    const float hix = kWeighted ? problem.upper.x() * sx : problem.upper.x();
+    const float loy = kWeighted ? problem.lower.y() * sy : problem.lower.y();
+    const float hiy = kWeighted ? problem.upper.y() * sy : problem.upper.y();
     const int m = problem.count;
 
     const float feas2 = tol.feasibility * tol.feasibility;
@@ -252,6 +254,8 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     // Back to u, and inside the box exactly (the line solution is inside up to rounding).
     float uxOut = weighted ? x / sx : x;
     float uyOut = weighted ? y / sy : y;
+    (void)sx;
+    (void)sy;
     if (lastLine != kNoBound && lastBound != kNoBound) {
         // The optimum is the vertex of two lines. When they are nearly parallel, the float path
         // above loses accuracy as 1/sin(angle); recompute the vertex from the original data
@@ -297,7 +301,7 @@ Result solve(const ProblemView& problem, const Tolerances& tol) {
         return invalidResult(problem);
     }
     if (problem.weight.x() == 1.0f && problem.weight.y() == 1.0f) {
-        return solveScaled(problem, problem.rows, 1.0f, 1.0f, tol);  // the filter's default
+        return solveScaled<false>(problem, problem.rows, 1.0f, 1.0f, tol);  // the filter's default
     }
     // Weighted: z = sqrt(W) u turns the cost into a plain distance; rows scale by 1/sqrt(W).
     const float sx = std::sqrt(problem.weight.x());
@@ -307,7 +311,7 @@ Result solve(const ProblemView& problem, const Tolerances& tol) {
         const HalfPlane& r = problem.rows[i];
         scaled[i] = {Vec2f(r.normal.x() / sx, r.normal.y() / sy), r.offset};
     }
-    return solveScaled(problem, scaled, sx, sy, tol);
+    return solveScaled<true>(problem, scaled, sx, sy, tol);
 }
 
 }  // namespace earshot::qp
