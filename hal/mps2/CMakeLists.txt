@@ -90,6 +90,10 @@ earshot_add_firmware(NAME fw_hello SOURCES src/main_hello.cpp RUN)
 # Instructions per control tick (ControlLoop::tick and SafetyFilter::step) for 2/4/8/16
 # obstacles (SysTick, -icount shift=0).
 earshot_add_firmware(NAME fw_bench_filter SOURCES src/main_bench_filter.cpp LIBS earshot_app RUN LABELS bench)
+# Instructions per control step and per control tick for m = 1, 2, 4, 8, 16 obstacles over the
+# host loop benchmark's obstacle fields (tools/bench/loop; issue 6). Prints figures only.
+earshot_add_firmware(NAME fw_bench_loop SOURCES src/main_bench_loop.cpp LIBS earshot_app RUN LABELS bench)
+target_include_directories(fw_bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/tools/bench/loop)
 # Negative control for the gates: links malloc/new, a 20 KiB bss array, 70 KiB of code-side
 # constants and a 5 KiB stack frame, so every gate must report a violation on it.
 earshot_add_firmware(NAME fw_gate_canary SOURCES src/main_gate_canary.cpp WILL_FAIL_GATES)

@@ -116,7 +116,8 @@ private:
                 if (!value(member, depth + 1)) {
                     return false;
                 }
-                v.members.emplace_back(std::move(key), std::move(member));
+                v.keys.push_back(std::move(key));
+                v.items.push_back(std::move(member));
                 skip();
                 if (pos_ < s_.size() && s_[pos_] == ',') {
                     ++pos_;
@@ -198,9 +199,12 @@ private:
 }  // namespace
 
 const Value* Value::find(const std::string& key) const {
-    for (const auto& [k, v] : members) {
-        if (k == key) {
-            return &v;
+    if (type != Type::Object) {
+        return nullptr;
+    }
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (keys[i] == key) {
+            return &items[i];
         }
     }
     return nullptr;

@@ -248,7 +248,9 @@ bool fromJson(const std::string& text, StudyResult& out, std::string& error) {
     out.shardCount = std::atoi(v->text.c_str());
     const json::Value* controllers = root.find("controllers");
     if (!need(controllers, T::Object, "controllers", error)) return false;
-    for (const auto& [name, body] : controllers->members) {
+    for (std::size_t member = 0; member < controllers->keys.size(); ++member) {
+        const std::string& name = controllers->keys[member];
+        const json::Value& body = controllers->items[member];
         ControllerResults cr;
         cr.controller = findController(name);
         if (cr.controller < 0) {

@@ -192,7 +192,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         if (k == ticks) {
             break;  // time limit: no integration past it
         }
-        zNow = risk;
+        zNow = static_cast<double>(risk);
         const double h = dtS / sc.metrics.substeps;
         plant.advance(dtS, [&](double /*tS*/, const hal::host::PlantState& s, double /*travelled*/) {
             if (!obstacles.empty()) {
@@ -213,7 +213,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         clock.advance(period);
         // The inflated margin jumps with z at the next tick; restart its interpolation there.
         if (!obstacles.empty() && static_cast<std::size_t>(k + 1) < z.size() && z[static_cast<std::size_t>(k + 1)] != risk) {
-            zNow = z[static_cast<std::size_t>(k + 1)];
+            zNow = static_cast<double>(z[static_cast<std::size_t>(k + 1)]);
             double phys = 0.0;
             distances(plant.state().x, plant.state().y, phys, prevInfl);
             m.minSignedDistanceInflatedM = std::min(m.minSignedDistanceInflatedM, prevInfl);

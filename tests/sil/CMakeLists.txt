@@ -22,3 +22,10 @@ earshot_sil_cli_error(missing_audio "missing-audio.toml:[0-9]+: audio file '.*no
 earshot_sil_cli_error(merge_missing "^earshot-sim merge: /nonexistent.json: cannot open" ${_sim} merge /nonexistent.json)
 add_test(NAME sil_cli:run_s1_smoke COMMAND ${_sim} run ${_s1} --trials 3)
 set_tests_properties(sil_cli:run_s1_smoke PROPERTIES PASS_REGULAR_EXPRESSION "Elliptical CBF \\(static\\)")
+
+# The plot script on a traced run (Debian's python3-matplotlib, from tools/deps).
+add_test(NAME sil_plots_smoke
+         COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:earshot-sim>
+                 -DSCENARIO=${PROJECT_SOURCE_DIR}/sim_host/scenarios/paper-s2.toml
+                 -DPLOT=${PROJECT_SOURCE_DIR}/tools/plots/plot_run.py
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_smoke.cmake)

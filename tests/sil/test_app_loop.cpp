@@ -83,7 +83,7 @@ TEST_CASE("odometry faults brake without steering and are counted by kind") {
     odom.status = hal::Status::NotReady;
     CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
     // Brake on the last good speed: a = -v/dt clamped to a_max, no steering, speed command 0.
-    CHECK(act.last.accelMps2 == doctest::Approx(-2.5f));
+    CHECK(static_cast<double>(act.last.accelMps2) == doctest::Approx(-2.5));
     CHECK(act.last.omegaRadps == 0.0f);
     CHECK(act.last.velocityMps == 0.0f);
     CHECK(loop.faults().odomNotReady == 1);
@@ -124,12 +124,12 @@ TEST_CASE("invalid risk means full margin; the inflated barrier is what the filt
     CHECK(tel.lastRisk == 1.0f);
     CHECK(tel.hadFilter);
     // h1 of the circle of radius r + d = 0.6 at distance 2: (2/0.6)^2 - 1.
-    CHECK(loop.lastOutputs().barriers[0].h1 == doctest::Approx(4.0f / 0.36f - 1.0f).epsilon(1e-5));
+    CHECK(static_cast<double>(loop.lastOutputs().barriers[0].h1) == doctest::Approx(4.0 / 0.36 - 1.0).epsilon(1e-5));
     (void)loop.tick(2.0f);
     CHECK(loop.faults().riskInvalid == 2);
     (void)loop.tick(0.0f);
     CHECK(loop.faults().riskInvalid == 2);
-    CHECK(loop.lastOutputs().barriers[0].h1 == doctest::Approx(4.0f / 0.16f - 1.0f).epsilon(1e-5));
+    CHECK(static_cast<double>(loop.lastOutputs().barriers[0].h1) == doctest::Approx(4.0 / 0.16 - 1.0).epsilon(1e-5));
     CHECK(tel.records == 3);
 }
 
@@ -143,7 +143,7 @@ TEST_CASE("reaching the last waypoint brakes and reports GoalReached; actuator e
     odom.sample.state.v = 0.1f;
     act.status = hal::Status::Error;
     CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::GoalReached);
-    CHECK(act.last.accelMps2 == doctest::Approx(-1.0f));
+    CHECK(static_cast<double>(act.last.accelMps2) == doctest::Approx(-1.0));
     CHECK(loop.faults().actuatorError == 1);
 }
 

@@ -20,6 +20,7 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
+matplotlib.rcParams["svg.hashsalt"] = "earshot"  # stable element ids: figures diff cleanly
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle, Ellipse  # noqa: E402
 
@@ -58,8 +59,8 @@ def z_at(risk, t, dt):
 
 
 def save(fig, outdir, name):
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(outdir, f"{name}.{ext}"), dpi=150, bbox_inches="tight")
+    fig.savefig(os.path.join(outdir, f"{name}.png"), dpi=150, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(os.path.join(outdir, f"{name}.svg"), bbox_inches="tight", metadata={"Date": None})
     plt.close(fig)
 
 

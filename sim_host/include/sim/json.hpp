@@ -4,7 +4,6 @@
 // source text so that integers up to 2^64 and %.17g doubles round-trip exactly.
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace sim::json {
@@ -13,8 +12,8 @@ struct Value {
     enum class Type { Null, Bool, Number, String, Array, Object } type = Type::Null;
     bool boolean = false;
     std::string text;  ///< number source text, or the decoded string
-    std::vector<Value> items;
-    std::vector<std::pair<std::string, Value>> members;
+    std::vector<Value> items;         ///< array elements, or object member values
+    std::vector<std::string> keys;    ///< object member keys (keys[i] names items[i])
 
     [[nodiscard]] const Value* find(const std::string& key) const;
     [[nodiscard]] double number() const;

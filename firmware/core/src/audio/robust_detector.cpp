@@ -55,13 +55,13 @@ RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
     float* fields[] = {&config_.highPassHz,  &config_.floorWindowS, &config_.floorQuantile, &config_.floorFreezeMaxS,
                        &config_.snrLowDb,    &config_.snrHighDb,    &config_.detrendMs,     &config_.periodTauMs,
                        &config_.lagMinMs,    &config_.lagMaxMs,     &config_.periodLow,     &config_.periodHigh,
-                       &config_.crestWindowMs, &config_.crestTauMs, &config_.crestLowDb,    &config_.crestHighDb, &config_.shapeLow, &config_.shapeHigh,
+                       &config_.crestWindowMs, &config_.crestTauMs, &config_.crestLowDb,    &config_.crestHighDb, &config_.shapeLow, &config_.shapeHigh, &config_.shapeTauMs,
                        &config_.scoreOn,     &config_.scoreOff,     &config_.onDelayMs,     &config_.offDelayMs,
                        &config_.silenceDbfs, &config_.faultTimeoutMs, &config_.faultRecoverMs};
     const float defaults[] = {d.highPassHz,  d.floorWindowS, d.floorQuantile, d.floorFreezeMaxS, d.snrLowDb,
                               d.snrHighDb,   d.detrendMs,    d.periodTauMs,   d.lagMinMs,        d.lagMaxMs,
                               d.periodLow,   d.periodHigh,   d.crestWindowMs, d.crestTauMs,      d.crestLowDb,
-                              d.crestHighDb, d.shapeLow, d.shapeHigh, d.scoreOn,      d.scoreOff,      d.onDelayMs,       d.offDelayMs,
+                              d.crestHighDb, d.shapeLow, d.shapeHigh, d.shapeTauMs, d.scoreOn,      d.scoreOff,      d.onDelayMs,       d.offDelayMs,
                               d.silenceDbfs, d.faultTimeoutMs, d.faultRecoverMs};
     static_assert(sizeof(fields) / sizeof(fields[0]) == sizeof(defaults) / sizeof(defaults[0]));
     for (std::size_t i = 0; i < sizeof(defaults) / sizeof(defaults[0]); ++i) {
@@ -87,6 +87,7 @@ RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
 
     crestHops_ = clampCount(timing_.hops(config_.crestWindowMs), 1, static_cast<int>(crestPeak_.size()), valid_);
     crestAlpha_ = alphaFor(config_.crestTauMs, hopMs);
+    shapeAlpha_ = alphaFor(config_.shapeTauMs, hopMs);
 
     gate_.configure(timing_.hops(config_.onDelayMs), timing_.hops(config_.offDelayMs));
     failSafe_.configure(timing_.hops(config_.faultTimeoutMs), timing_.hops(config_.faultRecoverMs));
@@ -120,6 +121,7 @@ void RobustDetector::reset() {
     crestHead_ = 0;
     crestCount_ = 0;
     crestDbSmooth_ = 0.0f;
+    shapeSmooth_ = 0.0f;
     gate_.reset();
     failSafe_.reset();
     state_ = 0;
@@ -252,7 +254,8 @@ HopReport RobustDetector::finishHop() {
         const float sLevel = ramp(snrDb, config_.snrLowDb, config_.snrHighDb);
         const float sPeriod = ramp(periodicity, config_.periodLow, config_.periodHigh);
         const float sCrest = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);
-        const float sShape = ramp(shape, config_.shapeLow, config_.shapeHigh);
+        shapeSmooth_ += shapeAlpha_ * (shape - shapeSmooth_);
+        const float sShape = ramp(shapeSmooth_, config_.shapeLow, config_.shapeHigh);
         const float sImpulse = sCrest < sShape ? sCrest : sShape;
         float score = sLevel < sPeriod ? sLevel : sPeriod;
         score = sImpulse < score ? sImpulse : score;
@@ -266,7 +269,7 @@ HopReport RobustDetector::finishHop() {
         last_.impulsiveness = crestDbSmooth_;
         last_.score = score;
         last_.rms = env;
-        last_.shape = shape;
+        last_.shape = shapeSmooth_;
         last_.floorRms = std::sqrt(std::pow(10.0f, 0.1f * floorDb));
     }
     state_ = failSafeOn ? 1 : gate_.state();

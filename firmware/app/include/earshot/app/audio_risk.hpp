@@ -36,12 +36,12 @@ public:
             if (got.missingSamples > 0) {
                 ++faults_.overruns;
                 faults_.missingSamples += static_cast<std::uint32_t>(got.missingSamples);
-                detector_.noteMissing(got.missingSamples, [this](const auto& hop) { onHop(hop); });
+                detector_.noteMissing(got.missingSamples, [this](const auto& hop) { this->onHop(hop); });
             }
             if (got.samples <= 0) {
                 break;
             }
-            detector_.process(buffer_.data(), got.samples, [this](const auto& hop) { onHop(hop); });
+            detector_.process(buffer_.data(), got.samples, [this](const auto& hop) { this->onHop(hop); });
             if (got.samples < kChunkSamples) {
                 break;  // drained
             }

@@ -42,7 +42,7 @@ struct HopReport {              // emitted once per hop
     std::uint8_t fault;         ///< 1: this hop saw invalid or missing input; 2: fail-safe active
     float rms;                  ///< current frame RMS (linear full scale; HP-filtered for Robust)
     float floorRms;             ///< noise-floor RMS the SNR is taken against
-    float shape;                ///< Robust: envelope pulse shape (rho(T) + rho(T/2)) / 2; else 0
+    float shape;                ///< Robust: envelope pulse shape (rho(T) + rho(T/2)) / 2, smoothed; else 0
 };
 
 /// Configuration of PaperDetector (and the time base shared by all detectors). Out-of-range
@@ -262,6 +262,7 @@ struct RobustConfig {
     // (engine) modulation and positive for a train of short blows.
     float shapeLow = 0.01f;
     float shapeHigh = 0.05f;
+    float shapeTauMs = 100.0f;     ///< one-pole smoothing of the shape (the chosen peak can jump)
     // Decision on the combined score (min of the three cue scores).
     float scoreOn = 0.5f;
     float scoreOff = 0.2f;
@@ -404,6 +405,8 @@ private:
     int crestCount_ = 0;
     float crestAlpha_ = 0.03f;
     float crestDbSmooth_ = 0.0f;
+    float shapeAlpha_ = 0.04f;
+    float shapeSmooth_ = 0.0f;
     // Decision.
     DelayedHysteresis gate_;
     FailSafe failSafe_;

@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+// Loop-latency benchmark on the target (issue 6): instructions per control step for m = 1, 2, 4,
+// 8 and 16 obstacles over the same random obstacle fields as the host loop_bench
+// (tools/bench/loop/obstacle_field.hpp), counted with SysTick under QEMU -icount shift=0.
+// For each m, closed-loop episodes of the on-target plant (elliptical and circular barriers
+// alternating, as on the host; the paper-s2 jackhammer window as the risk) are run and every tick
+// is counted two ways:
+//  - loop-step: SafetyFilter::step(in, out) in place (what the host benchmark times), repeated
+//    kRepeats times per tick on identical inputs to get below the 40-instruction resolution;
+//  - loop-tick: the whole app::ControlLoop::tick over the same episode (+-40 instructions).
+// Prints min / median / p99 / max / mean per m. A benchmark: exit 0 whatever the figures, 2 only
+// when the counter is not counting instructions. Instructions are not cycles.
+#include <algorithm>
+#include <cstdint>
+#include <new>
+
+#include "board/console.hpp"
+#include "board/measure.hpp"
+#include "board/plant.hpp"
+#include "board/systick.hpp"
+#include "board/trial_clock.hpp"
+#include "earshot/app/control_loop.hpp"
+#include "earshot/control/nominal.hpp"
+#include "earshot/safety/safety_filter.hpp"
+#include "obstacle_field.hpp"
+
+namespace {
+
+using earshot::Vec2f;
+using earshot::mps2::InstructionCounter;
+using earshot::mps2::Line;
+namespace safety = earshot::safety;
+namespace field = earshot::benchfield;
+
+constexpr int kEpisodes = 6;        ///< field episodes 0..5 of each m (the host records 0..39)
+constexpr int kMaxTicks = 600;      ///< 60 s at 10 Hz, the paper scenarios' time limit
+constexpr std::uint32_t kRepeats = 4;
+constexpr int kMaxSamples = kEpisodes * kMaxTicks;
+
+struct Stats {
+    std::uint32_t count = 0;
+    std::uint32_t min = 0;
+    std::uint32_t median = 0;
+    std::uint32_t p99 = 0;
+    std::uint32_t max = 0;
+    std::uint32_t mean = 0;
+    std::uint32_t goals = 0;
+    std::uint32_t active = 0;  ///< ticks where the filter changed the nominal command
+    std::uint32_t saturated = 0;  ///< samples clipped at 65,535 (then min/median/max are lower bounds)
+};
+
+// uint16 (saturating): a step is ~20k instructions at most, and 3,600 samples fit the RAM gate.
+constexpr std::uint32_t kSampleMax = 0xFFFFu;
+std::uint16_t gSamples[kMaxSamples];
+// Static, filled field by field: temporaries of these would land on the 4 KiB stack.
+field::Field gField;
+safety::FilterInputs gInputs;
+safety::FilterOutputs gOutputs;
+earshot::app::LoopConfig gConfig;
+
+void store(std::uint32_t index, std::uint32_t instructions) {
+    gSamples[index] = static_cast<std::uint16_t>(instructions < kSampleMax ? instructions : kSampleMax);
+}
+
+void summarise(std::uint32_t count, Stats& s) {
+    s.count = count;
+    if (count == 0u) {
+        return;
+    }
+    // Heap sort: iterative (std::sort's introsort recurses, which the stack gate cannot bound).
+    std::make_heap(gSamples, gSamples + count);
+    std::sort_heap(gSamples, gSamples + count);
+    std::uint64_t total = 0;
+    for (std::uint32_t i = 0; i < count; ++i) {
+        total += gSamples[i];
+        s.saturated += gSamples[i] == kSampleMax ? 1u : 0u;
+    }
+    s.min = gSamples[0];
+    s.median = gSamples[count / 2u];
+    const std::uint32_t p99 = static_cast<std::uint32_t>((static_cast<std::uint64_t>(count) * 99u) / 100u);
+    s.p99 = gSamples[p99 < count ? p99 : count - 1u];
+    s.max = gSamples[count - 1u];
+    s.mean = static_cast<std::uint32_t>(total / count);
+}
+
+safety::BarrierMode modeOf(int episode) {
+    return episode % 2 == 0 ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
+}
+
+// noinline (here and below): each measurement's frame stays out of main's, so the deepest stack
+// path is main + one measurement, not the sum of all of them.
+__attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) {
+    Stats s;
+    std::uint32_t n = 0;
+    for (int e = 0; e < kEpisodes; ++e) {
+        field::makeField(m, static_cast<std::uint32_t>(e), gField);
+        safety::SafetyFilter filter{safety::FilterParams{}};
+        earshot::control::WaypointTracker tracker;
+        (void)tracker.load(&gField.goal, 1, 0.25f);
+        gInputs.obstacles = gField.obstacles;
+        gInputs.obstacleCount = gField.obstacleCount;
+        gInputs.mode = modeOf(e);
+        earshot::mps2::UnicyclePlant plant(gField.start, 0.1f);
+        for (int tick = 0; tick < kMaxTicks && n < static_cast<std::uint32_t>(kMaxSamples); ++tick) {
+            hal::OdomSample odom;
+            (void)plant.read(odom);
+            if (tracker.update(odom.state.position())) {
+                ++s.goals;
+                break;
+            }
+            gInputs.state = odom.state;
+            gInputs.goal = tracker.current();
+            gInputs.risk = field::fieldRisk(tick);
+            counter.start();
+            const std::uint32_t before = counter.now();
+            for (std::uint32_t r = 0; r < kRepeats; ++r) {
+                filter.step(gInputs, gOutputs);
+            }
+            const std::uint32_t after = counter.now();
+            store(n++, InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after)) / kRepeats);
+            if (gOutputs.u.x() != gOutputs.uNom.x() || gOutputs.u.y() != gOutputs.uNom.y()) {
+                ++s.active;
+            }
+            hal::ActuatorCommand cmd;
+            cmd.accelMps2 = gOutputs.u.x();
+            cmd.omegaRadps = gOutputs.u.y();
+            cmd.velocityMps = gOutputs.vCommandMps;
+            (void)plant.write(cmd);
+            plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
+        }
+    }
+    summarise(n, s);
+    return s;
+}
+
+__attribute__((noinline)) Stats measureTick(int m, InstructionCounter& counter) {
+    Stats s;
+    std::uint32_t n = 0;
+    // One loop at a time in static storage (too big for the stack budget), rebuilt per episode.
+    // ControlLoop has a trivial destructor, so reusing the storage is fine.
+    alignas(earshot::app::ControlLoop) static unsigned char storage[sizeof(earshot::app::ControlLoop)];
+    for (int e = 0; e < kEpisodes; ++e) {
+        field::makeField(m, static_cast<std::uint32_t>(e), gField);
+        gConfig.obstacles = gField.obstacles;
+        gConfig.obstacleCount = gField.obstacleCount;
+        gConfig.mode = modeOf(e);
+        gConfig.waypoints[0] = gField.goal;
+        gConfig.waypointCount = 1;
+        earshot::mps2::TrialClock clock;
+        earshot::mps2::UnicyclePlant plant(gField.start, 0.1f);
+        earshot::app::ControlLoop* loop =
+            new (storage) earshot::app::ControlLoop(gConfig, clock, clock, plant, plant, nullptr);
+        for (int tick = 0; tick < kMaxTicks && n < static_cast<std::uint32_t>(kMaxSamples); ++tick) {
+            clock.set(static_cast<std::uint64_t>(tick) * 100000u);
+            counter.start();
+            const std::uint32_t before = counter.now();
+            const earshot::app::TickOutcome outcome = loop->tick(field::fieldRisk(tick));
+            const std::uint32_t after = counter.now();
+            if (outcome == earshot::app::TickOutcome::GoalReached) {
+                ++s.goals;
+                break;
+            }
+            store(n++, InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after)));
+            const safety::FilterOutputs& out = loop->lastOutputs();
+            if (out.u.x() != out.uNom.x() || out.u.y() != out.uNom.y()) {
+                ++s.active;
+            }
+            plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
+        }
+    }
+    summarise(n, s);
+    return s;
+}
+
+__attribute__((noinline)) void report(const char* what, int m, const Stats& s) {
+    Line line;
+    line.text(what).text(" m=").i32(m).text(" ticks=").u32(s.count).text(" goals=").u32(s.goals)
+        .text(" active=").u32(s.active).text(" min=").u32(s.min).text(" median=").u32(s.median)
+        .text(" p99=").u32(s.p99).text(" max=").u32(s.max).text(" mean=").u32(s.mean).text(" saturated=").u32(s.saturated)
+        .text(" (instructions, not cycles)");
+    line.flush();
+}
+
+}  // namespace
+
+int main() {
+    InstructionCounter counter;
+    if (!earshot::mps2::calibrateInstructionCounter(counter)) {
+        return 2;
+    }
+    constexpr int kCounts[] = {1, 2, 4, 8, 16};
+    for (const int m : kCounts) {
+        report("loop-step", m, measureStep(m, counter));
+    }
+    for (const int m : kCounts) {
+        report("loop-tick(+-40)", m, measureTick(m, counter));
+    }
+    return 0;
+}
