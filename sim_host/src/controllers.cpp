@@ -20,6 +20,8 @@ bool parseControllers(std::string_view list, std::vector<int>& out, std::string&
         const std::string_view item = list.substr(pos, comma == std::string_view::npos ? list.npos : comma - pos);
         if (item == "all") {
             chosen.assign(kControllers.size(), true);
+        } else if (item == "paper") {
+            for (int i = 0; i < kPaperControllers; ++i) chosen[static_cast<std::size_t>(i)] = true;
         } else {
             const int i = findController(item);
             if (i < 0) {
@@ -27,7 +29,7 @@ bool parseControllers(std::string_view list, std::vector<int>& out, std::string&
                 for (const auto& c : kControllers) {
                     names += std::string(c.name) + "|";
                 }
-                error = "unknown controller '" + std::string(item) + "' (use " + names + "all)";
+                error = "unknown controller '" + std::string(item) + "' (use " + names + "paper|all)";
                 return false;
             }
             chosen[static_cast<std::size_t>(i)] = true;

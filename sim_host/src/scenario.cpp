@@ -238,7 +238,7 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     }
     if (const auto* t = r.table(root, "controller")) {
         r.allowOnly(*t, {"c1", "c2", "dt_s", "v_des_mps", "k1", "k2", "a_max_mps2", "omega_max_radps",
-                         "ellipse_aspect"},
+                         "ellipse_aspect", "wall_clearance_m", "inflation_rate_per_s"},
                     "controller.");
         auto& c = s.controller;
         c.c1 = r.number(*t, "c1", c.c1, "controller.");
@@ -250,6 +250,10 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         c.aMax = r.number(*t, "a_max_mps2", c.aMax, "controller.");
         c.omegaMax = r.number(*t, "omega_max_radps", c.omegaMax, "controller.");
         c.aspect = r.number(*t, "ellipse_aspect", c.aspect, "controller.");
+        c.wallClearanceM = r.number(*t, "wall_clearance_m", c.wallClearanceM, "controller.");
+        c.inflationRatePerS = r.number(*t, "inflation_rate_per_s", c.inflationRatePerS, "controller.");
+        r.require(c.wallClearanceM > 0.0 && c.wallClearanceM < 2.0, t, "controller.wall_clearance_m must be in (0, 2) m");
+        r.require(c.inflationRatePerS > 0.0, t, "controller.inflation_rate_per_s must be > 0");
         r.require(c.c1 > 0.0 && c.c2 > 0.0, t, "controller c1 and c2 must be > 0");
         r.require(c.dtS >= 1e-4 && c.dtS <= 1.0, t, "controller.dt_s must be in [1e-4, 1] s");
         r.require(c.aMax > 0.0 && c.omegaMax > 0.0, t, "controller a_max_mps2 and omega_max_radps must be > 0");

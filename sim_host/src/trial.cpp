@@ -9,6 +9,7 @@
 #include "hal_host/clocks.hpp"
 #include "hal_host/csv_telemetry.hpp"
 #include "hal_host/simulated_plant.hpp"
+#include "sim/controllers.hpp"
 #include "sim/rng.hpp"
 
 namespace sim {
@@ -77,6 +78,14 @@ std::vector<ObstacleSpec> perturbObstacles(const Scenario& scenario, std::uint64
 TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
                       earshot::safety::BarrierMode mode, const std::vector<float>& z,
                       hal::host::CsvTelemetry* telemetry) {
+    const ControllerSpec paper{"", "", mode, true, false};
+    return runTrial(sc, obstacles, paper, z, telemetry);
+}
+
+TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
+                      const ControllerSpec& controller, const std::vector<float>& z,
+                      hal::host::CsvTelemetry* telemetry) {
+    const earshot::safety::BarrierMode mode = controller.mode;
     using earshot::Vec2f;
     namespace app = earshot::app;
     const auto& c = sc.controller;
@@ -105,6 +114,22 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     config.reachToleranceM = static_cast<float>(sc.reachToleranceM);
     config.periodUs = periodUs(sc);
     config.odomMaxAgeUs = 2 * config.periodUs;
+    if (controller.beyondPaper && mode != earshot::safety::BarrierMode::Nominal) {
+        config.filter.relax = true;
+        config.filter.goalClearanceM = static_cast<float>(sc.reachToleranceM);
+        config.governInflation = true;
+        config.governor.maxRiskRatePerS = static_cast<float>(c.inflationRatePerS);
+        config.governor.dtS = config.filter.dtS;
+        config.resolveDeadlocks = true;
+        config.deadlock.dtS = config.filter.dtS;
+        const std::size_t walls = std::min(sc.walls.size(), static_cast<std::size_t>(earshot::safety::kMaxWalls));
+        config.wallCount = static_cast<int>(walls);
+        for (std::size_t i = 0; i < walls; ++i) {
+            config.walls[i] = {Vec2f(static_cast<float>(sc.walls[i].from.x), static_cast<float>(sc.walls[i].from.y)),
+                               Vec2f(static_cast<float>(sc.walls[i].to.x), static_cast<float>(sc.walls[i].to.y)),
+                               static_cast<float>(c.wallClearanceM)};
+        }
+    }
 
     hal::host::SimClock clock;
     hal::host::WallClock wall;
@@ -192,9 +217,14 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         if (k == ticks) {
             break;  // time limit: no integration past it
         }
-        zNow = static_cast<double>(risk);
+        // The margin the filter enforced: the raw z for the paper's controllers, the governed,
+        // continuously growing one (z + dz/dt t) for the beyond-paper ones.
+        const double zStart = static_cast<double>(loop.enforcedRisk());
+        const double zRate = static_cast<double>(loop.enforcedRiskRate());
+        zNow = zStart;
         const double h = dtS / sc.metrics.substeps;
-        plant.advance(dtS, [&](double /*tS*/, const hal::host::PlantState& s, double /*travelled*/) {
+        plant.advance(dtS, [&](double tS, const hal::host::PlantState& s, double /*travelled*/) {
+            zNow = zStart + zRate * tS;
             if (!obstacles.empty()) {
                 double phys = 0.0;
                 double infl = 0.0;
@@ -212,7 +242,8 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         });
         clock.advance(period);
         // The inflated margin jumps with z at the next tick; restart its interpolation there.
-        if (!obstacles.empty() && static_cast<std::size_t>(k + 1) < z.size() && z[static_cast<std::size_t>(k + 1)] != risk) {
+        if (!controller.beyondPaper && !obstacles.empty() && static_cast<std::size_t>(k + 1) < z.size() &&
+            z[static_cast<std::size_t>(k + 1)] != risk) {
             zNow = static_cast<double>(z[static_cast<std::size_t>(k + 1)]);
             double phys = 0.0;
             distances(plant.state().x, plant.state().y, phys, prevInfl);

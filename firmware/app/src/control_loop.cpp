@@ -32,19 +32,30 @@ ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, cons
       odometry_(odometry),
       actuator_(actuator),
       telemetry_(telemetry),
-      filter_(config.filter) {
+      filter_(config.filter),
+      governor_(config.governor),
+      resolver_(config.deadlock) {
     const int waypointCount = config_.waypointCount < 0 ? 0 : config_.waypointCount;
     (void)tracker_.load(config_.waypoints.data(), waypointCount, config_.reachToleranceM);
     inputs_.obstacles = config_.obstacles;
     inputs_.obstacleCount = config_.obstacleCount;
     inputs_.mode = config_.mode;
+    inputs_.walls = config_.walls;
+    inputs_.wallCount = config_.wallCount;
 }
 
 void ControlLoop::brake(float speedMps) {
     const float dtS = config_.filter.dtS > 0.0f ? config_.filter.dtS : 0.1f;
     const float aMax = config_.filter.nominal.aMax;
     const float v = math::isFinite(speedMps) ? speedMps : 0.0f;
-    outputs_ = safety::FilterOutputs{};
+    // Reset in place: a FilterOutputs temporary is 1.3 KB of stack on the MCU.
+    outputs_.status = safety::FilterStatus::Ok;
+    outputs_.qpStatus = qp::Status::Optimal;
+    outputs_.barrierCount = 0;
+    outputs_.wallCount = 0;
+    outputs_.relaxation = safety::Relaxation::None;
+    outputs_.inflationScale = 1.0f;
+    outputs_.recovering = false;
     outputs_.u = Vec2f(math::clampFinite(-v / dtS, -aMax, aMax), 0.0f);
     outputs_.uNom = outputs_.u;
     outputs_.vCommandMps = 0.0f;
@@ -103,8 +114,20 @@ TickOutcome ControlLoop::tick(float risk) {
         } else {
             inputs_.state = odom.state;
             inputs_.goal = tracker_.current();
-            inputs_.risk = risk;
-            outputs_ = filter_.step(inputs_);
+            if (config_.resolveDeadlocks) {
+                // Uses last tick's barrier reports; only the nominal command's target changes.
+                inputs_.steerTarget = resolver_.update(inputs_, outputs_, config_.reachToleranceM);
+                inputs_.steerOverride = resolver_.escaping();
+            }
+            if (config_.governInflation) {
+                const safety::RiskCommand governed = governor_.update(risk, inputs_, filter_);
+                inputs_.risk = governed.risk;
+                inputs_.riskRate = governed.riskRate;
+            } else {
+                inputs_.risk = risk;
+                inputs_.riskRate = 0.0f;
+            }
+            filter_.step(inputs_, outputs_);
             if (outputs_.status == safety::FilterStatus::InvalidInput) {
                 bump(faults_.filterInvalid);
             } else if (outputs_.status == safety::FilterStatus::Infeasible) {

@@ -91,8 +91,9 @@ Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& prev
     float blockerH1 = params_.blockingH1;
     for (int i = 0; i < in.obstacleCount && i < previous.barrierCount; ++i) {
         const BarrierReport& b = previous.barriers[static_cast<unsigned>(i)];
-        const Vec2f toObstacle = in.obstacles[static_cast<unsigned>(i)].center - p;
-        if (b.h1 < blockerH1 && toObstacle.dot(toWaypoint) > 0.0f) {
+        // Blocking: close, and heading for the waypoint would lower h1 (the barrier's outward
+        // normal opposes the way to go), whichever side of the obstacle the robot is on.
+        if (b.h1 < blockerH1 && b.gradH1.dot(toWaypoint) < 0.0f) {
             blocker = i;
             blockerH1 = b.h1;
         }

@@ -54,7 +54,7 @@ SafetyFilter::SafetyFilter(const FilterParams& params) : params_(params) {}
 
 cbf::QuadraticBarrier SafetyFilter::barrierFor(const Obstacle& obstacle, BarrierMode mode, float inflationM,
                                                float aspect, const Vec2f& goal, float* semiMajorM,
-                                               float* semiMinorM, float* phiRad) {
+                                               float* semiMinorM, float* phiRad, float goalClearanceM) {
     const float minor = obstacle.radiusM + inflationM;
     if (mode != BarrierMode::Elliptical) {
         *semiMajorM = minor;
@@ -63,7 +63,12 @@ cbf::QuadraticBarrier SafetyFilter::barrierFor(const Obstacle& obstacle, Barrier
         return cbf::makeCircle(obstacle.center, minor);
     }
     // Goal-aligned: the major axis points from the obstacle to the robot's current target.
-    const float major = aspect * obstacle.radiusM + inflationM;
+    float major = aspect * obstacle.radiusM + inflationM;
+    if (goalClearanceM > 0.0f) {
+        // Never let the elongation cover the waypoint: end goalClearance short of it.
+        const float reach = (goal - obstacle.center).norm() - goalClearanceM;
+        major = reach < major ? (reach > minor ? reach : minor) : major;
+    }
     const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
     *semiMajorM = major;
     *semiMinorM = minor;
@@ -102,7 +107,8 @@ void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, Filter
         report.dropped = false;
         const float inflation = o.dBaseM * in.risk * inflationScale;
         const cbf::QuadraticBarrier barrier = barrierFor(o, in.mode, inflation, params_.aspect, in.goal,
-                                                         &report.semiMajorM, &report.semiMinorM, &report.phiRad);
+                                                         &report.semiMajorM, &report.semiMinorM, &report.phiRad,
+                                                         params_.goalClearanceM);
         // Inflating at rate w: both semi-axes grow at w, and the barrier's time derivative
         // joins the constraint (docs/math.md, "time-varying barriers").
         const float rate = o.dBaseM * in.riskRate * inflationScale;

@@ -15,18 +15,27 @@ struct ControllerSpec {
     std::string_view label;  ///< table row, as in the paper
     earshot::safety::BarrierMode mode;
     bool usesAudio;          ///< label gets "(audio)" when the scenario has audio, else "(static)"
+    /// Beyond the paper (docs/safety.md): walls as barriers, governed (rate-limited, safe)
+    /// inflation, the never-infeasible relaxation chain with recovery, deadlock resolution.
+    bool beyondPaper = false;
 };
 
-inline constexpr std::array<ControllerSpec, 3> kControllers{{
-    {"nominal", "Nominal Control", earshot::safety::BarrierMode::Nominal, false},
-    {"circular", "Circular CBF", earshot::safety::BarrierMode::Circular, true},
-    {"elliptical", "Elliptical CBF", earshot::safety::BarrierMode::Elliptical, true},
+inline constexpr std::array<ControllerSpec, 5> kControllers{{
+    {"nominal", "Nominal Control", earshot::safety::BarrierMode::Nominal, false, false},
+    {"circular", "Circular CBF", earshot::safety::BarrierMode::Circular, true, false},
+    {"elliptical", "Elliptical CBF", earshot::safety::BarrierMode::Elliptical, true, false},
+    {"circular-plus", "Circular CBF+", earshot::safety::BarrierMode::Circular, true, true},
+    {"elliptical-plus", "Elliptical CBF+", earshot::safety::BarrierMode::Elliptical, true, true},
 }};
+
+/// The paper's three (what "paper" selects).
+inline constexpr int kPaperControllers = 3;
 
 /// Index into kControllers, or -1.
 [[nodiscard]] int findController(std::string_view name);
 
-/// "all" or a comma-separated list of names -> indices (in kControllers order, no duplicates).
+/// "all", "paper" (the paper's three) or a comma-separated list of names -> indices (in
+/// kControllers order, no duplicates).
 /// False with a message naming the bad entry.
 [[nodiscard]] bool parseControllers(std::string_view list, std::vector<int>& out, std::string& error);
 

@@ -42,7 +42,14 @@ struct TrialMetrics {
 /// Obstacles of a trial: centres shifted by U(-f r, f r) on each axis, drawn from `seed`.
 [[nodiscard]] std::vector<ObstacleSpec> perturbObstacles(const Scenario& scenario, std::uint64_t seed);
 
+struct ControllerSpec;
+
 /// Runs one trial. z[k] is the risk at tick k (size > ticks). telemetry may be null.
+[[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
+                                    const ControllerSpec& controller, const std::vector<float>& z,
+                                    hal::host::CsvTelemetry* telemetry);
+
+/// The paper's controller with this barrier mode (no beyond-paper options).
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     earshot::safety::BarrierMode mode, const std::vector<float>& z,
                                     hal::host::CsvTelemetry* telemetry);

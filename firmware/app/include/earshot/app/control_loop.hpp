@@ -10,6 +10,8 @@
 #include "earshot/app/loop_stats.hpp"
 #include "earshot/control/nominal.hpp"
 #include "earshot/math/types.hpp"
+#include "earshot/safety/deadlock_resolver.hpp"
+#include "earshot/safety/inflation_governor.hpp"
 #include "earshot/safety/safety_filter.hpp"
 #include "hal/actuator_sink.hpp"
 #include "hal/clock.hpp"
@@ -29,6 +31,14 @@ struct LoopConfig {
     float reachToleranceM = 0.25f;
     std::uint32_t periodUs = 100000;      ///< control period (the filter's dtS, in us)
     std::uint32_t odomMaxAgeUs = 200000;  ///< older odometry is stale: brake
+    // Beyond the paper (docs/safety.md); all off = the paper's filter. filter.relax turns on
+    // the relaxation chain and the recovery from inside a barrier.
+    std::array<safety::Wall, safety::kMaxWalls> walls{};  ///< walls as barriers
+    int wallCount = 0;
+    bool governInflation = false;  ///< rate-limited, safe-set-preserving inflation
+    safety::GovernorParams governor{};
+    bool resolveDeadlocks = false;  ///< escape sub-goals when stalled in front of a barrier
+    safety::DeadlockParams deadlock{};
 };
 
 /// Counted faults (saturating). Each has a documented safe behaviour in tick().
@@ -69,6 +79,11 @@ public:
     [[nodiscard]] const control::WaypointTracker& tracker() const { return tracker_; }
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filter_; }
     [[nodiscard]] float lastRisk() const { return risk_; }
+    /// The risk the filter enforced last tick (the governed one when governInflation is on).
+    [[nodiscard]] float enforcedRisk() const { return inputs_.risk; }
+    [[nodiscard]] float enforcedRiskRate() const { return inputs_.riskRate; }
+    [[nodiscard]] const safety::InflationGovernor& governor() const { return governor_; }
+    [[nodiscard]] const safety::DeadlockResolver& resolver() const { return resolver_; }
     [[nodiscard]] std::uint32_t tickCount() const { return ticks_; }
 
 private:
@@ -81,6 +96,8 @@ private:
     hal::ActuatorSink& actuator_;
     hal::Telemetry* telemetry_;
     safety::SafetyFilter filter_;
+    safety::InflationGovernor governor_;
+    safety::DeadlockResolver resolver_;
     control::WaypointTracker tracker_{};
     safety::FilterInputs inputs_{};
     safety::FilterOutputs outputs_{};

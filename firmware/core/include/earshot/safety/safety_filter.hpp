@@ -60,6 +60,10 @@ struct FilterParams {
     /// gets a recovery command instead of u_nom: turn toward the outward normal of the most
     /// violated barrier, then drive out at this speed (docs/safety.md).
     float recoverySpeedMps = 0.3f;
+    /// Beyond the paper: a goal-aligned ellipse points its major axis at the waypoint, so an
+    /// obstacle near the waypoint can cover it. When > 0, the major semi-axis is shortened so
+    /// the ellipse ends this far before the waypoint (never below the minor one). 0: the paper.
+    float goalClearanceM = 0.0f;
 };
 
 struct FilterInputs {
@@ -156,7 +160,8 @@ public:
     [[nodiscard]] static cbf::QuadraticBarrier barrierFor(const Obstacle& obstacle, BarrierMode mode,
                                                          float inflationM, float aspect,
                                                          const Vec2f& goal, float* semiMajorM,
-                                                         float* semiMinorM, float* phiRad);
+                                                         float* semiMinorM, float* phiRad,
+                                                         float goalClearanceM = 0.0f);
 
 private:
     using RowProblem = qp::BasicProblem<kMaxRows>;
