@@ -3,6 +3,7 @@
 # scenarios, scenario errors, determinism, shard/merge and the in-loop audio path.
 earshot_add_doctest(NAME sil SOURCES test_plant.cpp test_app_loop.cpp test_scenarios.cpp
                     test_scenario_errors.cpp test_determinism.cpp test_audio_in_loop.cpp
+                    test_beyond_paper.cpp
                     LIBS earshot_sim)
 target_compile_definitions(sil PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
 

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <string>
+#include <vector>
 
 #include "sim/monte_carlo.hpp"
 #include "sim/risk_timeline.hpp"
@@ -26,7 +27,7 @@ inline sim::Scenario load(const char* name) {
 
 inline sim::StudyResult study(const sim::Scenario& s, int trials, std::uint64_t seed, int jobs = 0,
                               sim::DetectorKind detector = sim::DetectorKind::Paper, int shardIndex = 1,
-                              int shardCount = 1) {
+                              int shardCount = 1, std::vector<int> controllers = {0, 1, 2}) {
     sim::RiskTimeline risk;
     std::string error;
     REQUIRE(sim::buildRiskTimeline(s, detector, sim::tickBudget(s), sim::periodUs(s), "", risk, error));
@@ -34,7 +35,7 @@ inline sim::StudyResult study(const sim::Scenario& s, int trials, std::uint64_t 
     o.trials = trials;
     o.seed = seed;
     o.jobs = jobs;
-    o.controllers = {0, 1, 2};
+    o.controllers = controllers;
     o.shardIndex = shardIndex;
     o.shardCount = shardCount;
     sim::StudyResult r;
