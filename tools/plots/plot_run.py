@@ -24,8 +24,10 @@ matplotlib.rcParams["svg.hashsalt"] = "earshot"  # stable element ids: figures d
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle, Ellipse  # noqa: E402
 
-COLOURS = {"nominal": "tab:red", "circular": "tab:blue", "elliptical": "tab:green"}
-LABELS = {"nominal": "Nominal", "circular": "Circular CBF", "elliptical": "Elliptical CBF"}
+COLOURS = {"nominal": "tab:red", "circular": "tab:blue", "elliptical": "tab:green",
+           "circular-plus": "tab:purple", "elliptical-plus": "tab:orange"}
+LABELS = {"nominal": "Nominal", "circular": "Circular CBF", "elliptical": "Elliptical CBF",
+          "circular-plus": "Circular CBF+", "elliptical-plus": "Elliptical CBF+"}
 
 
 def read_csv(path):
@@ -71,6 +73,8 @@ def main():
     ap.add_argument("--times", default="8,11,15", help="three time stamps [s]")
     ap.add_argument("--out", required=True, help="figure directory")
     ap.add_argument("--prefix", default="run")
+    ap.add_argument("--controllers", default="nominal,circular,elliptical",
+                    help="comma list of controller names to draw (traces must exist)")
     a = ap.parse_args()
 
     try:
@@ -83,7 +87,7 @@ def main():
     if trial is None:
         sys.exit(f"plot_run.py: {a.run_dir}: trial {a.trial} was not run")
     traces = {}
-    for name in ("nominal", "circular", "elliptical"):
+    for name in a.controllers.split(","):
         path = os.path.join(a.run_dir, f"trace_{name}_t{a.trial:04d}.csv")
         if os.path.exists(path):
             traces[name] = read_csv(path)

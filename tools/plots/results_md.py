@@ -21,6 +21,7 @@ PAPER = {
     },
 }
 NAMES = ("nominal", "circular", "elliptical")
+PLUS = ("circular-plus", "elliptical-plus")  # beyond the paper (docs/safety.md)
 
 
 def pm(stat, decimals):
@@ -66,12 +67,12 @@ def comparison(scenario, runs):
     return "\n".join(out)
 
 
-def extra(data):
+def extra(data, names=NAMES):
     out = ["| Method | Min signed distance, all trials [m] (min) | Violation time, all [s] | Trials with violation | "
            "Min signed distance to inflated margin, all [m] (min) | Inflated-margin violation time, all [s] | "
            "Deadlocks | QP-infeasible steps | Wall contacts |",
            "|---|---|---|---|---|---|---|---|---|"]
-    for name in NAMES:
+    for name in names:
         c = data["controllers"].get(name)
         if not c:
             continue
@@ -81,6 +82,35 @@ def extra(data):
                    f"{pm(c['violation_time_inflated_all_s'], 2)} | {c['deadlocks']} | {c['qp_infeasible_steps']} | "
                    f"{c['wall_contacts']} |")
     return "\n".join(out)
+
+
+def beyond(runs):
+    """The paper's controllers and ours side by side (rows of every controller present)."""
+    out = ["| Method | Source | Path Length [m] | Minimum Signed Distance [m] | Safety Violation Time [s] | "
+           "Completion Time [s] | Success Rate |",
+           "|---|---|---|---|---|---|---|"]
+    for name in NAMES + PLUS:
+        for src, data in runs:
+            c = data["controllers"].get(name) if data else None
+            if c:
+                out.append(row(c["label"], c).replace(f"| {c['label']} |", f"| {c['label']} | {src} |", 1))
+    return "\n".join(out)
+
+
+def beyond_summary(s1_1k, s2_1k):
+    if not all(n in d["controllers"] for d in (s1_1k, s2_1k) for n in PLUS):
+        return ""
+    parts = []
+    for label, d in (("scenario 1", s1_1k), ("scenario 2", s2_1k)):
+        nominal = d["controllers"]["nominal"]["path_length_m"]["mean"]
+        for n in PLUS:
+            c = d["controllers"][n]
+            parts.append(f"{c['label']} in {label}: {rate(c)}, mean path {c['path_length_m']['mean']:.3f} m = "
+                         f"{c['path_length_m']['mean'] / nominal:.3f} x nominal, {c['trials_with_violation']} "
+                         f"trials inside a physical radius, {c['qp_infeasible_steps']} infeasible ticks, "
+                         f"{c['wall_contacts']} wall contacts")
+    return ("Targets (issue 8): success >= 99 %, zero time inside a physical radius, mean path <= 1.15 x the "
+            "nominal path, over 1000 trials of each scenario. Measured: " + "; ".join(parts) + ".\n")
 
 
 def pct(c):
@@ -198,6 +228,30 @@ def main():
         md.append(comparison("paper-s1", [("ours, Euler plant, N = 15", e1)]) + "\n")
         md.append(comparison("paper-s2", [("ours, Euler plant, N = 15", e2)]) + "\n")
     md.append(discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1))
+    if all(n in s1_1k["controllers"] for n in PLUS):
+        md.append("## Beyond the paper: deadlock resolution, safe inflation, never infeasible, walls\n")
+        md.append("`circular-plus` and `elliptical-plus` are the paper's barriers with the additions of "
+                  "docs/safety.md: walls as capsule barriers (clearance 0.15 m), the inflation governor "
+                  "(|dz/dt| <= 2 /s, grows only while the robot stays in the growing safe set, the barrier's "
+                  "time derivative in the constraint), the relaxation chain with recovery, the deadlock "
+                  "resolver, and ellipses that end one reach tolerance short of the waypoint. Same layouts, "
+                  "same audio, same seeds as the rows above. For these controllers the inflated-margin columns "
+                  "are against the margin the filter enforced (the governed one).\n")
+        md.append(beyond_summary(s1_1k, s2_1k))
+        md.append("### Scenario 1\n")
+        md.append(beyond([("N = 1000", s1_1k)]) + "\n")
+        md.append(extra(s1_1k, PLUS) + "\n")
+        md.append("### Scenario 2 (paper detector)\n")
+        md.append(beyond([("N = 1000", s2_1k)]) + "\n")
+        md.append(extra(s2_1k, PLUS) + "\n")
+        if s2r_1k:
+            md.append("### Scenario 2 (robust detector)\n")
+            md.append(beyond([("N = 1000", s2r_1k)]) + "\n")
+        for prefix, title in (("s1_plus", "Scenario 1"), ("s2_plus", "Scenario 2")):
+            png = os.path.join("figures", f"{prefix}_trajectories.png")
+            if os.path.exists(os.path.join(os.path.dirname(out_path), png)):
+                md.append(f"{title}, the same trial with the beyond-paper controllers (`docs/{png}`, also `.svg`):"
+                          f"\n\n![{title} beyond the paper]({png})\n")
     md.append("## Figures\n")
     for prefix, title in (("s1", "Scenario 1"), ("s2", "Scenario 2")):
         for kind, what in (("trajectories", "trajectories at three time stamps"), ("h1", "h1 over time"),
