@@ -117,6 +117,50 @@ Result invalidResult(const ProblemView& problem) {
 
 /// The solver proper, in the space where the cost is a plain squared distance to (tx, ty).
 /// rows/box are already scaled; `problem` supplies the unscaled data for vertex refinement.
+/// Narrows [tLo, tHi] on the line p0 + t d by the kept rows j < count. Returns false when a
+/// kept row parallel to the line excludes all of it. Only the (rare, well-predicted) parallel
+/// case branches: on random instances the bound updates are coin flips, so they are selects. A
+/// row that cannot bound an end contributes NaN to it, which the compare-select ignores.
+[[gnu::noinline]] bool narrowByKeptRows(const HalfPlane* rows, const float* norm2, std::uint32_t keptMask,
+                                        int count, float p0x, float p0y, float dx, float dy,
+                                        float parallelScale, float feas2, float& tLo, float& tHi, int& loBy,
+                                        int& hiBy) {
+    constexpr float kIgnore[2] = {NAN, 1.0f};
+    bool feasible = true;
+    float lo = tLo;
+    float hi = tHi;
+    int loIndex = loBy;
+    int hiIndex = hiBy;
+    for (int j = 0; j < count; ++j) {
+        const unsigned active = (keptMask >> static_cast<unsigned>(j)) & 1u;
+        // Row j on the line: (n_j . d) t >= b_j - n_j . p0.
+        const float njx = rows[j].normal.x();
+        const float njy = rows[j].normal.y();
+        const float nd = njx * dx + njy * dy;
+        const float gap = rows[j].offset - (njx * p0x + njy * p0y);
+        if (nd * nd <= parallelScale * norm2[j]) {
+            // Parallel: the whole line satisfies row j (within tolerance) or none of it does.
+            if (active != 0u && gap > 0.0f && gap * gap > feas2 * norm2[j]) {
+                feasible = false;
+            }
+            continue;
+        }
+        const float t = gap / nd;
+        const unsigned lower = nd > 0.0f ? 1u : 0u;
+        const float loCandidate = t * kIgnore[active & lower];
+        const float hiCandidate = t * kIgnore[active & (lower ^ 1u)];
+        loIndex = loCandidate > lo ? j : loIndex;
+        lo = loCandidate > lo ? loCandidate : lo;
+        hiIndex = hiCandidate < hi ? j : hiIndex;
+        hi = hiCandidate < hi ? hiCandidate : hi;
+    }
+    tLo = lo;
+    tHi = hi;
+    loBy = loIndex;
+    hiBy = hiIndex;
+    return feasible;
+}
+
 /// Instantiated twice: the unweighted path (the filter's default) carries no scaling at all.
 template <bool kWeighted>
 Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
@@ -186,35 +230,9 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
         int hiBy = kNoBound;
         bool feasible = narrowByAxis(p0x, dx, lox, hix, kBoxLowerX, kBoxUpperX, n2, tol, tLo, tHi, loBy, hiBy) &&
                         narrowByAxis(p0y, dy, loy, hiy, kBoxLowerY, kBoxUpperY, n2, tol, tLo, tHi, loBy, hiBy);
-        // Kept rows on the line. Only the (rare, well-predicted) parallel case branches: on
-        // random instances the bound updates are coin flips, so they are selects, not branches.
-        const float parallelScale = par2 * n2;
-        for (int j = 0; j < i; ++j) {
-            const bool active = ((keptMask >> static_cast<unsigned>(j)) & 1u) != 0u;
-            // Row j on the line: (n_j . d) t >= b_j - n_j . p0.
-            const float njx = rows[j].normal.x();
-            const float njy = rows[j].normal.y();
-            const float nd = njx * dx + njy * dy;
-            const float gap = rows[j].offset - (njx * p0x + njy * p0y);
-            if (nd * nd <= parallelScale * norm2[j]) {
-                // Parallel: the whole line satisfies row j (within tolerance) or none of it does.
-                if (active && gap > 0.0f && gap * gap > feas2 * norm2[j]) {
-                    feasible = false;
-                }
-                continue;
-            }
-            const float t = gap / nd;
-            const bool lower = nd > 0.0f;
-            // Rows that cannot bound this end are pushed to -/+ 3e38 arithmetically (a 0-or-1
-            // weight), which GCC keeps branch-free; a ternary here compiles to coin-flip branches.
-            const float notLower = static_cast<float>(!(active && lower));
-            const float notUpper = static_cast<float>(!(active && !lower));
-            const float loCandidate = t - notLower * kInfinity;
-            const float hiCandidate = t + notUpper * kInfinity;
-            loBy = loCandidate > tLo ? j : loBy;
-            tLo = loCandidate > tLo ? loCandidate : tLo;
-            hiBy = hiCandidate < tHi ? j : hiBy;
-            tHi = hiCandidate < tHi ? hiCandidate : tHi;
+        // Kept rows on the line (a separate function: the loop gets the registers to itself).
+        if (!narrowByKeptRows(rows, norm2, keptMask, i, p0x, p0y, dx, dy, par2 * n2, feas2, tLo, tHi, loBy, hiBy)) {
+            feasible = false;
         }
         // Empty interval? A sliver thinner than the tolerance is a touching vertex.
         bool sliver = false;
