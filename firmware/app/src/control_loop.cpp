@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/app/control_loop.hpp"
 
+#include <cmath>
+
 #include "earshot/math/scalar.hpp"
+#include "earshot/safety/obstacle_selection.hpp"
 
 namespace earshot::app {
 
@@ -42,6 +45,60 @@ ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, cons
     inputs_.mode = config_.mode;
     inputs_.walls = config_.walls;
     inputs_.wallCount = config_.wallCount;
+    config_.worldCount = config_.worldCount < 0 ? 0
+                         : config_.worldCount > kMaxWorldObstacles ? kMaxWorldObstacles
+                                                                   : config_.worldCount;
+}
+
+bool ControlLoop::checkOdometry(hal::Status status, const hal::OdomSample& odom, std::uint64_t nowUs) {
+    switch (status) {
+        case hal::Status::Ok:
+        case hal::Status::Overrun: break;
+        case hal::Status::Stale: bump(faults_.odomStale); return false;
+        case hal::Status::Invalid: bump(faults_.odomInvalid); return false;
+        case hal::Status::NotReady: bump(faults_.odomNotReady); return false;
+        case hal::Status::Error: bump(faults_.odomError); return false;
+    }
+    if (!odom.valid || !math::isFinite(odom.state)) {
+        bump(faults_.odomInvalid);
+        return false;
+    }
+    // Stale: too old, or the same sample again for odomStaleTicks ticks (the source stopped).
+    const bool repeated = havePrevOdom_ && odom.timestampUs == prevOdom_.timestampUs;
+    sameStampTicks_ = repeated ? (sameStampTicks_ < 0x7fff ? sameStampTicks_ + 1 : sameStampTicks_) : 0;
+    const int staleTicks = config_.odomStaleTicks < 1 ? 1 : config_.odomStaleTicks;
+    if (elapsedUs(odom.timestampUs, nowUs) > config_.odomMaxAgeUs || sameStampTicks_ >= staleTicks) {
+        bump(faults_.odomStale);
+        return false;
+    }
+    if (havePrevOdom_ && !repeated) {
+        // Plausibility against the previous finite sample: no jump beyond the dynamics.
+        const hal::OdomSample& p = prevOdom_;
+        bool plausible = odom.timestampUs > p.timestampUs;
+        if (plausible) {
+            const float dtS = static_cast<float>(odom.timestampUs - p.timestampUs) * 1.0e-6f;
+            const float aMax = config_.filter.nominal.aMax;
+            const float omegaMax = config_.filter.nominal.omegaMax;
+            const float dx = odom.state.x - p.state.x;
+            const float dy = odom.state.y - p.state.y;
+            const float reach = std::fabs(p.state.v) * dtS + 0.5f * aMax * dtS * dtS + config_.odomPosMarginM;
+            const float dv = std::fabs(odom.state.v - p.state.v);
+            const float dTheta = std::fabs(math::wrapAngle(odom.state.theta - p.state.theta));
+            plausible = dx * dx + dy * dy <= reach * reach && dv <= aMax * dtS + config_.odomVelMarginMps &&
+                        dTheta <= omegaMax * dtS + config_.odomHeadingMarginRad;
+        }
+        // Re-anchor on the new sample either way: a consistent new track is accepted after
+        // odomRecoverTicks good samples; a single spike costs two rejected ticks.
+        prevOdom_ = odom;
+        if (!plausible) {
+            bump(faults_.odomImplausible);
+            return false;
+        }
+        return true;
+    }
+    prevOdom_ = odom;
+    havePrevOdom_ = true;
+    return true;
 }
 
 void ControlLoop::brake(float speedMps) {
@@ -62,7 +119,7 @@ void ControlLoop::brake(float speedMps) {
     outputs_.dtS = dtS;
 }
 
-TickOutcome ControlLoop::tick(float risk) {
+TickOutcome ControlLoop::tick(float risk, bool audioFault) {
     const std::uint64_t startUs = clock_.nowUs();
     const std::uint64_t execStartUs = execClock_.nowUs();
     if (ticks_ > 0) {
@@ -74,6 +131,11 @@ TickOutcome ControlLoop::tick(float risk) {
     }
     lastStartUs_ = startUs;
 
+    // Audio path faulted (stalled, or the detector's fail-safe on): assume the hazard.
+    if (audioFault) {
+        bump(faults_.audioFault);
+        risk = 1.0f;
+    }
     // Risk: anything outside [0, 1] is a fault; assume the hazard is present (full margin).
     if (!(risk >= 0.0f && risk <= 1.0f)) {
         bump(faults_.riskInvalid);
@@ -83,27 +145,30 @@ TickOutcome ControlLoop::tick(float risk) {
 
     hal::OdomSample odom{};
     const hal::Status odomStatus = odometry_.read(odom);
-    bool usable = false;
-    switch (odomStatus) {
-        case hal::Status::Ok:
-        case hal::Status::Overrun:
-            if (!odom.valid || !math::isFinite(odom.state)) {
-                bump(faults_.odomInvalid);
-            } else if (elapsedUs(odom.timestampUs, startUs) > config_.odomMaxAgeUs) {
-                bump(faults_.odomStale);
-            } else {
-                usable = true;
-            }
-            break;
-        case hal::Status::Stale: bump(faults_.odomStale); break;
-        case hal::Status::Invalid: bump(faults_.odomInvalid); break;
-        case hal::Status::NotReady: bump(faults_.odomNotReady); break;
-        case hal::Status::Error: bump(faults_.odomError); break;
+    const bool good = checkOdometry(odomStatus, odom, startUs);
+    // A fault is held until odomRecoverTicks consecutive good samples (the last one is used).
+    if (!good) {
+        odomFaulted_ = true;
+        goodRun_ = 0;
+    } else if (odomFaulted_) {
+        ++goodRun_;
+        if (goodRun_ >= (config_.odomRecoverTicks < 1 ? 1 : config_.odomRecoverTicks)) {
+            odomFaulted_ = false;
+            goodRun_ = 0;
+        } else {
+            bump(faults_.odomHoldTicks);
+        }
     }
+    const bool usable = good && !odomFaulted_;
 
     TickOutcome outcome = TickOutcome::Filtered;
     if (!usable) {
-        brake(lastGoodSpeedMps_);
+        // Brake on the best speed known: this sample's if it is good (fault held), else the
+        // estimate, which follows the braking commands so a lost sensor never means reversing.
+        const float v = good ? odom.state.v : lastGoodSpeedMps_;
+        brake(v);
+        const float dtS = config_.filter.dtS > 0.0f ? config_.filter.dtS : 0.1f;
+        lastGoodSpeedMps_ = math::isFinite(v) ? v + outputs_.u.x() * dtS : 0.0f;
         outcome = TickOutcome::Braked;
     } else {
         lastGoodSpeedMps_ = odom.state.v;
@@ -114,13 +179,22 @@ TickOutcome ControlLoop::tick(float risk) {
         } else {
             inputs_.state = odom.state;
             inputs_.goal = tracker_.current();
+            if (config_.worldCount > 0) {
+                // More obstacles than the filter holds: the most critical at the full target
+                // margin are kept, the others counted.
+                dropped_ = safety::selectMostCritical(config_.world.data(), config_.worldCount, odom.state, risk,
+                                                      inputs_);
+                if (dropped_ > 0) {
+                    bump(faults_.obstaclesDropped);
+                }
+            }
             if (config_.resolveDeadlocks) {
                 // Uses last tick's barrier reports; only the nominal command's target changes.
                 inputs_.steerTarget = resolver_.update(inputs_, outputs_, config_.reachToleranceM);
                 inputs_.steerOverride = resolver_.escaping();
             }
             if (config_.governInflation) {
-                const safety::RiskCommand governed = governor_.update(risk, inputs_, filter_);
+                const safety::RiskCommand governed = governor_.update(risk, inputs_, filter_, outputs_);
                 inputs_.risk = governed.risk;
                 inputs_.riskRate = governed.riskRate;
             } else {

@@ -9,25 +9,21 @@ namespace {
 // Accept a growth rate only if, with it, the robot is inside every inflating barrier's safe set
 // (h1 >= 0 and h2 >= 0 including the time term), the filter stays feasible at full size, and
 // the margin at the end of the tick does not reach the robot's position.
-[[nodiscard]] bool growthIsSafe(FilterInputs probe, float risk, float rate, float dtS, const SafetyFilter& filter) {
-    probe.risk = risk;
-    probe.riskRate = rate;
-    FilterOutputs now;  // one scratch output for both probes (it is 1.3 KB)
-    filter.evaluate(probe, now);
-    if (now.status != FilterStatus::Ok || now.relaxation != Relaxation::None) {
+[[nodiscard]] bool growthIsSafe(const FilterInputs& inputs, float risk, float rate, float dtS, const SafetyFilter& filter,
+                                FilterOutputs& scratch) {
+    filter.evaluate(inputs, risk, rate, scratch);
+    if (scratch.status != FilterStatus::Ok || scratch.relaxation != Relaxation::None) {
         return false;
     }
-    for (int i = 0; i < now.barrierCount; ++i) {
-        const BarrierReport& b = now.barriers[static_cast<unsigned>(i)];
+    for (int i = 0; i < scratch.barrierCount; ++i) {
+        const BarrierReport& b = scratch.barriers[static_cast<unsigned>(i)];
         if (b.h1 < 0.0f || b.h2 < 0.0f) {
             return false;
         }
     }
-    probe.risk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
-    probe.riskRate = 0.0f;
-    filter.evaluate(probe, now);
-    for (int i = 0; i < now.barrierCount; ++i) {
-        if (now.barriers[static_cast<unsigned>(i)].h1 < 0.0f) {
+    filter.evaluate(inputs, math::clampFinite(risk + rate * dtS, 0.0f, 1.0f), 0.0f, scratch);
+    for (int i = 0; i < scratch.barrierCount; ++i) {
+        if (scratch.barriers[static_cast<unsigned>(i)].h1 < 0.0f) {
             return false;
         }
     }
@@ -37,6 +33,12 @@ namespace {
 }  // namespace
 
 RiskCommand InflationGovernor::update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter) {
+    FilterOutputs scratch;
+    return update(targetRisk, inputs, filter, scratch);
+}
+
+RiskCommand InflationGovernor::update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter,
+                                      FilterOutputs& scratch) {
     const float target = math::isFinite(targetRisk) ? math::clampFinite(targetRisk, 0.0f, 1.0f) : 1.0f;
     const float dt = params_.dtS > 0.0f ? params_.dtS : 0.1f;
     const float maxStep = params_.maxRiskRatePerS * dt;
@@ -52,7 +54,7 @@ RiskCommand InflationGovernor::update(float targetRisk, const FilterInputs& inpu
     // Halve the growth until it is safe (bounded: four candidates, then hold).
     float step = desiredStep;
     for (int attempt = 0; attempt < 4; ++attempt, step *= 0.5f) {
-        if (growthIsSafe(inputs, risk_, step / dt, dt, filter)) {
+        if (growthIsSafe(inputs, risk_, step / dt, dt, filter, scratch)) {
             command.riskRate = step / dt;
             command.held = attempt > 0;
             risk_ += step;

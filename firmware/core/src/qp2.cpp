@@ -301,6 +301,19 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     return result;
 }
 
+/// Weighted: z = sqrt(W) u turns the cost into a plain distance; rows scale by 1/sqrt(W). Kept
+/// out of line so the unweighted path does not reserve the scaled copy's stack.
+[[gnu::noinline]] Result solveWeighted(const ProblemView& problem, const Tolerances& tol) {
+    const float sx = std::sqrt(problem.weight.x());
+    const float sy = std::sqrt(problem.weight.y());
+    HalfPlane scaled[kMaxSupportedRows];
+    for (int i = 0; i < problem.count; ++i) {
+        const HalfPlane& r = problem.rows[i];
+        scaled[i] = {Vec2f(r.normal.x() / sx, r.normal.y() / sy), r.offset};
+    }
+    return solveScaled<true>(problem, scaled, sx, sy, tol);
+}
+
 }  // namespace
 
 Result solve(const ProblemView& problem, const Tolerances& tol) {
@@ -321,15 +334,7 @@ Result solve(const ProblemView& problem, const Tolerances& tol) {
     if (problem.weight.x() == 1.0f && problem.weight.y() == 1.0f) {
         return solveScaled<false>(problem, problem.rows, 1.0f, 1.0f, tol);  // the filter's default
     }
-    // Weighted: z = sqrt(W) u turns the cost into a plain distance; rows scale by 1/sqrt(W).
-    const float sx = std::sqrt(problem.weight.x());
-    const float sy = std::sqrt(problem.weight.y());
-    HalfPlane scaled[kMaxSupportedRows];
-    for (int i = 0; i < problem.count; ++i) {
-        const HalfPlane& r = problem.rows[i];
-        scaled[i] = {Vec2f(r.normal.x() / sx, r.normal.y() / sy), r.offset};
-    }
-    return solveScaled<true>(problem, scaled, sx, sy, tol);
+    return solveWeighted(problem, tol);
 }
 
 }  // namespace earshot::qp

@@ -13,13 +13,12 @@ void bump(std::uint32_t& counter, std::uint32_t by = 1u) {
     counter = (counter > UINT32_MAX - by) ? UINT32_MAX : counter + by;
 }
 
-[[nodiscard]] bool validInputs(const FilterInputs& in) {
+[[nodiscard]] bool validInputs(const FilterInputs& in, float risk, float riskRate) {
     if (in.obstacleCount < 0 || in.obstacleCount > kMaxObstacles || in.wallCount < 0 || in.wallCount > kMaxWalls) {
         return false;
     }
     if (!math::isFinite(in.state) || !math::isFinite(in.goal) || !math::isFinite(in.steerTarget) ||
-        !math::isFinite(in.risk) || in.risk < 0.0f ||
-        in.risk > 1.0f || !math::isFinite(in.riskRate)) {
+        !math::isFinite(risk) || risk < 0.0f || risk > 1.0f || !math::isFinite(riskRate)) {
         return false;
     }
     for (int i = 0; i < in.obstacleCount; ++i) {
@@ -76,8 +75,8 @@ cbf::QuadraticBarrier SafetyFilter::barrierFor(const Obstacle& obstacle, Barrier
     return cbf::makeEllipse(obstacle.center, major, minor, phi);
 }
 
-void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, FilterOutputs& out, RowProblem& problem,
-                            int* order) const {
+void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, float inflationScale,
+                            FilterOutputs& out, RowProblem& problem, std::uint8_t* order) const {
     const math::SinCos heading = math::sinCos(in.state.theta);
     const Vec2f position = in.state.position();
     const int m = in.obstacleCount;
@@ -98,20 +97,20 @@ void SafetyFilter::assemble(const FilterInputs& in, float inflationScale, Filter
             --k;
         }
         rowH1[k] = h1;
-        order[k] = barrier;
+        order[k] = static_cast<std::uint8_t>(barrier);
         problem.rows[static_cast<unsigned>(k)] = qp::HalfPlane{lg, rhs};
     };
     for (int i = 0; i < m; ++i) {
         const Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
         BarrierReport& report = out.barriers[static_cast<unsigned>(i)];
         report.dropped = false;
-        const float inflation = o.dBaseM * in.risk * inflationScale;
+        const float inflation = o.dBaseM * risk * inflationScale;
         const cbf::QuadraticBarrier barrier = barrierFor(o, in.mode, inflation, params_.aspect, in.goal,
                                                          &report.semiMajorM, &report.semiMinorM, &report.phiRad,
                                                          params_.goalClearanceM);
         // Inflating at rate w: both semi-axes grow at w, and the barrier's time derivative
         // joins the constraint (docs/math.md, "time-varying barriers").
-        const float rate = o.dBaseM * in.riskRate * inflationScale;
+        const float rate = o.dBaseM * riskRate * inflationScale;
         cbf::BarrierGeometry geometry;
         if (rate != 0.0f) {
             Mat2f dQ;
@@ -156,7 +155,9 @@ FilterOutputs SafetyFilter::evaluate(const FilterInputs& in) const {
     return out;
 }
 
-void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
+void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const { evaluate(in, in.risk, in.riskRate, out); }
+
+void SafetyFilter::evaluate(const FilterInputs& in, float risk, float riskRate, FilterOutputs& out) const {
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond barrierCount/wallCount are stale and not part of the result.
     out.u = Vec2f::Zero();
@@ -172,7 +173,7 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
     out.dtS = params_.dtS;
     const control::NominalGains& gains = params_.nominal;
 
-    if (!validInputs(in)) {
+    if (!validInputs(in, risk, riskRate)) {
         // Safe behaviour for bad input: brake within bounds, steer nothing, command a stop.
         out.status = FilterStatus::InvalidInput;
         out.qpStatus = qp::Status::InvalidInput;
@@ -187,8 +188,8 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
     problem.weight = params_.qpWeight;
     problem.lower = Vec2f(-gains.aMax, -gains.omegaMax);
     problem.upper = Vec2f(gains.aMax, gains.omegaMax);
-    int order[kMaxRows];
-    assemble(in, 1.0f, out, problem, order);
+    std::uint8_t order[kMaxRows];
+    assemble(in, risk, riskRate, 1.0f, out, problem, order);
 
     if (params_.relax && in.mode != BarrierMode::Nominal) {
         // Recovery: inside a barrier (h1 < 0), steer toward the outward normal of the most
@@ -226,10 +227,10 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
     }
 
     qp::Result r = qp::solve(problem, params_.tolerances);
-    if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
+    if (r.status == qp::Status::Infeasible && params_.relax && risk > 0.0f) {
         // Relaxation level 1: the physical sizes (and input bounds) stay hard; the inflated
         // margin gives way, as little as possible: the largest feasible fraction of it.
-        assemble(in, 0.0f, out, problem, order);
+        assemble(in, risk, riskRate, 0.0f, out, problem, order);
         const qp::Result physical = qp::solve(problem, params_.tolerances);
         if (physical.status == qp::Status::Optimal) {
             float feasibleScale = 0.0f;
@@ -237,7 +238,7 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
             qp::Result best = physical;
             for (int k = 0; k < kInflationBisections; ++k) {
                 const float mid = 0.5f * (feasibleScale + infeasibleScale);
-                assemble(in, mid, out, problem, order);
+                assemble(in, risk, riskRate, mid, out, problem, order);
                 const qp::Result trial = qp::solve(problem, params_.tolerances);
                 if (trial.status == qp::Status::Optimal) {
                     feasibleScale = mid;
@@ -246,7 +247,7 @@ void SafetyFilter::evaluate(const FilterInputs& in, FilterOutputs& out) const {
                     infeasibleScale = mid;
                 }
             }
-            assemble(in, feasibleScale, out, problem, order);  // reports match the enforced sizes
+            assemble(in, risk, riskRate, feasibleScale, out, problem, order);  // reports match the enforced sizes
             r = best;
             out.relaxation = Relaxation::InflationScaled;
         } else {

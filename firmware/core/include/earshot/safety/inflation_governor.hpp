@@ -31,6 +31,11 @@ public:
     /// no side effects) for at most four candidate rates. Shrinking is always allowed.
     RiskCommand update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter);
 
+    /// The same, using `scratch` for the probes instead of a 1.3 KB local (the MCU loop passes
+    /// its output buffer, which the filter overwrites right after).
+    RiskCommand update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter,
+                       FilterOutputs& scratch);
+
     [[nodiscard]] float risk() const { return risk_; }
     [[nodiscard]] std::uint32_t heldTicks() const { return heldTicks_; }
     void reset(float risk = 0.0f) { risk_ = risk; }

@@ -16,7 +16,7 @@
 namespace earshot::safety {
 
 #ifndef EARSHOT_MAX_WALLS
-#define EARSHOT_MAX_WALLS 16
+#define EARSHOT_MAX_WALLS 8
 #endif
 
 inline constexpr int kMaxObstacles = EARSHOT_MAX_OBSTACLES;
@@ -152,6 +152,9 @@ public:
     /// e.g. the inflation governor probing a candidate rate).
     [[nodiscard]] FilterOutputs evaluate(const FilterInputs& inputs) const;
     void evaluate(const FilterInputs& inputs, FilterOutputs& outputs) const;
+    /// The same with risk and riskRate taken from the arguments instead of `inputs` (look-ahead
+    /// without copying the 1 KB inputs).
+    void evaluate(const FilterInputs& inputs, float risk, float riskRate, FilterOutputs& outputs) const;
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] const FilterFaults& faults() const { return faults_; }
@@ -167,8 +170,8 @@ private:
     using RowProblem = qp::BasicProblem<kMaxRows>;
     /// Evaluates every barrier at `inflationScale` of the requested inflation into out's
     /// reports and the QP rows (most critical first); order maps rows to barriers.
-    void assemble(const FilterInputs& in, float inflationScale, FilterOutputs& out, RowProblem& problem,
-                  int* order) const;
+    void assemble(const FilterInputs& in, float risk, float riskRate, float inflationScale, FilterOutputs& out,
+                  RowProblem& problem, std::uint8_t* order) const;
 
     FilterParams params_;
     FilterFaults faults_{};
