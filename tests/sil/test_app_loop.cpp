@@ -91,7 +91,9 @@ TEST_CASE("odometry faults brake without steering and are counted by kind") {
     clock.nowUs_ = 200000;
     odom.status = hal::Status::Ok;
     odom.sample.timestampUs = 0;  // 200 ms old: stale only beyond odomMaxAgeUs = 200 ms
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Filtered);
+    // A good sample, but the NotReady fault is held until 3 good ones in a row (docs/reliability.md).
+    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odomHoldTicks == 1);
     clock.nowUs_ = 300000;
     CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
     CHECK(loop.faults().odomStale == 1);

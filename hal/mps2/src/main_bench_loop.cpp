@@ -32,7 +32,7 @@ using earshot::mps2::Line;
 namespace safety = earshot::safety;
 namespace field = earshot::benchfield;
 
-constexpr int kEpisodes = 6;        ///< field episodes 0..5 of each m (the host records 0..39)
+constexpr int kEpisodes = 4;        ///< field episodes 0..3 of each m (the host records 0..39)
 constexpr int kMaxTicks = 600;      ///< 60 s at 10 Hz, the paper scenarios' time limit
 constexpr std::uint32_t kRepeats = 4;
 constexpr int kMaxSamples = kEpisodes * kMaxTicks;
@@ -49,7 +49,8 @@ struct Stats {
     std::uint32_t saturated = 0;  ///< samples clipped at 65,535 (then min/median/max are lower bounds)
 };
 
-// uint16 (saturating): a step is ~20k instructions at most, and 3,600 samples fit the RAM gate.
+// uint16 (saturating): a step is ~20k instructions at most; 2,400 samples keep the RAM gate
+// (16 KiB with the 2 KB ControlLoop) in reach.
 constexpr std::uint32_t kSampleMax = 0xFFFFu;
 std::uint16_t gSamples[kMaxSamples];
 // Static, filled field by field: temporaries of these would land on the 4 KiB stack.

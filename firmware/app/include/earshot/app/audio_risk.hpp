@@ -16,15 +16,23 @@ struct AudioRiskFaults {
     std::uint32_t overruns = 0;        ///< source lost samples (told to the detector)
     std::uint32_t missingSamples = 0;  ///< total samples lost
     std::uint32_t backlogTicks = 0;    ///< ticks that left samples pending (chunk budget used up)
+    std::uint32_t stallTicks = 0;      ///< ticks with z forced to 1 because the audio stopped
+    std::uint32_t failSafeTicks = 0;   ///< ticks with the detector's fail-safe forcing z = 1
 };
 
 template <class Detector, int kChunkSamples = 256, int kMaxChunksPerTick = 64>
 class AudioRisk {
 public:
-    AudioRisk(hal::AudioSource& source, Detector& detector) : source_(source), detector_(detector) {}
+    /// @param stallTimeoutTicks  ticks in a row without a sample (nor a reported loss) after
+    ///        which the audio counts as stopped: z = 1 and faulted() until samples flow again.
+    ///        The detector cannot see this case itself (no hops happen), hence this watchdog.
+    AudioRisk(hal::AudioSource& source, Detector& detector, int stallTimeoutTicks = 3)
+        : source_(source), detector_(detector), stallTimeoutTicks_(stallTimeoutTicks < 1 ? 1 : stallTimeoutTicks) {}
 
-    /// Reads at most kMaxChunksPerTick chunks (bounded work per tick) and returns z = state().
+    /// Reads at most kMaxChunksPerTick chunks (bounded work per tick) and returns z = state(),
+    /// or 1 while the audio is stalled.
     float update() {
+        bool heard = false;
         int chunk = 0;
         for (; chunk < kMaxChunksPerTick; ++chunk) {
             hal::AudioRead got{};
@@ -34,6 +42,7 @@ public:
                 break;
             }
             if (got.missingSamples > 0) {
+                heard = true;  // time advanced: the detector's own fail-safe handles the gap
                 ++faults_.overruns;
                 faults_.missingSamples += static_cast<std::uint32_t>(got.missingSamples);
                 detector_.noteMissing(got.missingSamples, [this](const auto& hop) { this->onHop(hop); });
@@ -41,6 +50,7 @@ public:
             if (got.samples <= 0) {
                 break;
             }
+            heard = true;
             detector_.process(buffer_.data(), got.samples, [this](const auto& hop) { this->onHop(hop); });
             if (got.samples < kChunkSamples) {
                 break;  // drained
@@ -49,16 +59,31 @@ public:
         if (chunk == kMaxChunksPerTick) {
             ++faults_.backlogTicks;
         }
+        silentTicks_ = heard ? 0 : (silentTicks_ < stallTimeoutTicks_ ? silentTicks_ + 1 : silentTicks_);
+        stalled_ = silentTicks_ >= stallTimeoutTicks_;
+        if (stalled_) {
+            ++faults_.stallTicks;
+            return 1.0f;
+        }
+        if (failSafe_) {
+            ++faults_.failSafeTicks;
+        }
         return detector_.state() != 0 ? 1.0f : 0.0f;
     }
 
+    /// The audio path is faulted: stopped for stallTimeoutTicks, or the detector's fail-safe
+    /// (invalid or missing samples beyond its fault timeout) holds z = 1. ControlLoop::tick
+    /// takes this flag and counts it (LoopFaults::audioFault).
+    [[nodiscard]] bool faulted() const { return stalled_ || failSafe_; }
+    [[nodiscard]] bool stalled() const { return stalled_; }
     [[nodiscard]] const AudioRiskFaults& faults() const { return faults_; }
     [[nodiscard]] std::uint32_t hops() const { return hops_; }
 
 private:
     template <class Hop>
-    void onHop(const Hop& /*hop*/) {
+    void onHop(const Hop& hop) {
         ++hops_;
+        failSafe_ = hop.fault == 2;  // HopReport: 2 = fail-safe active
     }
 
     hal::AudioSource& source_;
@@ -66,6 +91,10 @@ private:
     std::array<std::int16_t, kChunkSamples> buffer_{};
     AudioRiskFaults faults_{};
     std::uint32_t hops_ = 0;
+    int stallTimeoutTicks_;
+    int silentTicks_ = 0;
+    bool stalled_ = false;
+    bool failSafe_ = false;
 };
 
 }  // namespace earshot::app
