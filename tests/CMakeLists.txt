@@ -19,7 +19,7 @@ function(earshot_add_doctest)
 endfunction()
 
 add_subdirectory(support)
-foreach(dir unit audio sil fuzz nomalloc)
+foreach(dir unit audio sil fuzz nomalloc reliability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

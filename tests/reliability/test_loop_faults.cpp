@@ -1,0 +1,515 @@
+// SPDX-License-Identifier: MIT
+// Control-loop fault handling (docs/reliability.md), driven through fake ports. Oracles are
+// independent of the loop: a double-precision RK4 unicycle for the plant, brute-force barrier
+// values for obstacle selection, hand-computed braking commands.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "../unit/unicycle_reference.hpp"
+#include "earshot/app/audio_risk.hpp"
+#include "earshot/app/control_loop.hpp"
+#include "earshot/audio/detector.hpp"
+
+namespace app = earshot::app;
+namespace safety = earshot::safety;
+using earshot::Vec2f;
+
+namespace {
+
+constexpr double kDt = 0.1;
+constexpr std::uint64_t kPeriodUs = 100000;
+
+class FakeClock final : public hal::Clock {
+public:
+    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_; }
+    std::uint64_t nowUs_ = 0;
+};
+
+/// Each nowUs() call advances by stepUs: a tick (two calls) appears to take stepUs.
+class SteppingClock final : public hal::Clock {
+public:
+    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_ += stepUs; }
+    mutable std::uint64_t nowUs_ = 0;
+    std::uint64_t stepUs = 0;
+};
+
+class FakeActuator final : public hal::ActuatorSink {
+public:
+    [[nodiscard]] hal::Status write(const hal::ActuatorCommand& c) override {
+        last = c;
+        return hal::Status::Ok;
+    }
+    hal::ActuatorCommand last{};
+};
+
+/// Odometry from a reference plant, with a fault injected on demand.
+class ScriptedOdometry final : public hal::OdometrySource {
+public:
+    explicit ScriptedOdometry(const FakeClock& clock) : clock_(clock) {}
+    [[nodiscard]] hal::Status read(hal::OdomSample& out) override {
+        if (status != hal::Status::Ok && status != hal::Status::Invalid) {
+            return status;
+        }
+        if (!freeze) {
+            sample.state = earshot::UnicycleState{static_cast<float>(s.x) + dx, static_cast<float>(s.y),
+                                                  static_cast<float>(s.v) + dv, static_cast<float>(s.th) + dth};
+            sample.timestampUs = clock_.nowUs();
+            sample.valid = true;
+        }
+        if (poison) {
+            sample.state.y = poisonValue;
+        }
+        out = sample;
+        return status;
+    }
+    reference::State s{};
+    hal::Status status = hal::Status::Ok;
+    bool freeze = false;  ///< keep returning the last sample (timestamp does not advance)
+    bool poison = false;
+    float poisonValue = NAN;
+    float dx = 0.0f, dv = 0.0f, dth = 0.0f;  ///< offsets added to the true state (jumps)
+    hal::OdomSample sample{};
+
+private:
+    const FakeClock& clock_;
+};
+
+/// Advances the reference plant by one period under the command just written.
+void advance(reference::State& s, const hal::ActuatorCommand& c) {
+    for (int j = 0; j < 100; ++j) {
+        s = reference::rk4Step(s, c.accelMps2, c.omegaRadps, kDt / 100);
+    }
+}
+
+app::LoopConfig baseConfig() {
+    app::LoopConfig c;
+    c.mode = safety::BarrierMode::Circular;
+    c.waypointCount = 1;
+    c.waypoints[0] = Vec2f(20.0f, 0.0f);
+    c.odomMaxAgeUs = 2 * kPeriodUs;
+    return c;
+}
+
+/// Runs one tick and the plant; returns the outcome.
+app::TickOutcome step(app::ControlLoop& loop, FakeClock& clock, ScriptedOdometry& odom, FakeActuator& act,
+                      float risk = 0.0f, bool audioFault = false) {
+    const app::TickOutcome out = loop.tick(risk, audioFault);
+    advance(odom.s, act.last);
+    clock.nowUs_ += kPeriodUs;
+    return out;
+}
+
+double brakeAccel(double v) { return std::clamp(-v / kDt, -2.5, 2.5); }
+
+}  // namespace
+
+TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 3 good ticks") {
+    for (const float bad : {NAN, INFINITY, -INFINITY}) {
+        FakeClock clock;
+        FakeActuator act;
+        ScriptedOdometry odom(clock);
+        odom.s = {0.0, 0.0, 0.5, 0.2};
+        app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+        for (int k = 0; k < 5; ++k) {
+            REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+        }
+        odom.poison = true;
+        odom.poisonValue = bad;
+        const double v0 = odom.s.v;  // the last good speed is the one the loop saw a tick ago
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(loop.faults().odomInvalid == 1);
+        CHECK(act.last.omegaRadps == 0.0f);
+        CHECK(act.last.velocityMps == 0.0f);
+        CHECK(std::fabs(act.last.accelMps2) <= 2.5f);
+        CHECK(std::isfinite(act.last.accelMps2));
+        CHECK(act.last.accelMps2 < 0.0f);
+        INFO("v before the fault " << v0);
+        odom.poison = false;
+        // Valid data again: braked through 2 ticks (the hold), filtered on the 3rd.
+        const double vHold = odom.s.v;
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(static_cast<double>(act.last.accelMps2) == doctest::Approx(brakeAccel(vHold)).epsilon(1e-4));
+        CHECK(loop.odomFaulted());
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+        CHECK_FALSE(loop.odomFaulted());
+        CHECK(loop.faults().odomHoldTicks == 2);
+        // A fault in the middle of the hold restarts it.
+        odom.poison = true;
+        (void)step(loop, clock, odom, act);
+        odom.poison = false;
+        (void)step(loop, clock, odom, act);
+        odom.poison = true;
+        (void)step(loop, clock, odom, act);
+        odom.poison = false;
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+        CHECK(loop.faults().odomInvalid == 3);
+    }
+}
+
+TEST_CASE("lost odometry: the braking estimate follows the commands, so the robot stops and never reverses") {
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    odom.s = {0.0, 0.0, 0.5, 0.0};
+    app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+    for (int k = 0; k < 3; ++k) {
+        (void)step(loop, clock, odom, act);
+    }
+    const double vSeen = odom.s.v;  // what the next read would report
+    odom.status = hal::Status::NotReady;
+    (void)step(loop, clock, odom, act);  // this tick still has the previous sample's speed
+    double minV = 1e9;
+    for (int k = 0; k < 30; ++k) {
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(act.last.omegaRadps == 0.0f);
+        minV = std::min(minV, odom.s.v);
+    }
+    INFO("speed before the loss " << vSeen);
+    CHECK(minV >= -1e-6);                           // never backwards
+    CHECK(std::fabs(odom.s.v) <= 1e-6);             // stopped
+    CHECK(act.last.accelMps2 == 0.0f);              // and holds still
+    CHECK(loop.faults().odomNotReady == 31);
+}
+
+TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and counted; real motion never is") {
+    SUBCASE("every motion the plant can make within the input bounds is accepted") {
+        FakeClock clock;
+        FakeActuator act;
+        ScriptedOdometry odom(clock);
+        app::LoopConfig cfg = baseConfig();
+        app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> ua(-2.5, 2.5), uw(-1.0, 1.0);
+        odom.s = {0, 0, 0.3, 0};
+        for (int k = 0; k < 2000; ++k) {
+            (void)loop.tick(0.0f);
+            // Bang-bang commands at the bounds (harder than the loop's own), speed kept in +-2 m/s.
+            double a = (k / 7) % 2 == 0 ? 2.5 : -2.5;
+            if (std::fabs(odom.s.v) > 2.0) a = -std::copysign(2.5, odom.s.v);
+            hal::ActuatorCommand c{static_cast<float>(a), (k / 5) % 2 == 0 ? 1.0f : -1.0f, 0, 0};
+            (void)ua(rng);
+            (void)uw(rng);
+            advance(odom.s, c);
+            clock.nowUs_ += kPeriodUs;
+        }
+        CHECK(loop.faults().odomImplausible == 0);
+        CHECK(loop.faults().odomStale == 0);
+    }
+    SUBCASE("position, speed and heading jumps") {
+        struct Jump {
+            float dx, dv, dth;
+        };
+        // Bounds at v = 0.5, dt = 0.1: |dp| <= 0.05 + 0.0125 + 0.05, |dv| <= 0.25 + 0.1,
+        // |dtheta| <= 0.1 + 0.05. Each jump is just outside (the true motion adds to it).
+        for (const Jump j : {Jump{0.3f, 0, 0}, Jump{0, 0.6f, 0}, Jump{0, 0, 0.4f}, Jump{-0.3f, 0, 0}}) {
+            FakeClock clock;
+            FakeActuator act;
+            ScriptedOdometry odom(clock);
+            odom.s = {0, 0, 0.5, 0};
+            app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+            for (int k = 0; k < 3; ++k) {
+                REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+            }
+            odom.dx = j.dx;
+            odom.dv = j.dv;
+            odom.dth = j.dth;
+            CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+            CHECK(loop.faults().odomImplausible == 1);
+            CHECK(act.last.omegaRadps == 0.0f);
+            // The offset persists (a re-localisation): the new track is accepted after 3 good samples.
+            CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+            CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+            CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+            CHECK(loop.faults().odomImplausible == 1);
+        }
+    }
+    SUBCASE("a one-sample spike costs two rejected samples and the hold") {
+        FakeClock clock;
+        FakeActuator act;
+        ScriptedOdometry odom(clock);
+        odom.s = {0, 0, 0.4, 0};
+        app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+        for (int k = 0; k < 3; ++k) {
+            (void)step(loop, clock, odom, act);
+        }
+        odom.dx = 5.0f;
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        odom.dx = 0.0f;
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);  // back: a jump again
+        CHECK(loop.faults().odomImplausible == 2);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+        CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+    }
+}
+
+TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear it after the hold") {
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    odom.s = {0, 0, 0.3, 0};
+    app::LoopConfig cfg = baseConfig();
+    cfg.odomMaxAgeUs = 10 * kPeriodUs;  // the age test alone would not fire: the tick count must
+    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+    odom.freeze = true;
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);  // 1 tick without an update
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);  // 2
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);    // 3: stale
+    CHECK(loop.faults().odomStale == 1);
+    CHECK(act.last.omegaRadps == 0.0f);
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+    CHECK(loop.faults().odomStale == 2);
+    odom.freeze = false;
+    // The robot moved while braking blind (the plant kept integrating): still plausible.
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
+    CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
+    CHECK(loop.faults().odomImplausible == 0);
+}
+
+namespace {
+
+class ScriptedAudio final : public hal::AudioSource {
+public:
+    [[nodiscard]] hal::Status read(std::int16_t* buffer, int capacity, hal::AudioRead& out) override {
+        out = hal::AudioRead{};
+        if (pendingMissing > 0) {
+            out.missingSamples = pendingMissing;
+            pendingMissing = 0;
+        }
+        const int n = std::min(capacity, pending);
+        for (int i = 0; i < n; ++i) {
+            buffer[i] = static_cast<std::int16_t>((phase_++ * 7919) % 200 - 100);  // quiet noise
+        }
+        pending -= n;
+        out.samples = n;
+        return out.missingSamples > 0 ? hal::Status::Overrun : hal::Status::Ok;
+    }
+    [[nodiscard]] int sampleRateHz() const override { return 16000; }
+    int pending = 0;
+    int pendingMissing = 0;
+
+private:
+    int phase_ = 0;
+};
+
+}  // namespace
+
+TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the loop; it recovers") {
+    ScriptedAudio source;
+    earshot::audio::RobustDetector detector;
+    app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    odom.s = {0, 0, 0.0, 0};
+    app::LoopConfig cfg = baseConfig();
+    cfg.obstacleCount = 1;
+    cfg.obstacles[0] = {Vec2f(3.0f, 0.0f), 0.4f, 0.3f};
+    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    auto tickWithAudio = [&](int samples, int missing) {
+        source.pending += samples;
+        source.pendingMissing = missing;
+        const float z = stage.update();
+        (void)step(loop, clock, odom, act, z, stage.faulted());
+        return z;
+    };
+    for (int k = 0; k < 20; ++k) {
+        CHECK(tickWithAudio(1600, 0) == 0.0f);  // quiet noise: no jackhammer
+    }
+    CHECK_FALSE(stage.faulted());
+    CHECK(tickWithAudio(0, 0) == 0.0f);  // 1 silent tick
+    CHECK(tickWithAudio(0, 0) == 0.0f);  // 2
+    CHECK(tickWithAudio(0, 0) == 1.0f);  // 3: the audio has stopped: assume risk
+    CHECK(stage.stalled());
+    CHECK(loop.faults().audioFault == 1);
+    CHECK(loop.lastRisk() == 1.0f);
+    CHECK(static_cast<double>(loop.lastOutputs().barriers[0].semiMinorM) == doctest::Approx(0.7));
+    for (int k = 0; k < 5; ++k) {
+        CHECK(tickWithAudio(0, 0) == 1.0f);
+    }
+    CHECK(loop.faults().audioFault == 6);
+    CHECK(stage.faults().stallTicks == 6);
+    CHECK(tickWithAudio(1600, 0) == 0.0f);  // samples again
+    CHECK_FALSE(stage.faulted());
+    CHECK(loop.faults().audioFault == 6);
+}
+
+TEST_CASE("audio that loses samples beyond the fault timeout: the detector's fail-safe holds z = 1, surfaced") {
+    ScriptedAudio source;
+    earshot::audio::RobustDetector detector;  // fault timeout 100 ms, recovery 500 ms
+    app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+    auto tickWithAudio = [&](int samples, int missing) {
+        source.pending += samples;
+        source.pendingMissing = missing;
+        const float z = stage.update();
+        (void)step(loop, clock, odom, act, z, stage.faulted());
+        return z;
+    };
+    for (int k = 0; k < 10; ++k) {
+        (void)tickWithAudio(1600, 0);
+    }
+    CHECK(tickWithAudio(0, 1600) == 1.0f);  // 100 ms lost: the fail-safe latches
+    CHECK(stage.faulted());
+    CHECK_FALSE(stage.stalled());
+    CHECK(loop.faults().audioFault == 1);
+    CHECK(detector.faultCount() > 0u);
+    int cleared = -1;
+    for (int k = 0; k < 10; ++k) {
+        if (tickWithAudio(1600, 0) == 0.0f && cleared < 0) {
+            cleared = k;
+        }
+    }
+    INFO("z back to 0 after " << cleared + 1 << " ticks of valid audio");
+    CHECK(cleared >= 4);  // not before the 500 ms recovery time
+    CHECK(cleared <= 6);
+    CHECK_FALSE(stage.faulted());
+}
+
+TEST_CASE("overrun ticks are counted from the execution clock") {
+    FakeClock clock;
+    SteppingClock exec;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    app::ControlLoop loop(baseConfig(), clock, exec, odom, act, nullptr);
+    exec.stepUs = 40000;  // a tick appears to take 40 ms of a 100 ms period
+    for (int k = 0; k < 5; ++k) {
+        (void)step(loop, clock, odom, act);
+    }
+    CHECK(loop.stats().overruns == 0);
+    exec.stepUs = 150000;  // 150 ms: over the period
+    for (int k = 0; k < 3; ++k) {
+        (void)step(loop, clock, odom, act);
+    }
+    CHECK(loop.stats().overruns == 3);
+    CHECK(loop.stats().execution.maxUs() == 150000u);
+    CHECK(loop.stats().execution.count() == 8u);
+}
+
+TEST_CASE("an infeasible QP at loop level: documented fallback (least-critical rows dropped), counted") {
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    app::LoopConfig cfg = baseConfig();
+    cfg.obstacleCount = 1;
+    cfg.obstacles[0] = {Vec2f(1.0f, 0.0f), 0.4f, 0.5f};
+    odom.s = {0.35, 0.0, 0.5, 0.0};  // closing, then the margin jumps to 0.9 m: robot inside it
+    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    (void)loop.tick(1.0f);
+    CHECK(loop.lastOutputs().status == safety::FilterStatus::Infeasible);
+    CHECK(loop.faults().filterInfeasible == 1);
+    CHECK(std::isfinite(act.last.accelMps2));
+    CHECK(std::fabs(act.last.accelMps2) <= 2.5f);
+    CHECK(std::fabs(act.last.omegaRadps) <= 1.0f);
+    // With the relaxation chain the same tick is feasible (inflation scaled back), not counted.
+    cfg.filter.relax = true;
+    app::ControlLoop relaxed(cfg, clock, clock, odom, act, nullptr);
+    (void)relaxed.tick(1.0f);
+    CHECK(relaxed.lastOutputs().status == safety::FilterStatus::Ok);
+    CHECK(relaxed.faults().filterInfeasible == 0);
+}
+
+TEST_CASE("more obstacles than capacity: the most critical by barrier value are kept, the rest counted") {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> ux(1.0f, 19.0f), uy(-3.0f, 3.0f), ur(0.1f, 0.3f);
+    app::LoopConfig cfg = baseConfig();
+    cfg.filter.relax = true;
+    cfg.worldCount = 48;
+    for (int i = 0; i < cfg.worldCount; ++i) {
+        float y = uy(rng);
+        if (std::fabs(y) < 0.6f) y = y < 0 ? y - 0.6f : y + 0.6f;  // leave a lane along y = 0
+        cfg.world[static_cast<std::size_t>(i)] = {Vec2f(ux(rng), y), ur(rng), 0.1f};
+    }
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom(clock);
+    odom.s = {0, 0, 0, 0};
+    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    double minClearance = 1e9;
+    int checkedTicks = 0;
+    for (int k = 0; k < 600 && loop.tracker().index() < 1; ++k) {
+        const float z = (k / 20) % 2 == 0 ? 0.0f : 1.0f;
+        const auto outcome = loop.tick(z);
+        if (outcome == app::TickOutcome::GoalReached) break;
+        const auto& out = loop.lastOutputs();
+        // Brute force in double: h1 of every world obstacle at the state the loop saw.
+        std::vector<double> h1;
+        for (int i = 0; i < cfg.worldCount; ++i) {
+            const auto& o = cfg.world[static_cast<std::size_t>(i)];
+            const double rr = o.radiusM + o.dBaseM * z;
+            const double dx = odom.sample.state.x - o.center.x(), dy = odom.sample.state.y - o.center.y();
+            h1.push_back((dx * dx + dy * dy) / (rr * rr) - 1.0);
+        }
+        std::sort(h1.begin(), h1.end());
+        REQUIRE(out.barrierCount == safety::kMaxObstacles);
+        std::vector<double> kept;
+        for (int b = 0; b < out.barrierCount; ++b) kept.push_back(out.barriers[static_cast<std::size_t>(b)].h1);
+        std::sort(kept.begin(), kept.end());
+        for (int b = 0; b < safety::kMaxObstacles; ++b) {
+            CHECK(kept[static_cast<std::size_t>(b)] == doctest::Approx(h1[static_cast<std::size_t>(b)]).epsilon(1e-4));
+        }
+        CHECK(loop.droppedObstacles() == cfg.worldCount - safety::kMaxObstacles);
+        ++checkedTicks;
+        for (int j = 0; j < 100; ++j) {
+            odom.s = reference::rk4Step(odom.s, act.last.accelMps2, act.last.omegaRadps, kDt / 100);
+            for (int i = 0; i < cfg.worldCount; ++i) {
+                const auto& o = cfg.world[static_cast<std::size_t>(i)];
+                minClearance = std::min(minClearance, std::hypot(odom.s.x - o.center.x(), odom.s.y - o.center.y()) - o.radiusM);
+            }
+        }
+        clock.nowUs_ += kPeriodUs;
+    }
+    MESSAGE("ticks " << checkedTicks << ", closest approach to a physical radius " << minClearance << " m");
+    CHECK(loop.faults().obstaclesDropped == static_cast<std::uint32_t>(checkedTicks));
+    CHECK(checkedTicks > 50);
+    CHECK(minClearance > 0.0);
+}
+
+TEST_CASE("start inside an inflated margin (loop level): the robot moves away, never toward, never inside r") {
+    for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
+        for (const double startAngle : {0.3, 2.0, -2.6}) {
+            app::LoopConfig cfg = baseConfig();
+            cfg.mode = mode;
+            cfg.filter.relax = true;
+            cfg.obstacleCount = 1;
+            cfg.obstacles[0] = {Vec2f(5.0f, 0.0f), 0.4f, 0.4f};
+            FakeClock clock;
+            FakeActuator act;
+            ScriptedOdometry odom(clock);
+            // 0.6 m from the centre: outside r = 0.4, inside r + d = 0.8; heading at the obstacle.
+            odom.s = {5.0 + 0.6 * std::cos(startAngle), 0.6 * std::sin(startAngle), 0.0, startAngle + M_PI};
+            app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+            double minDist = 1e9;
+            double d0 = 0.6;
+            double maxApproach = 0.0;
+            bool inside = true;
+            for (int k = 0; k < 100; ++k) {
+                (void)loop.tick(1.0f);
+                CHECK(loop.lastOutputs().status != safety::FilterStatus::InvalidInput);
+                for (int j = 0; j < 100; ++j) {
+                    odom.s = reference::rk4Step(odom.s, act.last.accelMps2, act.last.omegaRadps, kDt / 100);
+                    const double d = std::hypot(odom.s.x - 5.0, odom.s.y);
+                    minDist = std::min(minDist, d);
+                    if (inside) maxApproach = std::max(maxApproach, d0 - d);  // toward the centre
+                    if (d >= 0.8) inside = false;
+                }
+                clock.nowUs_ += kPeriodUs;
+            }
+            INFO("mode " << static_cast<int>(mode) << " start angle " << startAngle);
+            CHECK(minDist > 0.4);           // never inside the physical radius
+            CHECK(maxApproach <= 1e-3);     // starting at rest: never toward it while inside
+        }
+    }
+}
