@@ -3,6 +3,7 @@
 // the file and line), values are range-checked, referenced files must exist.
 #include "sim/scenario.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +63,10 @@ public:
 
     double number(const toml::node& n, const std::string& name) const {
         if (const auto* f = n.as_floating_point()) {
+            // TOML allows nan and inf; no scenario quantity may be either (found by fuzz_scenario).
+            if (!std::isfinite(f->get())) {
+                fail(&n, "'" + name + "' must be a finite number, not " + std::to_string(f->get()));
+            }
             return f->get();
         }
         if (const auto* i = n.as_integer()) {

@@ -117,6 +117,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     if (controller.beyondPaper && mode != earshot::safety::BarrierMode::Nominal) {
         config.filter.relax = true;
         config.filter.goalClearanceM = static_cast<float>(sc.reachToleranceM);
+        config.filter.holdMarginM = 0.003f;  // zero-order-hold drift allowance (docs/safety.md)
         config.governInflation = true;
         config.governor.maxRiskRatePerS = static_cast<float>(c.inflationRatePerS);
         config.governor.dtS = config.filter.dtS;

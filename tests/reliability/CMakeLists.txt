@@ -7,14 +7,23 @@ endif()
 
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/sweep)
 
-# Safety at scale (issue 7): 1,000 random fields x every barrier controller, gated on zero time
-# inside a physical radius. Release only (1.5 s there; 30 s in Debug, more under ASan); the other
-# builds run a 40-field smoke with the same gate.
+# Safety at scale (issue 7): 1,000 random fields, gated on zero time inside a physical radius:
+#  - static obstacles (z = 0, as the issue defines the sweep): every barrier controller;
+#  - a switching audio risk: the beyond-paper controllers (the paper's instant inflation does
+#    enter physical radii under switching, by design of the paper: docs/reliability.md reports it).
+# Release only (a few seconds there); the other builds run a 40-field smoke with the same gates.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EARSHOT_SANITIZE)
-  add_test(NAME sweep_random_fields COMMAND earshot-sweep --trials 1000 --seed 1 --jobs 2)
+  set(_fields 1000)
+  set(_suffix "")
 else()
-  add_test(NAME sweep_random_fields_smoke COMMAND earshot-sweep --trials 40 --seed 1 --jobs 2)
+  set(_fields 40)
+  set(_suffix "_smoke")
 endif()
+add_test(NAME sweep_random_fields_static${_suffix}
+         COMMAND earshot-sweep --trials ${_fields} --seed 1 --jobs 2 --risk off --controllers barrier)
+add_test(NAME sweep_random_fields_switching${_suffix}
+         COMMAND earshot-sweep --trials ${_fields} --seed 1 --jobs 2 --risk switching
+                 --controllers circular-plus,elliptical-plus)
 get_property(_sweep_tests DIRECTORY PROPERTY TESTS)
 list(FILTER _sweep_tests INCLUDE REGEX "^sweep_random")
 set_tests_properties(${_sweep_tests} PROPERTIES LABELS "reliability" TIMEOUT 300 PROCESSORS 2)

@@ -50,12 +50,15 @@ TEST_CASE("positive control: the counter sees operator new and malloc") {
     alloc_count::Counts counts;
     {
         alloc_count::Scope scope;
-        std::vector<int> v(100, 1);
-        auto p = std::make_unique<double>(2.0);
-        void* raw = std::malloc(64);
+        // Direct calls of the replaceable allocation functions: unlike new-expressions, the
+        // optimiser may not elide them (GCC -O2 drops an unused make_unique).
+        void* volatile a = ::operator new(32);
+        void* volatile b = ::operator new[](64);
+        ::operator delete(a);
+        ::operator delete[](b);
+        void* volatile raw = std::malloc(64);
         std::free(raw);
         counts = scope.counts();
-        CHECK(v.size() == 100);
     }
     CHECK(counts.news >= 2);
     if (alloc_count::mallocCountingActive()) {

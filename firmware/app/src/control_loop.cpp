@@ -196,7 +196,10 @@ TickOutcome ControlLoop::tick(float risk, bool audioFault) {
             if (config_.governInflation) {
                 const safety::RiskCommand governed = governor_.update(risk, inputs_, filter_, outputs_);
                 inputs_.risk = governed.risk;
-                inputs_.riskRate = governed.riskRate;
+                // Growth enters the constraint as a time term; shrinking does not: the margin
+                // is held static for the tick (it only gets smaller, so that is conservative).
+                // Letting the robot close in at the shrink rate fails when the ramp stops.
+                inputs_.riskRate = governed.riskRate > 0.0f ? governed.riskRate : 0.0f;
             } else {
                 inputs_.risk = risk;
                 inputs_.riskRate = 0.0f;

@@ -104,7 +104,7 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
         const Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
         BarrierReport& report = out.barriers[static_cast<unsigned>(i)];
         report.dropped = false;
-        const float inflation = o.dBaseM * risk * inflationScale;
+        const float inflation = o.dBaseM * risk * inflationScale + params_.holdMarginM;
         const cbf::QuadraticBarrier barrier = barrierFor(o, in.mode, inflation, params_.aspect, in.goal,
                                                          &report.semiMajorM, &report.semiMinorM, &report.phiRad,
                                                          params_.goalClearanceM);
@@ -144,7 +144,10 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
         report.lgH2 = e.lgH2;
         report.rhs = e.rhs;
         report.gradH1 = e.gradH1;
-        insert(m + i, e.h1, e.lgH2, e.rhs);
+        // Criticality of a wall: its clearance is a margin, contact is at h1 = -1. Sorting
+        // walls by h1 + 1 puts an obstacle's physical violation (h1 < 0) ahead of a wall's
+        // clearance violation when the fallback must drop rows.
+        insert(m + i, e.h1 + 1.0f, e.lgH2, e.rhs);
     }
     problem.count = n;
 }
@@ -208,11 +211,12 @@ void SafetyFilter::evaluate(const FilterInputs& in, float risk, float riskRate, 
             const float outward = math::atan2(worst->gradH1.y(), worst->gradH1.x());
             const float headingError = math::wrapAngle(in.state.theta - outward);
             const bool facingOut = headingError < 1.0f && headingError > -1.0f;  // within ~57 deg
-            // Moving deeper (dh1/dt < 0): brake as hard as allowed; else turn, then drive out.
+            // Moving deeper (dh1/dt < 0): brake; else turn, then drive out.
             const float inward = in.state.v * (worst->gradH1.x() * heading.cos + worst->gradH1.y() * heading.sin);
             const float vTarget = facingOut ? params_.recoverySpeedMps : 0.0f;
-            const float a = inward < 0.0f ? (in.state.v > 0.0f ? -gains.aMax : gains.aMax)
-                                          : -(in.state.v - vTarget) / params_.dtS;
+            // Brake to a stop within one tick (not beyond: a full -a_max from a creeping speed
+            // reverses the robot into whatever is behind it before the next tick can react).
+            const float a = inward < 0.0f ? -in.state.v / params_.dtS : -(in.state.v - vTarget) / params_.dtS;
             out.uNom = Vec2f(math::clampFinite(a, -gains.aMax, gains.aMax),
                              math::clampFinite(-2.0f * gains.k2 * headingError, -gains.omegaMax, gains.omegaMax));
             problem.target = out.uNom;

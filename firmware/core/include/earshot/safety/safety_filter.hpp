@@ -64,6 +64,11 @@ struct FilterParams {
     /// obstacle near the waypoint can cover it. When > 0, the major semi-axis is shortened so
     /// the ellipse ends this far before the waypoint (never below the minor one). 0: the paper.
     float goalClearanceM = 0.0f;
+    /// Beyond the paper: a fixed margin added to every obstacle's semi-axes. The CBF guarantee
+    /// is for continuous time; under a 0.1 s zero-order hold a robot creeping along a barrier
+    /// while turning drifts up to ~0.3 mm inside it (measured over 100,000 random fields), so
+    /// a few millimetres keep the physical radius clear. 0: the paper.
+    float holdMarginM = 0.0f;
 };
 
 struct FilterInputs {
