@@ -348,7 +348,12 @@ bool parseScenario(const std::string& text, const std::string& path, Scenario& o
         const toml::table root = toml::parse(text, path);
         parseInto(root, reader, s);
     } catch (const toml::parse_error& e) {
-        error = path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+        // toml++ descriptions can span lines; errors here are one line (found by fuzz_scenario).
+        std::string what(e.description());
+        for (char& c : what) {
+            if (c == '\n' || c == '\r') c = ' ';
+        }
+        error = path + ":" + std::to_string(e.source().begin.line) + ": " + what;
         return false;
     } catch (const Failure& f) {
         error = f.message;
