@@ -389,9 +389,11 @@ TEST_CASE("a robot that starts inside an inflated margin moves away from it, nev
                 minPhysical = std::min(minPhysical, physicalH1(s.x, s.y));
             }
         }
-        // Momentum allowance: the stopping distance v0^2 / (2 a_max) times the largest |grad h1|
-        // inside the margin (2 A / B^2), plus 1e-3 for the zero-order hold.
-        const double allowance = (v0 * v0 / (2 * 2.5)) * 2.0 * A / (B * B) + 1e-3;
+        // Momentum allowance: the recovery stops the robot within one tick (a = -v/dt, saturated
+        // at a_max), so the stopping distance is v0 dt / 2 (v0^2 / 2 a_max above a_max dt), times
+        // the largest |grad h1| inside the margin (2 A / B^2), plus 1e-3 for the zero-order hold.
+        const double stop = v0 <= 2.5 * 0.1 ? v0 * 0.1 / 2 : v0 * v0 / (2 * 2.5);
+        const double allowance = stop * 2.0 * A / (B * B) + 1e-3;
         INFO("trial " << trial << (ellipse ? " ellipse" : " circle") << " v0 " << v0 << " start h1 " << startH1);
         CHECK(minH1 >= startH1 - allowance);
         CHECK(minPhysical > 0.0);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/safety/safety_filter.hpp"
 
+#include <cmath>
 #include <cstdint>
 
 #include "earshot/math/scalar.hpp"
@@ -79,6 +80,13 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
                             FilterOutputs& out, RowProblem& problem, std::uint8_t* order) const {
     const math::SinCos heading = math::sinCos(in.state.theta);
     const Vec2f position = in.state.position();
+    // A robot coming to rest decays its speed through the subnormal range, where every float
+    // operation costs ~100x on x86 (the loop's p99.9 tail): flush it to zero. Deterministic on
+    // host and MCU alike, and far below any physical speed.
+    UnicycleState state = in.state;
+    if (std::fabs(state.v) < 1e-30f) {
+        state.v = 0.0f;
+    }
     const int m = in.obstacleCount;
     const int walls = in.wallCount;
     out.barrierCount = m;
@@ -121,7 +129,7 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
             geometry = cbf::geometryOf(barrier, position);
         }
         const cbf::BarrierEvaluation e =
-            cbf::evaluate(geometry, in.state, heading.cos, heading.sin, params_.c1, params_.c2);
+            cbf::evaluate(geometry, state, heading.cos, heading.sin, params_.c1, params_.c2);
         report.h1 = e.h1;
         report.h2 = e.h2;
         report.lgH2 = e.lgH2;
@@ -138,7 +146,7 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
         report.phiRad = math::atan2(w.b.y() - w.a.y(), w.b.x() - w.a.x());
         const cbf::BarrierGeometry geometry = cbf::geometryOf(cbf::SegmentBarrier{w.a, w.b, w.clearanceM}, position);
         const cbf::BarrierEvaluation e =
-            cbf::evaluate(geometry, in.state, heading.cos, heading.sin, params_.c1, params_.c2);
+            cbf::evaluate(geometry, state, heading.cos, heading.sin, params_.c1, params_.c2);
         report.h1 = e.h1;
         report.h2 = e.h2;
         report.lgH2 = e.lgH2;

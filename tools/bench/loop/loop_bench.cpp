@@ -126,9 +126,11 @@ void recordEpisode(const app::LoopConfig& config, const hal::host::PlantState& s
     corpus.goalsReached += reached ? 1 : 0;
 }
 
-app::LoopConfig baseConfig(const sim::Scenario& sc, safety::BarrierMode mode) {
+/// One filter configuration for every episode (paper-s2's controller, the paper's table 1), so
+/// the replay can check every recorded command against a single filter.
+app::LoopConfig baseConfig(const sim::Scenario& sc, const safety::FilterParams& params, safety::BarrierMode mode) {
     app::LoopConfig config;
-    config.filter = filterParams(sc.controller);
+    config.filter = params;
     config.mode = mode;
     config.reachToleranceM = static_cast<float>(sc.reachToleranceM);
     config.periodUs = sim::periodUs(sc);
@@ -137,10 +139,11 @@ app::LoopConfig baseConfig(const sim::Scenario& sc, safety::BarrierMode mode) {
 }
 
 /// Paper scenario trials (obstacles perturbed per trial as the simulator does), m = 2.
-void recordScenarioTrials(const sim::Scenario& sc, int trials, const std::vector<float>& z, Corpus& corpus) {
+void recordScenarioTrials(const sim::Scenario& sc, const safety::FilterParams& params, int trials,
+                          const std::vector<float>& z, Corpus& corpus) {
     for (int t = 0; t < trials; ++t) {
         const auto mode = (t % 2 == 0) ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
-        app::LoopConfig config = baseConfig(sc, mode);
+        app::LoopConfig config = baseConfig(sc, params, mode);
         const auto obstacles = sim::perturbObstacles(sc, 1000u + static_cast<std::uint64_t>(t));
         config.obstacleCount = static_cast<int>(obstacles.size());
         for (std::size_t i = 0; i < obstacles.size(); ++i) {
@@ -163,10 +166,11 @@ void recordScenarioTrials(const sim::Scenario& sc, int trials, const std::vector
 }
 
 /// Random obstacle fields with m obstacles (obstacle_field.hpp, shared with the target bench).
-void recordFields(const sim::Scenario& sc, int m, int episodes, const std::vector<float>& z, Corpus& corpus) {
+void recordFields(const sim::Scenario& sc, const safety::FilterParams& params, int m, int episodes,
+                  const std::vector<float>& z, Corpus& corpus) {
     for (int e = 0; e < episodes; ++e) {
         const auto mode = (e % 2 == 0) ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
-        app::LoopConfig config = baseConfig(sc, mode);
+        app::LoopConfig config = baseConfig(sc, params, mode);
         earshot::benchfield::Field field;
         earshot::benchfield::makeField(m, static_cast<std::uint32_t>(e), field);
         config.obstacles = field.obstacles;
@@ -385,6 +389,7 @@ struct AudioRow {
     std::string name;
     bench::Summary hopNs;          ///< one hop (hopSamples samples) per timed call
     double nsPerAudioSecond = 0;   ///< median pass over the clip in 256-sample chunks (AudioRisk's)
+    double minNsPerAudioSecond = 0;  ///< fastest pass (least disturbed by other load)
     double onFraction = 0;
     int hopSamples = 0;
 };
@@ -432,6 +437,7 @@ AudioRow timeDetector(const char* name, const Config& cfg, const std::vector<std
     }
     std::sort(perPass.begin(), perPass.end());
     row.nsPerAudioSecond = perPass[perPass.size() / 2] / (static_cast<double>(x.size()) / rate);
+    row.minNsPerAudioSecond = perPass.front() / (static_cast<double>(x.size()) / rate);
     row.onFraction = hops > 0 ? static_cast<double>(on) / static_cast<double>(hops) : 0.0;
     return row;
 }
@@ -626,12 +632,14 @@ int main(int argc, char** argv) {
         Corpus corpus;
         corpus.m = m;
         std::ostringstream src;
-        if (m == 2 && paperTrials > 0) {
-            recordScenarioTrials(s1, paperTrials, risk.zAtTick, corpus);
-            recordScenarioTrials(s2, paperTrials, risk.zAtTick, corpus);
-            src << paperTrials << " paper-s1 + " << paperTrials << " paper-s2 trials + ";
+        // The paper scenarios join the corpus of their own obstacle count (2 each).
+        for (const sim::Scenario* sc : {&s1, &s2}) {
+            if (paperTrials > 0 && static_cast<int>(sc->obstacles.size()) == m) {
+                recordScenarioTrials(*sc, params, paperTrials, risk.zAtTick, corpus);
+                src << paperTrials << " " << sc->name << " trials + ";
+            }
         }
-        recordFields(s2, m, fieldEpisodes, risk.zAtTick, corpus);
+        recordFields(s2, params, m, fieldEpisodes, risk.zAtTick, corpus);
         src << fieldEpisodes << " random fields";
         corpus.sources = src.str();
         StepRow row;
@@ -701,12 +709,14 @@ int main(int argc, char** argv) {
     const std::string loadAfter = loadAverage();
 
     // Growth fit of the median step cost.
-    std::vector<double> fm, fy;
+    std::vector<double> fm, fy, fyIntrinsic;
     for (const auto& r : stepRows) {
         fm.push_back(r.m);
         fy.push_back(r.ns.median);
+        fyIntrinsic.push_back(r.intrinsic.median);
     }
     const Fit fit = fitGrowth(fm, fy);
+    const Fit fitIntrinsic = fitGrowth(fm, fyIntrinsic);
 
     // ------------------------------------------------------------------------------ Markdown
     std::ostringstream md;
@@ -758,6 +768,20 @@ int main(int argc, char** argv) {
                   "quadratic fit: %.1f + %.1f m + %.3f m^2 ns.\n\n",
                   fit.a, fit.b, fit.r2, fit.a2, fit.b2, fit.c2);
     md << buf;
+    std::snprintf(buf, sizeof buf,
+                  "Growth of the per-input-minimum median (noise removed): cost = %.1f + %.1f m ns, R^2 = %.4f; "
+                  "quadratic fit: %.1f + %.1f m + %.3f m^2 ns.\n\n",
+                  fitIntrinsic.a, fitIntrinsic.b, fitIntrinsic.r2, fitIntrinsic.a2, fitIntrinsic.b2, fitIntrinsic.c2);
+    md << buf;
+    md << "Marginal cost per added obstacle (per-input-minimum median; flat or falling = at most linear): ";
+    for (std::size_t i = 1; i < stepRows.size(); ++i) {
+        const auto& lo = stepRows[i - 1];
+        const auto& hi = stepRows[i];
+        std::snprintf(buf, sizeof buf, "%sm %d->%d: %.1f ns", i > 1 ? "; " : "", lo.m, hi.m,
+                      (hi.intrinsic.median - lo.intrinsic.median) / static_cast<double>(hi.m - lo.m));
+        md << buf;
+    }
+    md << ".\n\n";
 
     md << "## QP alone (qp::solve, float) over distinct instances (qp-notes.md generator)\n\n";
     md << qpInstances << " distinct instances per m, " << qpPasses << " timed passes.\n\n";
@@ -773,13 +797,15 @@ int main(int argc, char** argv) {
        << (haveAudio ? static_cast<double>(clip.size()) / rate : 0.0) << " s, int16)\n\n";
     if (haveAudio) {
         md << "| detector | hop samples | hop min ns | hop median ns | hop p99 ns | hop p99.9 ns | hop max ns | "
-              "ns per audio second (256-sample chunks) | x real time | ON fraction |\n|---|---|---|---|---|---|---|---|---|---|\n";
+              "ns per audio second, median pass (256-sample chunks) | fastest pass | x real time (median) | ON fraction |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n";
         for (const auto& r : audioRows) {
-            std::snprintf(buf, sizeof buf, "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.3f |\n",
+            std::snprintf(buf, sizeof buf, "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.3f |\n",
                           r.name.c_str(), r.hopSamples, r.hopNs.min, r.hopNs.median, r.hopNs.p99, r.hopNs.p999,
-                          r.hopNs.max, r.nsPerAudioSecond, 1e9 / r.nsPerAudioSecond, r.onFraction);
+                          r.hopNs.max, r.nsPerAudioSecond, r.minNsPerAudioSecond, 1e9 / r.nsPerAudioSecond,
+                          r.onFraction);
             md << buf;
-            if (r.name == "robust") robustNsPerS = r.nsPerAudioSecond;
+            if (r.name == "robust") robustNsPerS = r.nsPerAudioSecond;  // median pass: the conservative one
         }
     } else {
         md << "(no audio in the scenario)\n";
@@ -840,7 +866,10 @@ int main(int argc, char** argv) {
         }
         js << "\n  ],\n  \"step_fit\": {\"a_ns\": " << fit.a << ", \"b_ns_per_obstacle\": " << fit.b
            << ", \"r2\": " << fit.r2 << ", \"quad_a\": " << fit.a2 << ", \"quad_b\": " << fit.b2
-           << ", \"quad_c\": " << fit.c2 << "},\n  \"qp\": [";
+           << ", \"quad_c\": " << fit.c2 << "},\n  \"step_fit_per_input_min\": {\"a_ns\": " << fitIntrinsic.a
+           << ", \"b_ns_per_obstacle\": " << fitIntrinsic.b << ", \"r2\": " << fitIntrinsic.r2
+           << ", \"quad_a\": " << fitIntrinsic.a2 << ", \"quad_b\": " << fitIntrinsic.b2
+           << ", \"quad_c\": " << fitIntrinsic.c2 << "},\n  \"qp\": [";
         for (std::size_t i = 0; i < qpRows.size(); ++i) {
             const auto& r = qpRows[i];
             js << (i ? ",\n    " : "\n    ") << "{\"m\": " << r.m << ", \"instances\": " << qpInstances
@@ -853,7 +882,8 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < audioRows.size(); ++i) {
             const auto& r = audioRows[i];
             js << (i ? ",\n    " : "\n    ") << "{\"name\": \"" << r.name << "\", \"hop_samples\": " << r.hopSamples
-               << ", \"ns_per_audio_second\": " << r.nsPerAudioSecond << ", \"on_fraction\": " << r.onFraction
+               << ", \"ns_per_audio_second\": " << r.nsPerAudioSecond
+               << ", \"min_ns_per_audio_second\": " << r.minNsPerAudioSecond << ", \"on_fraction\": " << r.onFraction
                << ", \"hop_ns\": ";
             jsonSummary(js, r.hopNs);
             js << "}";

@@ -112,7 +112,8 @@ def main():
         ax1.plot(host["m"], host[key], style, label=label)
     f = fit(host["m"], host["median"])
     fits.append(("host median, ns", f))
-    fits.append(("host p99, ns", fit(host["m"], host["p99"])))
+    fits.append(("host per-input-minimum median, ns", fit(host["m"], host["intrinsic_median"])))
+    fits.append(("host p99, ns (subnormal-dominated tail, see text)", fit(host["m"], host["p99"])))
     ax1.plot(mm, f["a"] + f["b"] * mm, "k-", lw=0.8, alpha=0.6,
              label=f"fit {f['a']:.0f} + {f['b']:.1f} m (R$^2$={f['r2']:.3f})")
     ax1.set_xlabel("obstacles m")
@@ -132,7 +133,7 @@ def main():
         f = fit(s["m"], s["median"])
         fits.append((f"target {name} median, instructions", f))
         ax2.plot(mm, f["a"] + f["b"] * mm, "k-", lw=0.8, alpha=0.6)
-    ft = fits[2][1]
+    ft = dict(fits)["target loop-step median, instructions"]
     ax2.set_title(f"Cortex-M4 (QEMU, instructions, not cycles): fit {ft['a']:.0f} + {ft['b']:.0f} m", fontsize=10)
     ax2.set_xlabel("obstacles m")
     ax2.set_ylabel("instructions per call")
