@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "qp_instances.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/audio/detector.hpp"
 #include "earshot/qp/qp2.hpp"
@@ -330,28 +331,6 @@ std::size_t subnormalInputs(const Corpus& corpus) {
     return n;
 }
 
-// qp-notes.md generator (as tools/bench/qp/qp_bench.cpp): box |a| <= 2.5, |omega| <= 1; u_nom
-// uniform in 1.2x the box; G_i a random unit normal; b_i = min(G_i . p - 0.05, G_i . u_nom +
-// U(-1, 1)), p strictly feasible in 0.8x the box.
-std::vector<qp::Problem> makeQpInstances(int m, int count, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-    std::vector<qp::Problem> out(static_cast<std::size_t>(count));
-    for (auto& p : out) {
-        p.lower = Vec2f(-2.5f, -1.0f);
-        p.upper = Vec2f(2.5f, 1.0f);
-        p.target = Vec2f((2 * u01(rng) - 1) * 3.0f, (2 * u01(rng) - 1) * 1.2f);
-        const Vec2f feasible((2 * u01(rng) - 1) * 2.0f, (2 * u01(rng) - 1) * 0.8f);
-        p.count = m;
-        for (int i = 0; i < m; ++i) {
-            const float ang = (2 * u01(rng) - 1) * 3.14159265f;
-            const Vec2f g(std::cos(ang), std::sin(ang));
-            const float b = std::min(g.dot(feasible) - 0.05f, g.dot(p.target) + (2 * u01(rng) - 1));
-            p.rows[static_cast<unsigned>(i)] = {g, b};
-        }
-    }
-    return out;
-}
 
 struct QpRow {
     int m = 0;
@@ -361,7 +340,7 @@ struct QpRow {
 };
 
 QpRow timeQp(int m, int instances, int passes, const TimingContext& tc, volatile float& sink) {
-    const auto problems = makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
+    const auto problems = bench::makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
     for (const auto& p : problems) sink = sink + qp::solve(p).u.x();  // warm-up
     std::vector<double> samples;
     samples.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes));
