@@ -2,6 +2,7 @@
 // The QP solver against the brute-force double-precision oracle, plus degenerate cases.
 #include <doctest/doctest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -314,4 +315,74 @@ TEST_CASE("qp degenerate cases") {
         p.upper = Vec2f(-1, 0);
         CHECK(qp::solve(p).status == qp::Status::InvalidInput);
     }
+}
+
+namespace {
+
+bool sameBits(const qp::Result& a, const qp::Result& b) {
+    return a.status == b.status && a.droppedMask == b.droppedMask && a.dropped == b.dropped &&
+           std::bit_cast<std::uint32_t>(a.u.x()) == std::bit_cast<std::uint32_t>(b.u.x()) &&
+           std::bit_cast<std::uint32_t>(a.u.y()) == std::bit_cast<std::uint32_t>(b.u.y());
+}
+
+/// Rows that stress ties and tolerances: duplicates, parallel and anti-parallel pairs, nearly
+/// parallel pairs, zero rows and rows through the target.
+void degenerate(qp::BasicProblem<32>& p, Generator& gen) {
+    for (int i = 0; i < p.count; ++i) {
+        const double pick = gen.uni(0.0, 1.0);
+        auto& r = p.rows[static_cast<unsigned>(i)];
+        if (i > 0 && pick < 0.15) {
+            r = p.rows[static_cast<unsigned>(i - 1)];  // duplicate
+        } else if (i > 0 && pick < 0.25) {
+            const auto& q = p.rows[static_cast<unsigned>(i - 1)];
+            r = {-q.normal, -q.offset - float(gen.uni(-0.01, 0.3))};  // anti-parallel: a strip or a gap
+        } else if (i > 0 && pick < 0.35) {
+            const auto& q = p.rows[static_cast<unsigned>(i - 1)];
+            r = {q.normal + Vec2f(float(gen.uni(-1e-6, 1e-6)), float(gen.uni(-1e-6, 1e-6))), q.offset};
+        } else if (pick < 0.40) {
+            r = {Vec2f::Zero(), float(gen.uni(-1e-5, 2e-5))};  // zero row
+        } else if (pick < 0.45) {
+            r.offset = r.normal.dot(p.target);  // through the target
+        }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("the four-row and the one-row kernels give the same bits") {
+    // The MCU runs the one-row kernel; x86-64 hosts run the four-row one from 8 rows on (see
+    // qp2.hpp). Same bits keep the SIL host and the firmware bit-exact.
+    Generator gen(0xB17E'0000ull);
+    long compared = 0, differing = 0;
+    for (int m = 0; m <= 32; ++m) {
+        for (int k = 0; k < 20000; ++k) {
+            const qp::Problem a = gen.make(m <= 16 ? m : 16, (k % 2) == 0, (k % 5) == 0);
+            const qp::Problem b = gen.make(m <= 16 ? 0 : m - 16, (k % 2) == 0, false);
+            qp::BasicProblem<32> p;
+            p.target = a.target;
+            p.weight = a.weight;
+            p.lower = a.lower;
+            p.upper = a.upper;
+            p.count = m;
+            for (int i = 0; i < m; ++i) {
+                p.rows[static_cast<unsigned>(i)] =
+                    i < 16 ? a.rows[static_cast<unsigned>(i)] : b.rows[static_cast<unsigned>(i - 16)];
+            }
+            if (k % 3 == 0) degenerate(p, gen);
+            if (k % 97 == 0) p.upper.x() = p.lower.x();  // a box of zero width
+            const qp::Result one = qp::detail::solvePortable(qp::viewOf(p));
+            const qp::Result four = qp::detail::solveWide(qp::viewOf(p));
+            const qp::Result chosen = qp::solve(p);
+            ++compared;
+            if (!sameBits(one, four) || !sameBits(one, chosen)) {
+                if (++differing <= 5) {
+                    std::printf("kernels differ: m=%d k=%d one=(%.9g, %.9g) s%d four=(%.9g, %.9g) s%d\n", m, k,
+                                double(one.u.x()), double(one.u.y()), int(one.status), double(four.u.x()),
+                                double(four.u.y()), int(four.status));
+                }
+            }
+        }
+    }
+    std::printf("kernels compared on %ld problems (m = 0..32): %ld differ\n", compared, differing);
+    CHECK(differing == 0);
 }

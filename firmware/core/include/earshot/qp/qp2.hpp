@@ -91,6 +91,15 @@ template <int Capacity>
     return solve(viewOf(problem), tolerances);
 }
 
+namespace detail {
+/// The two row kernels behind solve(), for tests. solvePortable scans one row at a time, as the
+/// MCU does; solveWide scans four rows per step with SSE2 on x86-64 hosts (elsewhere it is the
+/// portable kernel). Their arithmetic is the same, lane for lane: unit_qp holds them
+/// bit-identical, which keeps the SIL host and the MCU bit-exact. solve() picks by row count.
+[[nodiscard]] Result solvePortable(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
+[[nodiscard]] Result solveWide(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
+}  // namespace detail
+
 /// Cost (u - target)^T W (u - target), for tests and reports.
 [[nodiscard]] inline float cost(const ProblemView& problem, const Vec2f& u) {
     const Vec2f e = u - problem.target;
