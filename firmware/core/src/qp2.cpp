@@ -7,6 +7,7 @@
 #include "earshot/qp/qp2.hpp"
 
 #include <cmath>
+#include <cstddef>
 
 #if defined(__SSE2__) && !defined(EARSHOT_QP_PORTABLE_ONLY)
 #include <emmintrin.h>
@@ -122,7 +123,7 @@ Result invalidResult(const ProblemView& problem) {
 // test holds them to that, which keeps the SIL host and the MCU bit-exact.
 // ---------------------------------------------------------------------------------------------
 
-/// The interval [lo, hi] of s on the line q + s d, and which row or box side set each end.
+/// The interval [lo, hi] of t on the line p0 + t d, and which row or box side set each end.
 struct Interval {
     float lo = -kInfinity;
     float hi = kInfinity;
@@ -130,10 +131,10 @@ struct Interval {
     int hiBy = kNoBound;
 };
 
-/// The line a move lands on, in the parametrisation the kernels narrow: z = q + s d.
+/// The line a move lands on, in the parametrisation the kernels narrow: z = p0 + t d.
 struct Line {
-    float qx;
-    float qy;
+    float p0x;
+    float p0y;
     float dx;
     float dy;
     float parallelScale;  ///< par^2 |d|^2: row j is parallel when (n_j . d)^2 <= this |n_j|^2
@@ -163,6 +164,14 @@ public:
             finite = finite && (n2 + b * b < kInfinity);
         }
         return finite;
+    }
+    /// Rows whose normal is below the zero-norm tolerance: they constrain no line.
+    [[nodiscard]] std::uint32_t zeroRows(float zero2) const {
+        std::uint32_t mask = 0;
+        for (int j = 0; j < count_; ++j) {
+            mask |= (norm2_[j] <= zero2 ? 1u : 0u) << static_cast<unsigned>(j);
+        }
+        return mask;
     }
     [[nodiscard]] float nx(int i) const { return rows_[i].normal.x(); }
     [[nodiscard]] float ny(int i) const { return rows_[i].normal.y(); }
@@ -206,11 +215,11 @@ public:
         int hiBy = range.hiBy;
         for (int j = 0; j < end; ++j) {
             const unsigned on = (active >> static_cast<unsigned>(j)) & 1u;
-            // Row j on the line: (n_j . d) s >= b_j - n_j . q.
+            // Row j on the line: (n_j . d) t >= b_j - n_j . p0.
             const float njx = rows_[j].normal.x();
             const float njy = rows_[j].normal.y();
             const float nd = njx * line.dx + njy * line.dy;
-            const float gap = rows_[j].offset - (njx * line.qx + njy * line.qy);
+            const float gap = rows_[j].offset - (njx * line.p0x + njy * line.p0y);
             if (nd * nd <= line.parallelScale * norm2_[j]) {
                 if (on != 0u && parallelRowExcludes(gap, line.feasibility2, norm2_[j])) {
                     feasible = false;
@@ -261,9 +270,10 @@ public:
             __m128 b;
             if (first + 4 <= count) {
                 // [x0 y0 b0 x1] [y1 b1 x2 y2] [b2 x3 y3 b3] -> columns
-                const __m128 a = _mm_loadu_ps(p + 3 * first);
-                const __m128 c = _mm_loadu_ps(p + 3 * first + 4);
-                const __m128 e = _mm_loadu_ps(p + 3 * first + 8);
+                const float* block = p + static_cast<std::ptrdiff_t>(3) * first;
+                const __m128 a = _mm_loadu_ps(block);
+                const __m128 c = _mm_loadu_ps(block + 4);
+                const __m128 e = _mm_loadu_ps(block + 8);
                 const __m128 x23 = _mm_shuffle_ps(c, e, _MM_SHUFFLE(1, 1, 2, 2));  // [x2 x2 x3 x3]
                 const __m128 y23 = _mm_shuffle_ps(c, e, _MM_SHUFFLE(2, 2, 3, 3));  // [y2 y2 y3 y3]
                 const __m128 b01 = _mm_shuffle_ps(a, c, _MM_SHUFFLE(1, 1, 2, 2));  // [b0 b0 b1 b1]
@@ -274,7 +284,7 @@ public:
                 // The last, partial block: lanes past the end read a zero row (in registers, not
                 // through a stack buffer, whose scalar stores a vector load would stall on).
                 const int rem = count - first;
-                const float* r0 = p + 3 * first;
+                const float* r0 = p + static_cast<std::ptrdiff_t>(3) * first;
                 const float* r1 = rem > 1 ? r0 + 3 : kZeroRow;
                 const float* r2 = rem > 2 ? r0 + 6 : kZeroRow;
                 x = _mm_setr_ps(r0[0], r1[0], r2[0], 0.0f);
@@ -289,6 +299,16 @@ public:
             _mm_store_ps(n2_ + first, n2);
         }
         return _mm_movemask_ps(bad) == 0;
+    }
+    [[nodiscard]] std::uint32_t zeroRows(float zero2) const {
+        std::uint32_t mask = 0;
+        const __m128 limit = _mm_set1_ps(zero2);
+        for (int k = 0; k < blocks_; ++k) {
+            const auto bits = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(_mm_load_ps(n2_ + 4 * k), limit)));
+            mask |= bits << static_cast<unsigned>(4 * k);
+        }
+        // Padding lanes are zero rows too; keep only real ones.
+        return count_ == 32 ? mask : mask & ((1u << static_cast<unsigned>(count_)) - 1u);
     }
     [[nodiscard]] float nx(int i) const { return x_[i]; }
     [[nodiscard]] float ny(int i) const { return y_[i]; }
@@ -333,8 +353,8 @@ public:
     bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
         const __m128 dx = _mm_set1_ps(line.dx);
         const __m128 dy = _mm_set1_ps(line.dy);
-        const __m128 qx = _mm_set1_ps(line.qx);
-        const __m128 qy = _mm_set1_ps(line.qy);
+        const __m128 px = _mm_set1_ps(line.p0x);
+        const __m128 py = _mm_set1_ps(line.p0y);
         const __m128 par = _mm_set1_ps(line.parallelScale);
         const __m128 feas2 = _mm_set1_ps(line.feasibility2);
         const __m128 zero = _mm_setzero_ps();
@@ -359,7 +379,7 @@ public:
             const __m128 n2 = _mm_load_ps(n2_ + first);
             const __m128 nd = _mm_add_ps(_mm_mul_ps(nx, dx), _mm_mul_ps(ny, dy));
             const __m128 gap =
-                _mm_sub_ps(_mm_load_ps(b_ + first), _mm_add_ps(_mm_mul_ps(nx, qx), _mm_mul_ps(ny, qy)));
+                _mm_sub_ps(_mm_load_ps(b_ + first), _mm_add_ps(_mm_mul_ps(nx, px), _mm_mul_ps(ny, py)));
             const __m128 parallel = _mm_cmple_ps(_mm_mul_ps(nd, nd), _mm_mul_ps(par, n2));
             const __m128 excludes = _mm_and_ps(_mm_cmpgt_ps(gap, zero),
                                                _mm_cmpgt_ps(_mm_mul_ps(gap, gap), _mm_mul_ps(feas2, n2)));
@@ -470,16 +490,17 @@ template <class Rows>
         st.ignored |= bit;
         return;
     }
-    // The optimum moves onto the line n . z = b, parametrised as z = q + s d with q the target's
-    // projection onto it (s = 0 is the line's unconstrained optimum) and d = perp(n)
-    // unnormalised (|d|^2 = n2): no square root, and one division to project.
-    const float r = (nx * d.tx + ny * d.ty - b) / n2;
-    const Line line{d.tx - r * nx, d.ty - r * ny, -ny, nx, tol.parallel * tol.parallel * n2,
+    // The optimum moves onto the line n . z = b, parametrised as z = p0 + t d with p0 = n b/|n|^2
+    // its point nearest the origin and d = perp(n) unnormalised (|d|^2 = n2): no square root.
+    // (p0 rather than the target's projection: p0 is small and exact to an ulp, and every kept
+    // row's bound on t inherits its error amplified by |n_j| / |n_j . d|.)
+    const float scale = b / n2;
+    const Line line{nx * scale, ny * scale, -ny, nx, tol.parallel * tol.parallel * n2,
                     tol.feasibility * tol.feasibility};
     Interval range;
-    bool feasible = narrowByAxis(line.qx, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
+    bool feasible = narrowByAxis(line.p0x, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
                                  range.hi, range.loBy, range.hiBy) &
-                    narrowByAxis(line.qy, line.dy, d.loy, d.hiy, kBoxLowerY, kBoxUpperY, n2, tol, range.lo,
+                    narrowByAxis(line.p0y, line.dy, d.loy, d.hiy, kBoxLowerY, kBoxUpperY, n2, tol, range.lo,
                                  range.hi, range.loBy, range.hiBy);
     const std::uint32_t kept = before & ~st.ignored;
     if (!kernel.narrow(kept, line, range)) {
@@ -497,16 +518,18 @@ template <class Rows>
         st.ignored |= bit;
         return;
     }
-    // The point of the interval nearest s = 0 (selects: which end binds is a coin flip).
-    const bool clampLo = !sliver && range.lo > 0.0f;
-    const bool clampHi = !sliver && !clampLo && range.hi < 0.0f;
-    float s = clampHi ? range.hi : 0.0f;
-    s = clampLo ? range.lo : s;
-    s = sliver ? 0.5f * (range.lo + range.hi) : s;
+    // The target's projection onto the line, t* = (target - p0) . d / |d|^2, clamped to the
+    // interval (selects: which end binds is a coin flip).
+    const float tStar = ((d.tx - line.p0x) * line.dx + (d.ty - line.p0y) * line.dy) / n2;
+    const bool clampLo = !sliver && tStar < range.lo;
+    const bool clampHi = !sliver && !clampLo && tStar > range.hi;
+    float t = clampHi ? range.hi : tStar;
+    t = clampLo ? range.lo : t;
+    t = sliver ? 0.5f * (range.lo + range.hi) : t;
     int boundBy = clampHi ? range.hiBy : kNoBound;
     boundBy = clampLo ? range.loBy : boundBy;
-    st.x = line.qx + s * line.dx;
-    st.y = line.qy + s * line.dy;
+    st.x = line.p0x + t * line.dx;
+    st.y = line.p0y + t * line.dy;
     // Overflow: the data lie outside the range the solver computes in (docs/qp.md).
     st.overflow = !(st.x - st.x == 0.0f && st.y - st.y == 0.0f);
     st.lastLine = i;
@@ -517,8 +540,10 @@ template <class Rows>
 /// Any violation, however small, moves the point: skipping violations below the tolerance would
 /// let a nearly parallel row shift the optimum by tol / sin(angle).
 template <class Rows>
-[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead) {
+[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead,
+                                              std::uint32_t zeroRows) {
     PassState st;
+    st.ignored = zeroRows;  // a zero row never narrows a line (one it violates is dropped when reached)
     st.x = clampBranchFree(d.tx, d.lox, d.hix);
     st.y = clampBranchFree(d.ty, d.loy, d.hiy);
     const std::uint32_t leadBit = lead >= 0 ? 1u << static_cast<unsigned>(lead) : 0u;
@@ -556,9 +581,10 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     const int lead = m >= kLeadFromRows ? kernel.mostViolated(clampBranchFree(d.tx, d.lox, d.hix),
                                                                clampBranchFree(d.ty, d.loy, d.hiy))
                                         : -1;
+    const std::uint32_t zeroRows = kernel.zeroRows(tol.zeroNorm * tol.zeroNorm);
     PassState st;
     for (int order = lead; /* at most twice */; order = -1) {
-        st = runPass(kernel, d, tol, m, order);
+        st = runPass(kernel, d, tol, m, order, zeroRows);
         if (order < 0 || st.dropped == 0 || st.overflow) {
             break;
         }
