@@ -304,8 +304,9 @@ public:
         std::uint32_t mask = 0;
         const __m128 limit = _mm_set1_ps(zero2);
         for (int k = 0; k < blocks_; ++k) {
-            const auto bits = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(_mm_load_ps(n2_ + 4 * k), limit)));
-            mask |= bits << static_cast<unsigned>(4 * k);
+            const int first = 4 * k;
+            const auto bits = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(_mm_load_ps(n2_ + first), limit)));
+            mask |= bits << static_cast<unsigned>(first);
         }
         // Padding lanes are zero rows too; keep only real ones.
         return count_ == 32 ? mask : mask & ((1u << static_cast<unsigned>(count_)) - 1u);
@@ -498,10 +499,11 @@ template <class Rows>
     const Line line{nx * scale, ny * scale, -ny, nx, tol.parallel * tol.parallel * n2,
                     tol.feasibility * tol.feasibility};
     Interval range;
-    bool feasible = narrowByAxis(line.p0x, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
-                                 range.hi, range.loBy, range.hiBy) &
-                    narrowByAxis(line.p0y, line.dy, d.loy, d.hiy, kBoxLowerY, kBoxUpperY, n2, tol, range.lo,
-                                 range.hi, range.loBy, range.hiBy);
+    const bool meetsX = narrowByAxis(line.p0x, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
+                                     range.hi, range.loBy, range.hiBy);
+    const bool meetsY = narrowByAxis(line.p0y, line.dy, d.loy, d.hiy, kBoxLowerY, kBoxUpperY, n2, tol, range.lo,
+                                     range.hi, range.loBy, range.hiBy);
+    bool feasible = meetsX && meetsY;
     const std::uint32_t kept = before & ~st.ignored;
     if (!kernel.narrow(kept, line, range)) {
         feasible = false;
@@ -661,20 +663,30 @@ template <class Rows>
 Result solveWith(const ProblemView& problem, const Tolerances& tol) {
     // Magnitudes above 1e18 would overflow products inside the solve: treat them as invalid.
     // |x| <= kRange is also false for NaN and infinity, so this is the finiteness check too.
-    // Bitwise & rather than &&: one branch, not twenty well-predicted ones.
+    // Bitwise & on plain comparisons rather than &&: one branch, not twenty well-predicted ones.
     constexpr float kRange = 1e18f;
-    const bool inRange = (std::fabs(problem.target.x()) <= kRange) & (std::fabs(problem.target.y()) <= kRange) &
-                         (std::fabs(problem.lower.x()) <= kRange) & (std::fabs(problem.lower.y()) <= kRange) &
-                         (std::fabs(problem.upper.x()) <= kRange) & (std::fabs(problem.upper.y()) <= kRange) &
-                         (problem.weight.x() <= kRange) & (problem.weight.y() <= kRange);
-    const bool valid = inRange & (problem.count >= 0) & (problem.count <= problem.capacity) &
-                       (problem.capacity <= kMaxSupportedRows) & (problem.rows != nullptr) &
-                       (problem.weight.x() > 0.0f) & (problem.weight.y() > 0.0f) &
-                       (problem.lower.x() <= problem.upper.x()) & (problem.lower.y() <= problem.upper.y());
+    const float magnitude = std::fmax(std::fmax(std::fmax(std::fabs(problem.target.x()), std::fabs(problem.target.y())),
+                                                std::fmax(std::fabs(problem.lower.x()), std::fabs(problem.lower.y()))),
+                                      std::fmax(std::fmax(std::fabs(problem.upper.x()), std::fabs(problem.upper.y())),
+                                                std::fmax(problem.weight.x(), problem.weight.y())));
+    const float tx = problem.target.x();
+    const float ty = problem.target.y();
+    const float wx = problem.weight.x();
+    const float wy = problem.weight.y();
+    const float lx = problem.lower.x();
+    const float ly = problem.lower.y();
+    const float ux = problem.upper.x();
+    const float uy = problem.upper.y();
+    // fmax ignores a NaN operand, so NaN is checked separately (x == x is false only for NaN).
+    const bool finite = (magnitude <= kRange) & (tx == tx) & (ty == ty) & (lx == lx) & (ly == ly) & (ux == ux) &
+                        (uy == uy) & (wx == wx) & (wy == wy);
+    const bool valid = finite & (problem.count >= 0) & (problem.count <= problem.capacity) &
+                       (problem.capacity <= kMaxSupportedRows) & (problem.rows != nullptr) & (wx > 0.0f) &
+                       (wy > 0.0f) & (lx <= ux) & (ly <= uy);
     if (!valid) {
         return invalidResult(problem);
     }
-    if ((problem.weight.x() == 1.0f) & (problem.weight.y() == 1.0f)) {
+    if ((wx == 1.0f) & (wy == 1.0f)) {
         return solveScaled<Rows, false>(problem, problem.rows, 1.0f, 1.0f, tol);  // the filter's default
     }
     return solveWeighted<Rows>(problem, tol);
