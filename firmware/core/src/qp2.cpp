@@ -139,6 +139,7 @@ struct Line {
     float dy;
     float parallelScale;  ///< par^2 |d|^2: row j is parallel when (n_j . d)^2 <= this |n_j|^2
     float feasibility2;   ///< feas^2
+    float zero2;          ///< zeroNorm^2: rows with |n_j|^2 <= this constrain no line
 };
 
 /// Does the whole-row check one row is kept or rejected by when it is parallel to the line?
@@ -149,34 +150,26 @@ struct Line {
 
 class PortableRows {
 public:
-    /// Reads the rows in place; false if any is non-finite or too large to square.
-    bool prepare(const HalfPlane* rows, int count) {
+    /// Reads the rows in place; false if any row is non-finite or too large to square.
+    bool prepare(const HalfPlane* rows, int count, float /*zero2: zero rows are told apart when scanned*/) {
         rows_ = rows;
         count_ = count;
-        bool finite = true;
+        unsigned bad = 0;
         for (int i = 0; i < count; ++i) {
             const float nx = rows[i].normal.x();
             const float ny = rows[i].normal.y();
             const float b = rows[i].offset;
-            const float n2 = nx * nx + ny * ny;
-            norm2_[i] = n2;
             // One compare rejects NaN, infinity and magnitudes above ~1e19 (whose squares overflow).
-            finite = finite && (n2 + b * b < kInfinity);
+            bad |= nx * nx + ny * ny + b * b < kInfinity ? 0u : 1u;
         }
-        return finite;
-    }
-    /// Rows whose normal is below the zero-norm tolerance: they constrain no line.
-    [[nodiscard]] std::uint32_t zeroRows(float zero2) const {
-        std::uint32_t mask = 0;
-        for (int j = 0; j < count_; ++j) {
-            mask |= (norm2_[j] <= zero2 ? 1u : 0u) << static_cast<unsigned>(j);
-        }
-        return mask;
+        return bad == 0u;
     }
     [[nodiscard]] float nx(int i) const { return rows_[i].normal.x(); }
     [[nodiscard]] float ny(int i) const { return rows_[i].normal.y(); }
     [[nodiscard]] float offset(int i) const { return rows_[i].offset; }
-    [[nodiscard]] float norm2(int i) const { return norm2_[i]; }
+    [[nodiscard]] float norm2(int i) const {
+        return rows_[i].normal.x() * rows_[i].normal.x() + rows_[i].normal.y() * rows_[i].normal.y();
+    }
 
     /// The first row j >= from, not in `skip`, that (x, y) violates (slack < 0), else count.
     [[nodiscard]] int firstViolated(int from, float x, float y, std::uint32_t skip) const {
@@ -205,7 +198,9 @@ public:
     /// branches: on random instances the bound updates are coin flips, so they are selects, and a
     /// row that cannot bound an end contributes NaN to it, which the compare-select ignores. Out
     /// of line: the loop gets the registers to itself.
-    [[gnu::noinline]] bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
+    [[gnu::noinline]] bool narrow(std::uint32_t active, float lineX, float lineY, float lineDx, float lineDy,
+                                  float parallelScale, float feasibility2, float zero2, Interval& range) const {
+        const Line line{lineX, lineY, lineDx, lineDy, parallelScale, feasibility2, zero2};
         constexpr float kIgnore[2] = {NAN, 1.0f};
         const int end = active == 0u ? 0 : 32 - __builtin_clz(active);
         bool feasible = true;
@@ -220,8 +215,12 @@ public:
             const float njy = rows_[j].normal.y();
             const float nd = njx * line.dx + njy * line.dy;
             const float gap = rows_[j].offset - (njx * line.p0x + njy * line.p0y);
-            if (nd * nd <= line.parallelScale * norm2_[j]) {
-                if (on != 0u && parallelRowExcludes(gap, line.feasibility2, norm2_[j])) {
+            const float nj2 = njx * njx + njy * njy;
+            if (nj2 <= line.zero2) {
+                continue;  // a zero row constrains no line (one the point violates is dropped when reached)
+            }
+            if (nd * nd <= line.parallelScale * nj2) {
+                if (on != 0u && parallelRowExcludes(gap, line.feasibility2, nj2)) {
                     feasible = false;
                 }
                 continue;
@@ -246,7 +245,7 @@ private:
 
     const HalfPlane* rows_ = nullptr;
     int count_ = 0;
-    float norm2_[kMaxSupportedRows];
+
 };
 
 #if EARSHOT_QP_HAVE_SSE
@@ -256,13 +255,15 @@ class SseRows {
 public:
     /// Transposes the rows into four-wide columns (zero rows pad the last block, which no
     /// check violates and no scan activates); false if any row is non-finite or too large.
-    bool prepare(const HalfPlane* rows, int count) {
+    bool prepare(const HalfPlane* rows, int count, float zero2) {
         static_assert(sizeof(HalfPlane) == 3 * sizeof(float), "rows are packed (nx, ny, b) triples");
         count_ = count;
         blocks_ = (count + 3) / 4;
         const float* p = &rows[0].normal.x();
         __m128 bad = _mm_setzero_ps();
         const __m128 limit = _mm_set1_ps(kInfinity);
+        const __m128 zeroLimit = _mm_set1_ps(zero2);
+        std::uint32_t zero = 0;
         for (int k = 0; k < blocks_; ++k) {
             const int first = 4 * k;
             __m128 x;
@@ -293,23 +294,15 @@ public:
             }
             const __m128 n2 = _mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y));
             bad = _mm_or_ps(bad, _mm_cmpnlt_ps(_mm_add_ps(n2, _mm_mul_ps(b, b)), limit));
+            zero |= static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(n2, zeroLimit))) << static_cast<unsigned>(first);
             _mm_store_ps(x_ + first, x);
             _mm_store_ps(y_ + first, y);
             _mm_store_ps(b_ + first, b);
             _mm_store_ps(n2_ + first, n2);
         }
-        return _mm_movemask_ps(bad) == 0;
-    }
-    [[nodiscard]] std::uint32_t zeroRows(float zero2) const {
-        std::uint32_t mask = 0;
-        const __m128 limit = _mm_set1_ps(zero2);
-        for (int k = 0; k < blocks_; ++k) {
-            const int first = 4 * k;
-            const auto bits = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(_mm_load_ps(n2_ + first), limit)));
-            mask |= bits << static_cast<unsigned>(first);
-        }
         // Padding lanes are zero rows too; keep only real ones.
-        return count_ == 32 ? mask : mask & ((1u << static_cast<unsigned>(count_)) - 1u);
+        zeroRows_ = count == 32 ? zero : zero & ((1u << static_cast<unsigned>(count)) - 1u);
+        return _mm_movemask_ps(bad) == 0;
     }
     [[nodiscard]] float nx(int i) const { return x_[i]; }
     [[nodiscard]] float ny(int i) const { return y_[i]; }
@@ -351,7 +344,10 @@ public:
         return _mm_cvtss_f32(lowest) < 0.0f ? _mm_cvttss_si32(first) : -1;
     }
 
-    bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
+    bool narrow(std::uint32_t allActive, float lineX, float lineY, float lineDx, float lineDy, float parallelScale,
+                float feasibility2, float /*zero2: the zero rows were noted in prepare*/, Interval& range) const {
+        const Line line{lineX, lineY, lineDx, lineDy, parallelScale, feasibility2, 0.0f};
+        const std::uint32_t active = allActive & ~zeroRows_;  // a zero row constrains no line
         const __m128 dx = _mm_set1_ps(line.dx);
         const __m128 dy = _mm_set1_ps(line.dy);
         const __m128 px = _mm_set1_ps(line.p0x);
@@ -436,6 +432,7 @@ private:
 
     int count_ = 0;
     int blocks_ = 0;
+    std::uint32_t zeroRows_ = 0;
     alignas(16) float x_[kMaxSupportedRows];
     alignas(16) float y_[kMaxSupportedRows];
     alignas(16) float b_[kMaxSupportedRows];
@@ -497,7 +494,7 @@ template <class Rows>
     // row's bound on t inherits its error amplified by |n_j| / |n_j . d|.)
     const float scale = b / n2;
     const Line line{nx * scale, ny * scale, -ny, nx, tol.parallel * tol.parallel * n2,
-                    tol.feasibility * tol.feasibility};
+                    tol.feasibility * tol.feasibility, tol.zeroNorm * tol.zeroNorm};
     Interval range;
     const bool meetsX = narrowByAxis(line.p0x, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
                                      range.hi, range.loBy, range.hiBy);
@@ -505,7 +502,8 @@ template <class Rows>
                                      range.hi, range.loBy, range.hiBy);
     bool feasible = meetsX && meetsY;
     const std::uint32_t kept = before & ~st.ignored;
-    if (!kernel.narrow(kept, line, range)) {
+    if (!kernel.narrow(kept, line.p0x, line.p0y, line.dx, line.dy, line.parallelScale, line.feasibility2, line.zero2,
+                       range)) {
         feasible = false;
     }
     // Empty interval? A sliver thinner than the tolerance is a touching vertex.
@@ -542,10 +540,8 @@ template <class Rows>
 /// Any violation, however small, moves the point: skipping violations below the tolerance would
 /// let a nearly parallel row shift the optimum by tol / sin(angle).
 template <class Rows>
-[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead,
-                                              std::uint32_t zeroRows) {
+[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead) {
     PassState st;
-    st.ignored = zeroRows;  // a zero row never narrows a line (one it violates is dropped when reached)
     st.x = clampBranchFree(d.tx, d.lox, d.hix);
     st.y = clampBranchFree(d.ty, d.loy, d.hiy);
     const std::uint32_t leadBit = lead >= 0 ? 1u << static_cast<unsigned>(lead) : 0u;
@@ -568,7 +564,7 @@ template <class Rows>
 template <class Rows, bool kWeighted>
 Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, float sy, const Tolerances& tol) {
     Rows kernel;
-    if (!kernel.prepare(rows, problem.count)) {
+    if (!kernel.prepare(rows, problem.count, tol.zeroNorm * tol.zeroNorm)) {
         return invalidResult(problem);
     }
     const Scaled d = kWeighted ? Scaled{problem.target.x() * sx, problem.target.y() * sy, problem.lower.x() * sx,
@@ -583,10 +579,9 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     const int lead = m >= kLeadFromRows ? kernel.mostViolated(clampBranchFree(d.tx, d.lox, d.hix),
                                                                clampBranchFree(d.ty, d.loy, d.hiy))
                                         : -1;
-    const std::uint32_t zeroRows = kernel.zeroRows(tol.zeroNorm * tol.zeroNorm);
     PassState st;
     for (int order = lead; /* at most twice */; order = -1) {
-        st = runPass(kernel, d, tol, m, order, zeroRows);
+        st = runPass(kernel, d, tol, m, order);
         if (order < 0 || st.dropped == 0 || st.overflow) {
             break;
         }
@@ -662,13 +657,10 @@ template <class Rows>
 template <class Rows>
 Result solveWith(const ProblemView& problem, const Tolerances& tol) {
     // Magnitudes above 1e18 would overflow products inside the solve: treat them as invalid.
-    // |x| <= kRange is also false for NaN and infinity, so this is the finiteness check too.
+    // |x| <= kRange is also false for NaN and infinity, so this is the finiteness check too
+    // (and w <= kRange with w > 0 below, for the weights).
     // Bitwise & on plain comparisons rather than &&: one branch, not twenty well-predicted ones.
     constexpr float kRange = 1e18f;
-    const float magnitude = std::fmax(std::fmax(std::fmax(std::fabs(problem.target.x()), std::fabs(problem.target.y())),
-                                                std::fmax(std::fabs(problem.lower.x()), std::fabs(problem.lower.y()))),
-                                      std::fmax(std::fmax(std::fabs(problem.upper.x()), std::fabs(problem.upper.y())),
-                                                std::fmax(problem.weight.x(), problem.weight.y())));
     const float tx = problem.target.x();
     const float ty = problem.target.y();
     const float wx = problem.weight.x();
@@ -677,9 +669,14 @@ Result solveWith(const ProblemView& problem, const Tolerances& tol) {
     const float ly = problem.lower.y();
     const float ux = problem.upper.x();
     const float uy = problem.upper.y();
-    // fmax ignores a NaN operand, so NaN is checked separately (x == x is false only for NaN).
-    const bool finite = (magnitude <= kRange) & (tx == tx) & (ty == ty) & (lx == lx) & (ly == ly) & (ux == ux) &
-                        (uy == uy) & (wx == wx) & (wy == wy);
+    const float atx = std::fabs(tx);
+    const float aty = std::fabs(ty);
+    const float alx = std::fabs(lx);
+    const float aly = std::fabs(ly);
+    const float aux = std::fabs(ux);
+    const float auy = std::fabs(uy);
+    const bool finite = (atx <= kRange) & (aty <= kRange) & (alx <= kRange) & (aly <= kRange) & (aux <= kRange) &
+                        (auy <= kRange) & (wx <= kRange) & (wy <= kRange);
     const bool valid = finite & (problem.count >= 0) & (problem.count <= problem.capacity) &
                        (problem.capacity <= kMaxSupportedRows) & (problem.rows != nullptr) & (wx > 0.0f) &
                        (wy > 0.0f) & (lx <= ux) & (ly <= uy);
