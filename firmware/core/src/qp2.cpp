@@ -194,12 +194,19 @@ public:
     }
 
     /// Narrows `range` by the rows whose bit is set in `active`. False when an active row
-    /// parallel to the line excludes all of it. Only the (rare, well-predicted) parallel case
-    /// branches: on random instances the bound updates are coin flips, so they are selects, and a
-    /// row that cannot bound an end contributes NaN to it, which the compare-select ignores. Out
-    /// of line: the loop gets the registers to itself.
-    [[gnu::noinline]] bool narrow(std::uint32_t active, float lineX, float lineY, float lineDx, float lineDy,
-                                  float parallelScale, float feasibility2, float zero2, Interval& range) const {
+    /// parallel to the line excludes all of it.
+    bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
+        return narrowRows(active, line.p0x, line.p0y, line.dx, line.dy, line.parallelScale, line.feasibility2,
+                          line.zero2, range);
+    }
+
+private:
+    /// Only the (rare, well-predicted) parallel case branches: on random instances the bound
+    /// updates are coin flips, so they are selects, and a row that cannot bound an end
+    /// contributes NaN to it, which the compare-select ignores. Out of line, with the line in
+    /// registers rather than in a struct: the loop gets the registers to itself.
+    [[gnu::noinline]] bool narrowRows(std::uint32_t active, float lineX, float lineY, float lineDx, float lineDy,
+                                      float parallelScale, float feasibility2, float zero2, Interval& range) const {
         const Line line{lineX, lineY, lineDx, lineDy, parallelScale, feasibility2, zero2};
         constexpr float kIgnore[2] = {NAN, 1.0f};
         const int end = active == 0u ? 0 : 32 - __builtin_clz(active);
@@ -238,14 +245,12 @@ public:
         return feasible;
     }
 
-private:
     [[nodiscard]] float slack(int j, float x, float y) const {
         return rows_[j].normal.x() * x + rows_[j].normal.y() * y - rows_[j].offset;
     }
 
     const HalfPlane* rows_ = nullptr;
     int count_ = 0;
-
 };
 
 #if EARSHOT_QP_HAVE_SSE
@@ -254,7 +259,8 @@ inline constexpr float kZeroRow[3] = {0.0f, 0.0f, 0.0f};
 class SseRows {
 public:
     /// Transposes the rows into four-wide columns (zero rows pad the last block, which no
-    /// check violates and no scan activates); false if any row is non-finite or too large.
+    /// check violates and no scan activates) and notes the zero rows (|n|^2 <= zero2); false if
+    /// any row is non-finite or too large.
     bool prepare(const HalfPlane* rows, int count, float zero2) {
         static_assert(sizeof(HalfPlane) == 3 * sizeof(float), "rows are packed (nx, ny, b) triples");
         count_ = count;
@@ -344,10 +350,8 @@ public:
         return _mm_cvtss_f32(lowest) < 0.0f ? _mm_cvttss_si32(first) : -1;
     }
 
-    bool narrow(std::uint32_t allActive, float lineX, float lineY, float lineDx, float lineDy, float parallelScale,
-                float feasibility2, float /*zero2: the zero rows were noted in prepare*/, Interval& range) const {
-        const Line line{lineX, lineY, lineDx, lineDy, parallelScale, feasibility2, 0.0f};
-        const std::uint32_t active = allActive & ~zeroRows_;  // a zero row constrains no line
+    bool narrow(std::uint32_t allActive, const Line& line, Interval& range) const {
+        const std::uint32_t active = allActive & ~zeroRows_;  // a zero row constrains no line (noted in prepare)
         const __m128 dx = _mm_set1_ps(line.dx);
         const __m128 dy = _mm_set1_ps(line.dy);
         const __m128 px = _mm_set1_ps(line.p0x);
@@ -502,8 +506,7 @@ template <class Rows>
                                      range.hi, range.loBy, range.hiBy);
     bool feasible = meetsX && meetsY;
     const std::uint32_t kept = before & ~st.ignored;
-    if (!kernel.narrow(kept, line.p0x, line.p0y, line.dx, line.dy, line.parallelScale, line.feasibility2, line.zero2,
-                       range)) {
+    if (!kernel.narrow(kept, line, range)) {
         feasible = false;
     }
     // Empty interval? A sliver thinner than the tolerance is a touching vertex.
