@@ -24,8 +24,7 @@ namespace {
 constexpr float kInfinity = 3.0e38f;
 
 /// Narrows [tLo, tHi] by the box along one axis of the line p0 + t d (|d|^2 = dNorm2), noting
-/// which box side set each end. False if the line misses the box. Min/max selects, not branches:
-/// which end binds is a coin flip.
+/// which box side set each end. False if the line misses the box.
 [[nodiscard]] [[gnu::always_inline]] inline bool narrowByAxis(float p0, float d, float lower, float upper,
                                                               int lowerSide, int upperSide, float dNorm2,
                                                               const Tolerances& tol, float& tLo, float& tHi,
@@ -36,18 +35,15 @@ constexpr float kInfinity = 3.0e38f;
     const float inv = 1.0f / d;
     const float atLower = (lower - p0) * inv;
     const float atUpper = (upper - p0) * inv;
-    // Multiplying by inv is monotone, so the smaller end is atLower exactly when d > 0.
     const bool increasing = d > 0.0f;
-    const float first = atLower < atUpper ? atLower : atUpper;
-    const float last = atLower < atUpper ? atUpper : atLower;
+    const float first = increasing ? atLower : atUpper;
+    const float last = increasing ? atUpper : atLower;
     const bool raiseLo = first > tLo;
     const bool dropHi = last < tHi;
-    const int firstSide = increasing ? lowerSide : upperSide;
-    const int lastSide = increasing ? upperSide : lowerSide;
-    loBy = raiseLo ? firstSide : loBy;
-    hiBy = dropHi ? lastSide : hiBy;
-    tLo = first > tLo ? first : tLo;
-    tHi = last < tHi ? last : tHi;
+    loBy = raiseLo ? (increasing ? lowerSide : upperSide) : loBy;
+    hiBy = dropHi ? (increasing ? upperSide : lowerSide) : hiBy;
+    tLo = raiseLo ? first : tLo;
+    tHi = dropHi ? last : tHi;
     return true;
 }
 
@@ -194,20 +190,10 @@ public:
     }
 
     /// Narrows `range` by the rows whose bit is set in `active`. False when an active row
-    /// parallel to the line excludes all of it.
-    bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
-        return narrowRows(active, line.p0x, line.p0y, line.dx, line.dy, line.parallelScale, line.feasibility2,
-                          line.zero2, range);
-    }
-
-private:
-    /// Only the (rare, well-predicted) parallel case branches: on random instances the bound
-    /// updates are coin flips, so they are selects, and a row that cannot bound an end
-    /// contributes NaN to it, which the compare-select ignores. Out of line, with the line in
-    /// registers rather than in a struct: the loop gets the registers to itself.
-    [[gnu::noinline]] bool narrowRows(std::uint32_t active, float lineX, float lineY, float lineDx, float lineDy,
-                                      float parallelScale, float feasibility2, float zero2, Interval& range) const {
-        const Line line{lineX, lineY, lineDx, lineDy, parallelScale, feasibility2, zero2};
+    /// parallel to the line excludes all of it. Only the (rare, well-predicted) parallel case
+    /// branches: on random instances the bound updates are coin flips, so they are selects, and a
+    /// row that cannot bound an end contributes NaN to it, which the compare-select ignores.
+    [[gnu::always_inline]] bool narrow(std::uint32_t active, const Line& line, Interval& range) const {
         constexpr float kIgnore[2] = {NAN, 1.0f};
         const int end = active == 0u ? 0 : 32 - __builtin_clz(active);
         bool feasible = true;
@@ -245,6 +231,7 @@ private:
         return feasible;
     }
 
+private:
     [[nodiscard]] float slack(int j, float x, float y) const {
         return rows_[j].normal.x() * x + rows_[j].normal.y() * y - rows_[j].offset;
     }
@@ -598,12 +585,12 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     float uyOut = kWeighted ? st.y / sy : st.y;
     (void)sx;
     (void)sy;
-    if (st.lastLine != kNoBound) {
-        // The optimum is the vertex of two lines when the last move was clamped. When they are
-        // nearly parallel, the float path above loses accuracy as 1/sin(angle); recompute the
-        // vertex from the original data with error-free products (Cramer's rule), accurate to a
-        // few ulp at any angle. Branch-free up to that rare case: which lines meet is data the
-        // predictor cannot learn.
+    if (st.lastBound != kNoBound) {
+        // The optimum is the vertex of two lines: the last row moved onto and the row or box side
+        // that clamped it there. When they are nearly parallel, the float path above loses
+        // accuracy as 1/sin(angle); recompute the vertex from the original data with error-free
+        // products (Cramer's rule), accurate to a few ulp at any angle. Branch-free up to that
+        // rare case: which lines meet is data the predictor cannot learn.
         const HalfPlane& a = problem.rows[st.lastLine];
         const int bound = st.lastBound;
         const bool onRow = bound >= 0;
@@ -620,7 +607,7 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
         const float roughDet = anx * cny - any * cnx;
         const float norms2 = (anx * anx + any * any) * (cnx * cnx + cny * cny);
         // Refine only when sin(angle) < 0.1: elsewhere the float path is already accurate.
-        if ((bound != kNoBound) & (roughDet * roughDet < 0.01f * norms2)) {
+        if (roughDet * roughDet < 0.01f * norms2) {
             const float det = differenceOfProducts(anx, cny, any, cnx);
             if (det != 0.0f) {
                 const float vx = differenceOfProducts(a.offset, cny, any, cb) / det;
