@@ -4,6 +4,7 @@
 // core. Prints figures; never fails on timing.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,6 +26,8 @@ struct Row {
     bench::Summary ns;
     double batchMeanNs;
     int optimal;
+    double repeatMin;  // the spread of the per-repeat medians
+    double repeatMax;
 };
 
 }  // namespace
@@ -33,42 +36,69 @@ int main(int argc, char** argv) {
     CLI::App app{"earshot QP benchmark: per-solve latency over distinct instances"};
     int instances = 20000;
     int passes = 3;
+    int repeats = 5;
     std::string jsonPath;
     std::vector<int> sizes{2, 4, 8, 16};
     app.add_option("--m", sizes, "numbers of half-planes to measure")->check(CLI::Range(0, qp::kMaxHalfPlanes));
     app.add_option("--instances", instances, "distinct instances per m")->check(CLI::PositiveNumber);
-    app.add_option("--passes", passes, "passes over the instances (each solve timed)")->check(CLI::PositiveNumber);
+    app.add_option("--passes", passes, "timed passes over the instances per repeat (each solve timed)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--repeats", repeats,
+                   "repeats, interleaved over m so a burst of load on this shared VM does not land on one m")
+        ->check(CLI::PositiveNumber);
     app.add_option("--json", jsonPath, "also write the figures as JSON to this file");
     CLI11_PARSE(app, argc, argv);
 
     const int core = bench::pinToCore();
     const double tpn = bench::ticksPerNs();
     const double overhead = bench::timerOverheadTicks();
-    std::vector<Row> rows;
     volatile float sink = 0.0f;
 
-    for (const int m : sizes) {
-        const auto problems = bench::makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
-        // Warm-up pass (caches, branch predictors on the code, not on one instance).
-        for (const auto& p : problems) sink = sink + qp::solve(p).u.x();
-        std::vector<double> samples;
-        samples.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes));
+    struct Series {
+        std::vector<qp::Problem> problems;
+        std::vector<double> samples;        // every timed solve, all repeats
+        std::vector<double> repeatMedians;  // one per repeat
+        double batchNs = 0.0;               // untimed sweeps, summed over repeats
         int optimal = 0;
-        for (int pass = 0; pass < passes; ++pass) {
-            for (const auto& p : problems) {
-                const auto t0 = bench::ticksBegin();
-                const qp::Result r = qp::solve(p);
-                const auto t1 = bench::ticksEnd();
-                sink = sink + r.u.x();
-                optimal += r.status == qp::Status::Optimal ? 1 : 0;
-                samples.push_back(std::max(0.0, (double(t1 - t0) - overhead) / tpn));
+    };
+    std::vector<Series> series(sizes.size());
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+        const int m = sizes[k];
+        series[k].problems = bench::makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
+        series[k].samples.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes) *
+                                  static_cast<std::size_t>(repeats));
+    }
+    for (int rep = 0; rep < repeats; ++rep) {
+        for (auto& ser : series) {
+            // Warm-up pass (caches, branch predictors on the code, not on one instance).
+            for (const auto& p : ser.problems) sink = sink + qp::solve(p).u.x();
+            std::vector<double> mine;
+            mine.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes));
+            for (int pass = 0; pass < passes; ++pass) {
+                for (const auto& p : ser.problems) {
+                    const auto t0 = bench::ticksBegin();
+                    const qp::Result r = qp::solve(p);
+                    const auto t1 = bench::ticksEnd();
+                    sink = sink + r.u.x();
+                    ser.optimal += r.status == qp::Status::Optimal ? 1 : 0;
+                    mine.push_back(std::max(0.0, (double(t1 - t0) - overhead) / tpn));
+                }
             }
+            ser.samples.insert(ser.samples.end(), mine.begin(), mine.end());
+            ser.repeatMedians.push_back(bench::summarise(mine).median);
+            // Mean without per-call timers: one timed sweep over all instances.
+            const auto b0 = bench::ticksBegin();
+            for (const auto& p : ser.problems) sink = sink + qp::solve(p).u.y();
+            const auto b1 = bench::ticksEnd();
+            ser.batchNs += double(b1 - b0) / tpn;
         }
-        // Mean without per-call timers: one timed sweep over all instances.
-        const auto b0 = bench::ticksBegin();
-        for (const auto& p : problems) sink = sink + qp::solve(p).u.y();
-        const auto b1 = bench::ticksEnd();
-        rows.push_back({m, bench::summarise(samples), double(b1 - b0) / tpn / double(instances), optimal});
+    }
+    std::vector<Row> rows;
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+        Series& ser = series[k];
+        const auto spread = std::minmax_element(ser.repeatMedians.begin(), ser.repeatMedians.end());
+        rows.push_back({sizes[k], bench::summarise(ser.samples), ser.batchNs / double(instances) / double(repeats),
+                        ser.optimal, *spread.first, *spread.second});
     }
 
     auto daqpMedianNs = [](int m) {  // qp-notes.md peer figures (DAQP, warm, median)
@@ -83,23 +113,27 @@ int main(int argc, char** argv) {
     std::printf("# QP solve latency (earshot::qp::solve, float)\n\n");
     std::printf("Machine: %s; pinned to core %d; TSC %.3f GHz; timer overhead %.0f ticks subtracted.\n",
                 bench::machineDescription().c_str(), core, tpn, overhead);
-    std::printf("Instances: %d distinct per m (qp-notes.md generator), %d timed passes each.\n\n", instances, passes);
-    std::printf("| m | median ns | p99 ns | max ns | mean ns (untimed sweep) | feasible | DAQP median ns (peer) |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
+    std::printf("Instances: %d distinct per m (qp-notes.md generator), %d timed passes each, %d repeats interleaved "
+                "over m.\n\n",
+                instances, passes, repeats);
+    std::printf("| m | median ns | p99 ns | max ns | repeat medians ns (min-max) | mean ns (untimed sweep) | feasible | "
+                "DAQP median ns (peer) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
-        std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %d/%zu | %s |\n", r.m, r.ns.median, r.ns.p99, r.ns.max,
-                    r.batchMeanNs, r.optimal, r.ns.count, daqpMedianNs(r.m));
+        std::printf("| %d | %.1f | %.1f | %.1f | %.1f-%.1f | %.1f | %d/%zu | %s |\n", r.m, r.ns.median, r.ns.p99, r.ns.max,
+                    r.repeatMin, r.repeatMax, r.batchMeanNs, r.optimal, r.ns.count, daqpMedianNs(r.m));
     }
     if (!jsonPath.empty()) {
         const std::string tmp = jsonPath + ".tmp";
         std::ofstream out(tmp);
         out << "{\"benchmark\": \"qp\", \"machine\": \"" << bench::machineDescription() << "\", \"instances\": "
-            << instances << ", \"passes\": " << passes << ", \"results\": [";
+            << instances << ", \"passes\": " << passes << ", \"repeats\": " << repeats << ", \"results\": [";
         for (std::size_t i = 0; i < rows.size(); ++i) {
             const Row& r = rows[i];
             out << (i ? ", " : "") << "{\"m\": " << r.m << ", \"median_ns\": " << r.ns.median
                 << ", \"p99_ns\": " << r.ns.p99 << ", \"max_ns\": " << r.ns.max
+                << ", \"repeat_median_min_ns\": " << r.repeatMin << ", \"repeat_median_max_ns\": " << r.repeatMax
                 << ", \"mean_ns\": " << r.batchMeanNs << "}";
         }
         out << "]}\n";
