@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Time base and filter design shared by the detectors.
+// What the detectors share: time base, per-hop framing and fail-safe, filter design.
 #include <cmath>
 
 #include "earshot/audio/detector.hpp"
@@ -51,6 +51,55 @@ HopTiming HopTiming::make(int sampleRateHz, float hopMs, float frameMs) {
     }
     t.frameHops = frameHops;
     return t;
+}
+
+HopFramer::HopStatus HopFramer::endHop(float hopEnergy) {
+    samples_ += static_cast<std::uint64_t>(hopFill_);
+    hopFill_ = 0;
+    HopStatus status{hopInvalid_, false, 0.0f};
+    hopInvalid_ = false;
+    failSafe_.step(status.fault);
+    if (status.fault) {
+        hopsSinceInvalid_ = 0;  // the next frameHops frames would contain the bad hop
+    } else {
+        hopEnergy_[static_cast<std::size_t>(hopEnergyHead_)] = hopEnergy;
+        hopEnergyHead_ = hopEnergyHead_ + 1 == timing_.frameHops ? 0 : hopEnergyHead_ + 1;
+        if (hopsSinceInvalid_ < timing_.frameHops) {
+            ++hopsSinceInvalid_;
+        }
+    }
+    if (!status.fault && hopsSinceInvalid_ >= timing_.frameHops) {
+        float frameEnergy = 0.0f;
+        for (int i = 0; i < timing_.frameHops; ++i) {
+            frameEnergy += hopEnergy_[static_cast<std::size_t>(i)];
+        }
+        status.frameReady = true;
+        status.framePower = frameEnergy / static_cast<float>(timing_.hopSamples * timing_.frameHops);
+    }
+    return status;
+}
+
+HopReport HopFramer::report(bool fault) {
+    const bool failSafeOn = failSafe_.active();
+    state_ = failSafeOn ? 1 : gate_.state();
+    HopReport r = last_;
+    r.endSample = samples_;
+    r.state = state_;
+    r.fault = failSafeOn ? 2 : (fault ? 1 : 0);
+    return r;
+}
+
+void HopFramer::resetFraming() {
+    hopFill_ = 0;
+    hopInvalid_ = false;
+    samples_ = 0;
+    hopEnergy_.fill(0.0f);
+    hopEnergyHead_ = 0;
+    hopsSinceInvalid_ = 0;
+    gate_.reset();
+    failSafe_.reset();
+    state_ = 0;
+    last_ = HopReport{};
 }
 
 Biquad Biquad::highPass(float cutoffHz, float sampleRateHz) {

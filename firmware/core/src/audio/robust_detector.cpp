@@ -11,22 +11,6 @@ namespace {
 constexpr float kTinyPower = 1.0e-20f;
 constexpr float kSnrLimitDb = 120.0f;
 
-float finiteOr(float value, float fallback, bool& valid) {
-    if (math::isFinite(value)) {
-        return value;
-    }
-    valid = false;
-    return fallback;
-}
-
-int clampCount(int n, int lo, int hi, bool& valid) {
-    if (n < lo || n > hi) {
-        valid = false;
-        return n < lo ? lo : hi;
-    }
-    return n;
-}
-
 // Linear ramp from 0 at lo to 1 at hi.
 float ramp(float x, float lo, float hi) {
     if (!(hi > lo)) {
@@ -44,10 +28,12 @@ float alphaFor(float tauMs, float hopMs) {
 }
 }  // namespace
 
-RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
+using detail::clampCount;
+using detail::finiteOr;
+
+RobustDetector::RobustDetector(const RobustConfig& config)
+    : HopDetector(config.sampleRateHz, config.hopMs, config.frameMs), config_(config) {
     const RobustConfig d;
-    timing_ = HopTiming::make(config.sampleRateHz, config.hopMs, config.frameMs);
-    valid_ = timing_.valid;
     config_.sampleRateHz = timing_.sampleRateHz;
     const float rate = static_cast<float>(timing_.sampleRateHz);
     const float hopMs = 1000.0f * static_cast<float>(timing_.hopSamples) / rate;
@@ -67,8 +53,9 @@ RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
     for (std::size_t i = 0; i < sizeof(defaults) / sizeof(defaults[0]); ++i) {
         *fields[i] = finiteOr(*fields[i], defaults[i], valid_);
     }
-    highPass_ = Biquad::highPass(config_.highPassHz, rate);
-    subSamples_ = timing_.hopSamples / kSubBlocks < 1 ? 1 : timing_.hopSamples / kSubBlocks;
+    front_.highPass = Biquad::highPass(config_.highPassHz, rate);
+    constexpr int kSubBlocks = HighPassHopEnergy::kSubBlocks;
+    front_.subSamples = timing_.hopSamples / kSubBlocks < 1 ? 1 : timing_.hopSamples / kSubBlocks;
 
     if (config_.floorDecimation < 1) {
         config_.floorDecimation = 1;
@@ -95,18 +82,7 @@ RobustDetector::RobustDetector(const RobustConfig& config) : config_(config) {
 }
 
 void RobustDetector::reset() {
-    highPass_.clearState();
-    subSumSq_ = 0.0f;
-    subFill_ = 0;
-    subIndex_ = 0;
-    hopSumSq_ = 0.0f;
-    hopPeakSub_ = 0.0f;
-    hopFill_ = 0;
-    hopInvalid_ = false;
-    samples_ = 0;
-    hopEnergy_.fill(0.0f);
-    hopEnergyHead_ = 0;
-    hopsSinceInvalid_ = 0;
+    resetStream();
     floor_.clear();
     floorPhase_ = 0;
     frozenHops_ = 0;
@@ -122,162 +98,121 @@ void RobustDetector::reset() {
     crestCount_ = 0;
     crestDbSmooth_ = 0.0f;
     shapeSmooth_ = 0.0f;
-    gate_.reset();
-    failSafe_.reset();
-    state_ = 0;
-    last_ = HopReport{};
 }
 
-HopReport RobustDetector::finishHop() {
-    samples_ += static_cast<std::uint64_t>(hopFill_);
-    hopFill_ = 0;
-    const bool fault = hopInvalid_;
-    hopInvalid_ = false;
-    const float hopEnergy = hopSumSq_;
-    const float hopPeak = hopPeakSub_;
-    hopSumSq_ = 0.0f;
-    hopPeakSub_ = 0.0f;
-    subIndex_ = 0;
+void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop& hop) {
+    // --- Periodicity: detrended RMS envelope, exponentially weighted autocorrelation.
+    const float env = std::sqrt(framePower);
+    if (!envMeanInit_) {
+        envMean_ = env;
+        envMeanInit_ = true;
+    }
+    envMean_ += detrendAlpha_ * (env - envMean_);
+    const float detrended = env - envMean_;
+    const int lags = lagMax_ + 1;
+    const float keep = 1.0f - corrAlpha_;
+    corr_[0] = keep * corr_[0] + corrAlpha_ * detrended * detrended;
+    for (int tau = 1; tau <= lags; ++tau) {
+        float past = 0.0f;
+        if (tau <= historyCount_) {
+            int idx = historyHead_ - tau;
+            idx = idx < 0 ? idx + kMaxLagHops + 1 : idx;
+            past = history_[static_cast<std::size_t>(idx)];
+        }
+        corr_[static_cast<std::size_t>(tau)] =
+            keep * corr_[static_cast<std::size_t>(tau)] + corrAlpha_ * detrended * past;
+    }
+    history_[static_cast<std::size_t>(historyHead_)] = detrended;
+    historyHead_ = historyHead_ + 1 == kMaxLagHops + 1 ? 0 : historyHead_ + 1;
+    historyCount_ = historyCount_ < kMaxLagHops ? historyCount_ + 1 : kMaxLagHops;
 
-    const bool failSafeOn = failSafe_.step(fault);
-    if (fault) {
-        hopsSinceInvalid_ = 0;
-        // A NaN may have entered the filter state: restart it.
-        highPass_.clearState();
-    } else {
-        hopEnergy_[static_cast<std::size_t>(hopEnergyHead_)] = hopEnergy;
-        hopEnergyHead_ = hopEnergyHead_ + 1 == timing_.frameHops ? 0 : hopEnergyHead_ + 1;
-        if (hopsSinceInvalid_ < timing_.frameHops) {
-            ++hopsSinceInvalid_;
+    float periodicity = 0.0f;
+    float shape = 0.0f;
+    const float r0 = corr_[0];
+    if (r0 > kTinyPower) {
+        const float inv = 1.0f / r0;
+        for (int tau = lagMin_; tau <= lagMax_; ++tau) {
+            const auto lag = static_cast<std::size_t>(tau);
+            const float r = corr_[lag] * inv;
+            const float before = corr_[lag - 1] * inv;
+            const float after = corr_[lag + 1] * inv;
+            if (r < before || r < after) {
+                continue;  // not a local peak
+            }
+            // A real period T has rho(T) high and rho(T/2) low: the prominence test rejects
+            // slow envelopes and sub-harmonics.
+            const std::size_t half = lag / 2;
+            float rHalf = corr_[half] * inv;
+            if ((tau & 1) != 0) {
+                rHalf = 0.5f * (rHalf + corr_[half + 1] * inv);
+            }
+            const float prominence = r - (rHalf > 0.0f ? rHalf : 0.0f);
+            if (prominence > periodicity) {
+                periodicity = prominence;
+                shape = 0.5f * (r + rHalf);
+            }
         }
     }
 
-    if (!fault && hopsSinceInvalid_ >= timing_.frameHops) {
-        float frameEnergy = 0.0f;
-        for (int i = 0; i < timing_.frameHops; ++i) {
-            frameEnergy += hopEnergy_[static_cast<std::size_t>(i)];
-        }
-        const float power = frameEnergy / static_cast<float>(timing_.hopSamples * timing_.frameHops);
-
-        // --- Periodicity: detrended RMS envelope, exponentially weighted autocorrelation.
-        const float env = std::sqrt(power);
-        if (!envMeanInit_) {
-            envMean_ = env;
-            envMeanInit_ = true;
-        }
-        envMean_ += detrendAlpha_ * (env - envMean_);
-        const float detrended = env - envMean_;
-        const int lags = lagMax_ + 1;
-        const float keep = 1.0f - corrAlpha_;
-        corr_[0] = keep * corr_[0] + corrAlpha_ * detrended * detrended;
-        for (int tau = 1; tau <= lags; ++tau) {
-            float past = 0.0f;
-            if (tau <= historyCount_) {
-                int idx = historyHead_ - tau;
-                idx = idx < 0 ? idx + kMaxLagHops + 1 : idx;
-                past = history_[static_cast<std::size_t>(idx)];
-            }
-            corr_[static_cast<std::size_t>(tau)] =
-                keep * corr_[static_cast<std::size_t>(tau)] + corrAlpha_ * detrended * past;
-        }
-        history_[static_cast<std::size_t>(historyHead_)] = detrended;
-        historyHead_ = historyHead_ + 1 == kMaxLagHops + 1 ? 0 : historyHead_ + 1;
-        historyCount_ = historyCount_ < kMaxLagHops ? historyCount_ + 1 : kMaxLagHops;
-
-        float periodicity = 0.0f;
-        float shape = 0.0f;
-        const float r0 = corr_[0];
-        if (r0 > kTinyPower) {
-            const float inv = 1.0f / r0;
-            for (int tau = lagMin_; tau <= lagMax_; ++tau) {
-                const auto lag = static_cast<std::size_t>(tau);
-                const float r = corr_[lag] * inv;
-                const float before = corr_[lag - 1] * inv;
-                const float after = corr_[lag + 1] * inv;
-                if (r < before || r < after) {
-                    continue;  // not a local peak
-                }
-                // A real period T has rho(T) high and rho(T/2) low: the prominence test rejects
-                // slow envelopes and sub-harmonics.
-                const std::size_t half = lag / 2;
-                float rHalf = corr_[half] * inv;
-                if ((tau & 1) != 0) {
-                    rHalf = 0.5f * (rHalf + corr_[half + 1] * inv);
-                }
-                const float prominence = r - (rHalf > 0.0f ? rHalf : 0.0f);
-                if (prominence > periodicity) {
-                    periodicity = prominence;
-                    shape = 0.5f * (r + rHalf);
-                }
-            }
-        }
-
-        // --- Impulsiveness: crest of the 1 ms envelope (max / mean sub-block power) over a window.
-        crestPeak_[static_cast<std::size_t>(crestHead_)] = hopPeak;
-        crestEnergy_[static_cast<std::size_t>(crestHead_)] = hopEnergy;
-        crestHead_ = crestHead_ + 1 == crestHops_ ? 0 : crestHead_ + 1;
-        crestCount_ = crestCount_ < crestHops_ ? crestCount_ + 1 : crestHops_;
-        float peak = 0.0f;
-        float energy = 0.0f;
-        for (int i = 0; i < crestCount_; ++i) {
-            peak = crestPeak_[static_cast<std::size_t>(i)] > peak ? crestPeak_[static_cast<std::size_t>(i)] : peak;
-            energy += crestEnergy_[static_cast<std::size_t>(i)];
-        }
-        float crestDb = 0.0f;
-        if (energy > kTinyPower) {
-            const float peakPower = peak / static_cast<float>(subSamples_);
-            const float meanPower = energy / static_cast<float>(crestCount_ * timing_.hopSamples);
-            crestDb = 10.0f * std::log10(peakPower / meanPower + kTinyPower);
-        }
-        crestDbSmooth_ += crestAlpha_ * (crestDb - crestDbSmooth_);
-
-        // --- Level: power dB of the high-passed signal over the crest window (about one blow
-        // period or more, so single blows do not make it flicker) over a low-percentile floor.
-        const float windowPower = energy / static_cast<float>((crestCount_ > 0 ? crestCount_ : 1) * timing_.hopSamples);
-        const float levelDb = 10.0f * std::log10(windowPower + kTinyPower);
-        const bool silent = levelDb < config_.silenceDbfs;
-        const float levelForFloor = silent ? config_.silenceDbfs : levelDb;
-        const float floorDb = floor_.size() > 0 ? floor_.quantile(config_.floorQuantile) : levelForFloor;
-        const float snrDb = math::clampFinite(levelDb - floorDb, -kSnrLimitDb, kSnrLimitDb);
-        // Floor frozen while ON (so the target cannot become the floor), but never for longer
-        // than floorFreezeMaxS (so a level change cannot latch it).
-        const bool frozen = gate_.state() != 0 && frozenHops_ < freezeMaxHops_;
-        frozenHops_ = gate_.state() != 0 ? frozenHops_ + 1 : 0;
-        if (!frozen) {
-            if (++floorPhase_ >= config_.floorDecimation) {
-                floorPhase_ = 0;
-                floor_.push(levelForFloor);
-            }
-        }
-
-        // --- Combined score: all three cues must agree (fuzzy AND = min).
-        const float sLevel = ramp(snrDb, config_.snrLowDb, config_.snrHighDb);
-        const float sPeriod = ramp(periodicity, config_.periodLow, config_.periodHigh);
-        const float sCrest = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);
-        shapeSmooth_ += shapeAlpha_ * (shape - shapeSmooth_);
-        const float sShape = ramp(shapeSmooth_, config_.shapeLow, config_.shapeHigh);
-        const float sImpulse = sCrest < sShape ? sCrest : sShape;
-        float score = sLevel < sPeriod ? sLevel : sPeriod;
-        score = sImpulse < score ? sImpulse : score;
-        if (silent) {
-            score = 0.0f;
-        }
-        gate_.step(score >= config_.scoreOn, score < config_.scoreOff);
-
-        last_.snrDb = snrDb;
-        last_.periodicity = periodicity;
-        last_.impulsiveness = crestDbSmooth_;
-        last_.score = score;
-        last_.rms = env;
-        last_.shape = shapeSmooth_;
-        last_.floorRms = std::sqrt(std::pow(10.0f, 0.1f * floorDb));
+    // --- Impulsiveness: crest of the 1 ms envelope (max / mean sub-block power) over a window.
+    crestPeak_[static_cast<std::size_t>(crestHead_)] = hop.peakSub;
+    crestEnergy_[static_cast<std::size_t>(crestHead_)] = hop.energy;
+    crestHead_ = crestHead_ + 1 == crestHops_ ? 0 : crestHead_ + 1;
+    crestCount_ = crestCount_ < crestHops_ ? crestCount_ + 1 : crestHops_;
+    float peak = 0.0f;
+    float energy = 0.0f;
+    for (int i = 0; i < crestCount_; ++i) {
+        peak = crestPeak_[static_cast<std::size_t>(i)] > peak ? crestPeak_[static_cast<std::size_t>(i)] : peak;
+        energy += crestEnergy_[static_cast<std::size_t>(i)];
     }
-    state_ = failSafeOn ? 1 : gate_.state();
-    HopReport r = last_;
-    r.endSample = samples_;
-    r.state = state_;
-    r.fault = failSafeOn ? 2 : (fault ? 1 : 0);
-    return r;
+    float crestDb = 0.0f;
+    if (energy > kTinyPower) {
+        const float peakPower = peak / static_cast<float>(front_.subSamples);
+        const float meanPower = energy / static_cast<float>(crestCount_ * timing_.hopSamples);
+        crestDb = 10.0f * std::log10(peakPower / meanPower + kTinyPower);
+    }
+    crestDbSmooth_ += crestAlpha_ * (crestDb - crestDbSmooth_);
+
+    // --- Level: power dB of the high-passed signal over the crest window (about one blow
+    // period or more, so single blows do not make it flicker) over a low-percentile floor.
+    const float windowPower = energy / static_cast<float>((crestCount_ > 0 ? crestCount_ : 1) * timing_.hopSamples);
+    const float levelDb = 10.0f * std::log10(windowPower + kTinyPower);
+    const bool silent = levelDb < config_.silenceDbfs;
+    const float levelForFloor = silent ? config_.silenceDbfs : levelDb;
+    const float floorDb = floor_.size() > 0 ? floor_.quantile(config_.floorQuantile) : levelForFloor;
+    const float snrDb = math::clampFinite(levelDb - floorDb, -kSnrLimitDb, kSnrLimitDb);
+    // Floor frozen while ON (so the target cannot become the floor), but never for longer
+    // than floorFreezeMaxS (so a level change cannot latch it).
+    const bool frozen = gate_.state() != 0 && frozenHops_ < freezeMaxHops_;
+    frozenHops_ = gate_.state() != 0 ? frozenHops_ + 1 : 0;
+    if (!frozen) {
+        if (++floorPhase_ >= config_.floorDecimation) {
+            floorPhase_ = 0;
+            floor_.push(levelForFloor);
+        }
+    }
+
+    // --- Combined score: all three cues must agree (fuzzy AND = min).
+    const float sLevel = ramp(snrDb, config_.snrLowDb, config_.snrHighDb);
+    const float sPeriod = ramp(periodicity, config_.periodLow, config_.periodHigh);
+    const float sCrest = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);
+    shapeSmooth_ += shapeAlpha_ * (shape - shapeSmooth_);
+    const float sShape = ramp(shapeSmooth_, config_.shapeLow, config_.shapeHigh);
+    const float sImpulse = sCrest < sShape ? sCrest : sShape;
+    float score = sLevel < sPeriod ? sLevel : sPeriod;
+    score = sImpulse < score ? sImpulse : score;
+    if (silent) {
+        score = 0.0f;
+    }
+    gate_.step(score >= config_.scoreOn, score < config_.scoreOff);
+
+    last_.snrDb = snrDb;
+    last_.periodicity = periodicity;
+    last_.impulsiveness = crestDbSmooth_;
+    last_.score = score;
+    last_.rms = env;
+    last_.shape = shapeSmooth_;
+    last_.floorRms = std::sqrt(std::pow(10.0f, 0.1f * floorDb));
 }
 
 }  // namespace earshot::audio

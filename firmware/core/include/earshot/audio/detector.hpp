@@ -13,6 +13,11 @@
 // left out of the analysis. Once faults have lasted faultTimeoutMs without a break, the output
 // is forced ON (the safety filter assumes risk) and stays ON until valid audio has flowed for
 // faultRecoverMs without a fault.
+//
+// Structure: the streaming plumbing is shared. HopDetector<Derived, Front> (process, noteMissing)
+// runs a per-sample front end (HopEnergy, HighPassHopEnergy) and hands each completed hop to
+// HopFramer (fault hops, fail-safe, frames of hops, the report); a detector adds only its
+// analysis of a frame (analyseFrame).
 #include <cstdint>
 
 #include "earshot/audio/features.hpp"
@@ -125,21 +130,156 @@ struct HopTiming {
 namespace detail {
 [[nodiscard]] inline float toFloat(float x) { return x; }
 [[nodiscard]] inline float toFloat(std::int16_t x) { return static_cast<float>(x) * kInt16Scale; }
+// Config checks of the Paper and Robust constructors; both clear valid when they replace a value.
+// Inline: out of line they cost the Robust constructor (the firmware's deepest stack path) 16 B.
+/// A finite value, else the fallback.
+[[nodiscard]] inline float finiteOr(float value, float fallback, bool& valid) {
+    if (math::isFinite(value)) {
+        return value;
+    }
+    valid = false;
+    return fallback;
+}
+/// n clamped to [lo, hi].
+[[nodiscard]] inline int clampCount(int n, int lo, int hi, bool& valid) {
+    if (n < lo || n > hi) {
+        valid = false;
+        return n < lo ? lo : hi;
+    }
+    return n;
+}
 }  // namespace detail
 
-/// The paper's detector, read literally (docs/audio.md):
-///   e_t = frame RMS over N samples (frames advance by one hop), E_current = e_t,
-///   E_floor = median(e_{t-1} .. e_{t-M}),  SNR_dB = 10 log10(E_current / E_floor)  [RMS ratio,
-///   i.e. half the power dB], rho(tau) over the last K values of e, f_peak = max rho in the lag
-///   band; ON when SNR_dB >= mu_on and f_peak >= gamma_on (held for the on-delay), OFF when
-///   SNR_dB < mu_off and f_peak < gamma_off (held for the off-delay).
-/// Guards only where the paper is undefined: E_floor = E_current = 0 (digital silence) gives
-/// SNR 0 dB, a zero floor under a non-zero frame gives +60 dB; rho is 0 for a flat envelope and
-/// until the window holds 2 * maxLag values.
-class PaperDetector {
-public:
-    explicit PaperDetector(const DetectorConfig& config = {});
+/// Per-sample front end of PaperDetector and EnergyDetector: the hop's sum of squares.
+/// A front end holds only what the per-sample loop touches (HopDetector keeps it in registers):
+/// add(x) per sample, completeHop() after the hop's last sample, takeHop(fault) -> Hop (energy
+/// first) once per hop, reset().
+struct HopEnergy {
+    struct Hop {
+        float energy;
+    };
+    float sumSq = 0.0f;
 
+    void add(float x) { sumSq += x * x; }
+    /// The hop's last sample has been added (not called when missing samples end the hop).
+    void completeHop() {}
+    /// The hop's sums, and a fresh start for the next hop.
+    Hop takeHop(bool /*fault*/) {
+        const Hop h{sumSq};
+        sumSq = 0.0f;
+        return h;
+    }
+    void reset() { sumSq = 0.0f; }
+};
+
+/// Per-sample front end of RobustDetector: high-pass, then the squared output summed per hop
+/// and per sub-block (kSubBlocks per hop, the last one takes the rest), and the largest sub-block.
+struct HighPassHopEnergy {
+    static constexpr int kSubBlocks = 4;  // fine envelope: 1 ms at 4 ms hops
+    struct Hop {
+        float energy;
+        float peakSub;  ///< largest sub-block energy of the hop
+    };
+    Biquad highPass;
+    int subSamples = 16;
+    float subSumSq = 0.0f;
+    int subFill = 0;
+    int subIndex = 0;
+    float hopSumSq = 0.0f;
+    float hopPeakSub = 0.0f;
+
+    void add(float x) {
+        const float y = highPass.step(x);
+        subSumSq += y * y;
+        if (++subFill == subSamples && subIndex < kSubBlocks - 1) {
+            closeSubBlock();
+        }
+    }
+    void completeHop() { closeSubBlock(); }
+    /// A fault hop restarts the filter (a NaN may have entered its state). The open sub-block is
+    /// not touched: when missing samples end a hop, the samples before the gap in its open
+    /// sub-block carry into the next hop's first sub-block (the existing behaviour, kept bit-exact).
+    Hop takeHop(bool fault) {
+        const Hop h{hopSumSq, hopPeakSub};
+        hopSumSq = 0.0f;
+        hopPeakSub = 0.0f;
+        subIndex = 0;
+        if (fault) {
+            highPass.clearState();
+        }
+        return h;
+    }
+    void reset() {
+        highPass.clearState();
+        subSumSq = 0.0f;
+        subFill = 0;
+        subIndex = 0;
+        hopSumSq = 0.0f;
+        hopPeakSub = 0.0f;
+    }
+
+private:
+    // Always inlined: run() keeps a copy of the front end in registers, and an out-of-line call
+    // on it (at -Os) would push the filter state through memory on every sample.
+    [[gnu::always_inline]] void closeSubBlock() {
+        hopSumSq += subSumSq;
+        if (subSumSq > hopPeakSub) {
+            hopPeakSub = subSumSq;
+        }
+        ++subIndex;
+        subSumSq = 0.0f;
+        subFill = 0;
+    }
+};
+
+/// What every detector does around its analysis, once per hop: counts samples, flags fault
+/// hops, steps the fail-safe, keeps the last frameHops hop energies (a frame = the last frameHops
+/// valid hops) and builds the report. Not a template, so this code exists once in the firmware.
+class HopFramer {
+public:
+    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
+    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
+    [[nodiscard]] std::uint8_t state() const { return state_; }
+    [[nodiscard]] bool valid() const { return valid_; }
+    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
+
+protected:
+    struct HopStatus {
+        bool fault;         ///< the hop saw invalid or missing input
+        bool frameReady;    ///< a frame of frameHops valid hops ends with this hop
+        float framePower;   ///< its mean power (when frameReady)
+    };
+    HopFramer(int sampleRateHz, float hopMs, float frameMs)
+        : timing_(HopTiming::make(sampleRateHz, hopMs, frameMs)), valid_(timing_.valid) {}
+    /// Ends the hop whose sum of squares is hopEnergy (the fail-safe steps before the analysis).
+    HopStatus endHop(float hopEnergy);
+    /// The report of the hop just ended: the last cues, the gate's state unless the fail-safe
+    /// forces ON.
+    HopReport report(bool fault);
+    void resetFraming();
+
+    // Widest members first, the flags last: no padding inside (the firmware's RAM is tight).
+    std::uint64_t samples_ = 0;
+    HopReport last_{};  ///< cues of the last analysed frame (held through fault hops)
+    std::array<float, kMaxFrameHops> hopEnergy_{};  // last frameHops hop energies
+    HopTiming timing_;
+    int hopFill_ = 0;  // samples of the hop being filled
+    int hopEnergyHead_ = 0;
+    int hopsSinceInvalid_ = 0;  // valid hops since the last fault hop (frames need frameHops)
+    DelayedHysteresis gate_;
+    FailSafe failSafe_;
+    bool valid_ = true;
+    bool hopInvalid_ = false;  // the hop being filled saw invalid or missing input
+    std::uint8_t state_ = 0;
+};
+
+/// The streaming interface of the detectors (CRTP): process() for float and int16 frames of any
+/// length, noteMissing(). Front is the per-sample front end (see HopEnergy); Derived supplies
+/// analyseFrame(framePower, const Front::Hop&), called for every frame of frameHops valid hops
+/// (framePower = its mean power), which updates last_ and steps gate_.
+template <class Derived, class Front>
+class HopDetector : public HopFramer {
+public:
     template <class Sink>
     void process(const float* samples, int count, Sink&& sink) {
         run(samples, count, sink);
@@ -163,16 +303,14 @@ public:
         }
     }
 
-    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
-    [[nodiscard]] int frameSamples() const { return timing_.hopSamples * timing_.frameHops; }
-    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
-    [[nodiscard]] std::uint8_t state() const { return state_; }
-    [[nodiscard]] bool valid() const { return valid_; }
-    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
-    [[nodiscard]] const DetectorConfig& config() const { return config_; }
-    [[nodiscard]] int lagMinHops() const { return lagMin_; }
-    [[nodiscard]] int lagMaxHops() const { return lagMax_; }
-    void reset();
+protected:
+    HopDetector(int sampleRateHz, float hopMs, float frameMs) : HopFramer(sampleRateHz, hopMs, frameMs) {}
+    void resetStream() {
+        front_.reset();
+        resetFraming();
+    }
+
+    Front front_;
 
 private:
     template <class T, class Sink>
@@ -181,7 +319,7 @@ private:
             return;
         }
         // Hot loop on locals (the sink call would otherwise force the members through memory).
-        float sumSq = hopSumSq_;
+        Front front = front_;
         int fill = hopFill_;
         bool invalid = hopInvalid_;
         const int hop = timing_.hopSamples;
@@ -191,46 +329,60 @@ private:
                 invalid = true;
                 x = 0.0f;
             }
-            sumSq += x * x;
+            front.add(x);
             if (++fill == hop) {
-                hopSumSq_ = sumSq;
+                front.completeHop();
+                front_ = front;
                 hopFill_ = fill;
                 hopInvalid_ = invalid;
                 sink(finishHop());
-                sumSq = hopSumSq_;
+                front = front_;  // finishHop may restart the filter
                 fill = hopFill_;
                 invalid = hopInvalid_;
             }
         }
-        hopSumSq_ = sumSq;
+        front_ = front;
         hopFill_ = fill;
         hopInvalid_ = invalid;
     }
-    HopReport finishHop();
+    HopReport finishHop() {
+        const typename Front::Hop hop = front_.takeHop(hopInvalid_);
+        const HopStatus status = endHop(hop.energy);
+        if (status.frameReady) {
+            static_cast<Derived*>(this)->analyseFrame(status.framePower, hop);
+        }
+        return report(status.fault);
+    }
+};
+
+/// The paper's detector, read literally (docs/audio.md):
+///   e_t = frame RMS over N samples (frames advance by one hop), E_current = e_t,
+///   E_floor = median(e_{t-1} .. e_{t-M}),  SNR_dB = 10 log10(E_current / E_floor)  [RMS ratio,
+///   i.e. half the power dB], rho(tau) over the last K values of e, f_peak = max rho in the lag
+///   band; ON when SNR_dB >= mu_on and f_peak >= gamma_on (held for the on-delay), OFF when
+///   SNR_dB < mu_off and f_peak < gamma_off (held for the off-delay).
+/// Guards only where the paper is undefined: E_floor = E_current = 0 (digital silence) gives
+/// SNR 0 dB, a zero floor under a non-zero frame gives +60 dB; rho is 0 for a flat envelope and
+/// until the window holds 2 * maxLag values.
+class PaperDetector : public HopDetector<PaperDetector, HopEnergy> {
+public:
+    explicit PaperDetector(const DetectorConfig& config = {});
+
+    [[nodiscard]] int frameSamples() const { return timing_.hopSamples * timing_.frameHops; }
+    [[nodiscard]] const DetectorConfig& config() const { return config_; }
+    [[nodiscard]] int lagMinHops() const { return lagMin_; }
+    [[nodiscard]] int lagMaxHops() const { return lagMax_; }
+    void reset();
+
+private:
+    friend class HopDetector<PaperDetector, HopEnergy>;
+    void analyseFrame(float framePower, const HopEnergy::Hop& hop);
 
     DetectorConfig config_;
-    HopTiming timing_;
-    bool valid_ = true;
     int lagMin_ = 7;
     int lagMax_ = 25;
-    // Per-hop accumulation.
-    float hopSumSq_ = 0.0f;
-    int hopFill_ = 0;
-    bool hopInvalid_ = false;
-    std::uint64_t samples_ = 0;
-    // Last frameHops hop energies (a frame = the last frameHops hops).
-    std::array<float, kMaxFrameHops> hopEnergy_{};
-    int hopEnergyHead_ = 0;
-    int hopsSinceInvalid_ = 0;  // valid hops since the last fault hop (frames need frameHops)
     SlidingQuantile<kMaxFloorValues> floor_;
     SlidingAutocorr<kMaxPeriodFrames, kMaxLagHops> period_;
-    DelayedHysteresis gate_;
-    FailSafe failSafe_;
-    std::uint8_t state_ = 0;
-    float lastSnrDb_ = 0.0f;
-    float lastPeriod_ = 0.0f;
-    float lastRms_ = 0.0f;
-    float lastFloor_ = 0.0f;
 };
 
 /// Configuration of RobustDetector. Cue definitions: docs/audio.md.
@@ -273,114 +425,18 @@ struct RobustConfig {
     float faultRecoverMs = 500.0f;
 };
 
-class RobustDetector {
+class RobustDetector : public HopDetector<RobustDetector, HighPassHopEnergy> {
 public:
     explicit RobustDetector(const RobustConfig& config = {});
 
-    template <class Sink>
-    void process(const float* samples, int count, Sink&& sink) {
-        run(samples, count, sink);
-    }
-    template <class Sink>
-    void process(const std::int16_t* samples, int count, Sink&& sink) {
-        run(samples, count, sink);
-    }
-    template <class Sink>
-    void noteMissing(int samples, Sink&& sink) {
-        int left = samples;
-        while (left > 0) {
-            const int take = left < timing_.hopSamples - hopFill_ ? left : timing_.hopSamples - hopFill_;
-            hopFill_ += take;
-            left -= take;
-            hopInvalid_ = true;
-            if (hopFill_ == timing_.hopSamples) {
-                sink(finishHop());
-            }
-        }
-    }
-
-    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
-    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
-    [[nodiscard]] std::uint8_t state() const { return state_; }
-    [[nodiscard]] bool valid() const { return valid_; }
-    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
     [[nodiscard]] const RobustConfig& config() const { return config_; }
     void reset();
 
 private:
-    static constexpr int kSubBlocks = 4;  // fine envelope: 4 sub-blocks per hop (1 ms at 4 ms hops)
-    template <class T, class Sink>
-    void run(const T* samples, int count, Sink& sink) {
-        if (samples == nullptr) {
-            return;
-        }
-        // Hot loop on locals (the sink call would otherwise force the members through memory).
-        Biquad hp = highPass_;
-        float subSum = subSumSq_;
-        int subFill = subFill_;
-        int fill = hopFill_;
-        bool invalid = hopInvalid_;
-        const int hop = timing_.hopSamples;
-        const int subLen = subSamples_;
-        for (int i = 0; i < count; ++i) {
-            float x = detail::toFloat(samples[i]);
-            if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
-                invalid = true;
-                x = 0.0f;
-            }
-            const float y = hp.step(x);
-            subSum += y * y;
-            ++fill;
-            if (++subFill == subLen && subIndex_ < kSubBlocks - 1) {
-                closeSubBlock(subSum);
-                subSum = 0.0f;
-                subFill = 0;
-            }
-            if (fill == hop) {
-                closeSubBlock(subSum);
-                highPass_ = hp;
-                hopFill_ = fill;
-                hopInvalid_ = invalid;
-                sink(finishHop());
-                hp = highPass_;  // finishHop may restart the filter
-                subSum = 0.0f;
-                subFill = 0;
-                fill = hopFill_;
-                invalid = hopInvalid_;
-            }
-        }
-        highPass_ = hp;
-        subSumSq_ = subSum;
-        subFill_ = subFill;
-        hopFill_ = fill;
-        hopInvalid_ = invalid;
-    }
-    void closeSubBlock(float subSum) {
-        hopSumSq_ += subSum;
-        if (subSum > hopPeakSub_) {
-            hopPeakSub_ = subSum;
-        }
-        ++subIndex_;
-    }
-    HopReport finishHop();
+    friend class HopDetector<RobustDetector, HighPassHopEnergy>;
+    void analyseFrame(float framePower, const HighPassHopEnergy::Hop& hop);
 
     RobustConfig config_;
-    HopTiming timing_;
-    bool valid_ = true;
-    Biquad highPass_;
-    int subSamples_ = 16;
-    // Per-hop accumulation.
-    float subSumSq_ = 0.0f;
-    int subFill_ = 0;
-    int subIndex_ = 0;
-    float hopSumSq_ = 0.0f;
-    float hopPeakSub_ = 0.0f;
-    int hopFill_ = 0;
-    bool hopInvalid_ = false;
-    std::uint64_t samples_ = 0;
-    std::array<float, kMaxFrameHops> hopEnergy_{};
-    int hopEnergyHead_ = 0;
-    int hopsSinceInvalid_ = 0;
     // Level.
     SlidingQuantile<1024> floor_;
     int floorPhase_ = 0;
@@ -407,11 +463,6 @@ private:
     float crestDbSmooth_ = 0.0f;
     float shapeAlpha_ = 0.04f;
     float shapeSmooth_ = 0.0f;
-    // Decision.
-    DelayedHysteresis gate_;
-    FailSafe failSafe_;
-    std::uint8_t state_ = 0;
-    HopReport last_{};
 };
 
 /// Baseline: power-dB level over a 3 s median floor, ON >= onDb, OFF < offDb, with delays.
@@ -428,86 +479,17 @@ struct EnergyConfig {
     float faultRecoverMs = 500.0f;
 };
 
-class EnergyDetector {
+class EnergyDetector : public HopDetector<EnergyDetector, HopEnergy> {
 public:
     explicit EnergyDetector(const EnergyConfig& config = {});
-    template <class Sink>
-    void process(const float* samples, int count, Sink&& sink) {
-        run(samples, count, sink);
-    }
-    template <class Sink>
-    void process(const std::int16_t* samples, int count, Sink&& sink) {
-        run(samples, count, sink);
-    }
-    template <class Sink>
-    void noteMissing(int samples, Sink&& sink) {
-        int left = samples;
-        while (left > 0) {
-            const int take = left < timing_.hopSamples - hopFill_ ? left : timing_.hopSamples - hopFill_;
-            hopFill_ += take;
-            left -= take;
-            hopInvalid_ = true;
-            if (hopFill_ == timing_.hopSamples) {
-                sink(finishHop());
-            }
-        }
-    }
-    [[nodiscard]] int hopSamples() const { return timing_.hopSamples; }
-    [[nodiscard]] int sampleRateHz() const { return timing_.sampleRateHz; }
-    [[nodiscard]] std::uint8_t state() const { return state_; }
-    [[nodiscard]] bool valid() const { return valid_; }
-    [[nodiscard]] std::uint32_t faultCount() const { return failSafe_.faults(); }
     void reset();
 
 private:
-    template <class T, class Sink>
-    void run(const T* samples, int count, Sink& sink) {
-        if (samples == nullptr) {
-            return;
-        }
-        // Hot loop on locals (the sink call would otherwise force the members through memory).
-        float sumSq = hopSumSq_;
-        int fill = hopFill_;
-        bool invalid = hopInvalid_;
-        const int hop = timing_.hopSamples;
-        for (int i = 0; i < count; ++i) {
-            float x = detail::toFloat(samples[i]);
-            if (!(x <= kMaxAbsSample && x >= -kMaxAbsSample)) {  // NaN, Inf or absurd
-                invalid = true;
-                x = 0.0f;
-            }
-            sumSq += x * x;
-            if (++fill == hop) {
-                hopSumSq_ = sumSq;
-                hopFill_ = fill;
-                hopInvalid_ = invalid;
-                sink(finishHop());
-                sumSq = hopSumSq_;
-                fill = hopFill_;
-                invalid = hopInvalid_;
-            }
-        }
-        hopSumSq_ = sumSq;
-        hopFill_ = fill;
-        hopInvalid_ = invalid;
-    }
-    HopReport finishHop();
+    friend class HopDetector<EnergyDetector, HopEnergy>;
+    void analyseFrame(float framePower, const HopEnergy::Hop& hop);
 
     EnergyConfig config_;
-    HopTiming timing_;
-    bool valid_ = true;
-    float hopSumSq_ = 0.0f;
-    int hopFill_ = 0;
-    bool hopInvalid_ = false;
-    std::uint64_t samples_ = 0;
-    std::array<float, kMaxFrameHops> hopEnergy_{};
-    int hopEnergyHead_ = 0;
-    int hopsSinceInvalid_ = 0;
     SlidingQuantile<kMaxFloorValues> floor_;
-    DelayedHysteresis gate_;
-    FailSafe failSafe_;
-    std::uint8_t state_ = 0;
-    HopReport last_{};
 };
 
 }  // namespace earshot::audio
