@@ -80,11 +80,12 @@ void SafetyFilter::assemble(const FilterInputs& in, float risk, float riskRate, 
                             FilterOutputs& out, RowProblem& problem, std::uint8_t* order) const {
     const math::SinCos heading = math::sinCos(in.state.theta);
     const Vec2f position = in.state.position();
-    // A robot coming to rest decays its speed through the subnormal range, where every float
-    // operation costs ~100x on x86 (the loop's p99.9 tail): flush it to zero. Deterministic on
-    // host and MCU alike, and far below any physical speed.
+    // A robot coming to rest decays its speed geometrically, and the barrier terms in v^2 and
+    // v * (small) reach the subnormal range long before v does, where every float operation
+    // costs ~100x on x86 (the loop's p99.9 tail). Below 1e-12 m/s (30 um a year) the speed is
+    // zero: flushing there keeps v^2 >= 1e-24, normal. Deterministic on host and MCU alike.
     UnicycleState state = in.state;
-    if (std::fabs(state.v) < 1e-30f) {
+    if (std::fabs(state.v) < 1e-12f) {
         state.v = 0.0f;
     }
     const int m = in.obstacleCount;
