@@ -5,6 +5,7 @@
 #include <sndfile.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -191,6 +192,17 @@ TEST_CASE("Bad files: one-line error naming the file and the reason") {
         CHECK(in2.error().find('\n') == std::string::npos);
     }
     {
+        // Found by fuzz_audio_file: a header claiming hundreds of channels (and a rate to
+        // decimate from) made a read allocate 2.9 GB. Files are held to 1..64 channels.
+        const std::string path = writeFile("many-channels.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_16, 16000, 65, 10);
+        AudioInput in;
+        CHECK_FALSE(in.openFile(path));
+        checkOneLineError(in, path, "65 channels");
+        const std::string ok = writeFile("sixty-four.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_16, 16000, 64, 10);
+        AudioInput in64;
+        CHECK(in64.openFile(ok));
+    }
+    {
         const std::string path = dir + "/not-audio.wav";
         writeBytes(path, "this is a text file, not a RIFF WAVE file\n");
         AudioInput in;
@@ -354,5 +366,34 @@ TEST_CASE("Sources above 48 kHz are low-passed and decimated: in-band kept, out-
                 CHECK(rms < 0.5 / std::sqrt(2.0) * 0.01);  // >= 40 dB down
             }
         }
+    }
+}
+
+TEST_CASE("Reads give the same samples whatever the block size (bounded internal chunks)") {
+    // The reader works in chunks of at most a few thousand frames; a caller's block size, large
+    // or small, with or without decimation, must not change a single sample.
+    const std::string dir = tempDir();
+    const std::string path = writeFile("chunks.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_24, 96000, 3, 50000);
+    for (const bool decimate : {false, true}) {
+        AudioInput big;
+        REQUIRE(big.openFile(path));
+        AudioInput small;
+        REQUIRE(small.openFile(path));
+        if (decimate) {
+            REQUIRE(big.decimateToAtMost(16000) == 16000);
+            REQUIRE(small.decimateToAtMost(16000) == 16000);
+        }
+        std::vector<float> all(60000);
+        const int n = big.read(all.data(), static_cast<int>(all.size()));
+        all.resize(static_cast<std::size_t>(n));
+        std::vector<float> pieces;
+        std::vector<float> block(7);
+        for (int got = small.read(block.data(), 7); got > 0; got = small.read(block.data(), 7)) {
+            pieces.insert(pieces.end(), block.begin(), block.begin() + got);
+        }
+        INFO("decimate " << decimate);
+        CHECK(n == (decimate ? (50000 + 5) / 6 : 50000));
+        REQUIRE(pieces.size() == all.size());
+        CHECK(std::equal(all.begin(), all.end(), pieces.begin()));
     }
 }

@@ -14,6 +14,9 @@ namespace hal::host {
 
 namespace {
 
+constexpr int kMaxChannels = 64;              // for files as for raw PCM: a microphone array, not a fuzzed header
+constexpr std::size_t kChunkFrames = 4096;    // frames read per library call: bounds every buffer here
+
 std::string subtypeName(int format) {
     switch (format & SF_FORMAT_SUBMASK) {
         case SF_FORMAT_PCM_S8: return "PCM 8-bit signed";
@@ -182,9 +185,9 @@ bool AudioInput::openFile(const std::string& path) {
         error_ = path + ": " + truncated;
         return false;
     }
-    if (sfInfo.channels < 1 || sfInfo.samplerate <= 0) {
+    if (sfInfo.channels < 1 || sfInfo.channels > kMaxChannels || sfInfo.samplerate <= 0) {
         error_ = path + ": unsupported: " + std::to_string(sfInfo.channels) + " channels at " +
-                 std::to_string(sfInfo.samplerate) + " Hz";
+                 std::to_string(sfInfo.samplerate) + " Hz (1.." + std::to_string(kMaxChannels) + " channels)";
         return false;
     }
     if (sfInfo.frames <= 0) {
@@ -211,7 +214,7 @@ bool AudioInput::openRaw(std::FILE* stream, const std::string& name, RawSampleFo
         error_ = name + ": cannot read the stream";
         return false;
     }
-    if (sampleRateHz <= 0 || channels < 1 || channels > 64) {
+    if (sampleRateHz <= 0 || channels < 1 || channels > kMaxChannels) {
         error_ = name + ": raw PCM needs a positive --rate and 1..64 --channels";
         return false;
     }
@@ -299,34 +302,37 @@ int AudioInput::read(float* out, int maxFrames) {
         return 0;
     }
     const std::size_t k = static_cast<std::size_t>(decimation_);
-    block_.resize(static_cast<std::size_t>(maxFrames) * k);
-    int got = 0;
-    while (got < maxFrames * decimation_) {
-        const int n = readSource(block_.data() + got, maxFrames * decimation_ - got);
-        if (n <= 0) {
+    // Source samples are read and filtered in bounded chunks: maxFrames * k can be large (a
+    // fuzzed header claimed a rate that asked for 2.9 GB here).
+    const std::size_t taps = taps_.size();
+    std::vector<float>& hist = history_;
+    int produced = 0;
+    while (produced < maxFrames) {
+        const std::size_t left = static_cast<std::size_t>(maxFrames - produced) * k;
+        const int want = static_cast<int>(left < kChunkFrames ? left : kChunkFrames);
+        block_.resize(static_cast<std::size_t>(want));
+        const int got = readSource(block_.data(), want);
+        if (got <= 0) {
             break;
         }
-        got += n;
-    }
-    // Output sample j is the filter centred... causal: it uses the source samples up to j*k.
-    const std::size_t taps = taps_.size();
-    int produced = 0;
-    std::vector<float>& hist = history_;
-    for (std::size_t i = 0; i < static_cast<std::size_t>(got); ++i) {
-        hist.push_back(block_[i]);
-        if (phase_ % k == 0) {
-            double acc = 0.0;
-            const std::size_t base = hist.size() - taps;
-            for (std::size_t t = 0; t < taps; ++t) {
-                acc += static_cast<double>(taps_[t]) * static_cast<double>(hist[base + t]);
+        // Output sample j is the causal filter over the source samples up to j*k. A window of
+        // (maxFrames - produced) * k samples holds at most maxFrames - produced output phases.
+        for (std::size_t i = 0; i < static_cast<std::size_t>(got); ++i) {
+            hist.push_back(block_[i]);
+            if (phase_ % k == 0) {
+                double acc = 0.0;
+                const std::size_t base = hist.size() - taps;
+                for (std::size_t t = 0; t < taps; ++t) {
+                    acc += static_cast<double>(taps_[t]) * static_cast<double>(hist[base + t]);
+                }
+                out[produced++] = static_cast<float>(acc);
             }
-            out[produced++] = static_cast<float>(acc);
+            ++phase_;
         }
-        ++phase_;
-    }
-    // Keep only the last taps - 1 samples.
-    if (hist.size() > taps - 1) {
-        hist.erase(hist.begin(), hist.end() - static_cast<std::ptrdiff_t>(taps - 1));
+        // Keep only the last taps - 1 samples.
+        if (hist.size() > taps - 1) {
+            hist.erase(hist.begin(), hist.end() - static_cast<std::ptrdiff_t>(taps - 1));
+        }
     }
     return produced;
 }
@@ -337,26 +343,39 @@ int AudioInput::readSource(float* out, int maxFrames) {
     }
     const int ch = info_.channels;
     if (impl_->file != nullptr) {
-        impl_->interleaved.resize(static_cast<std::size_t>(maxFrames) * static_cast<std::size_t>(ch));
-        const sf_count_t got = sf_readf_float(impl_->file, impl_->interleaved.data(), maxFrames);
-        if (got < 0) {
-            error_ = impl_->name + ": read error (libsndfile: " + sf_strerror(impl_->file) + ")";
-            return 0;
-        }
-        for (sf_count_t i = 0; i < got; ++i) {
-            double sum = 0.0;
-            for (int c = 0; c < ch; ++c) {
-                sum += static_cast<double>(impl_->interleaved[static_cast<std::size_t>(i * ch + c)]);
+        // In bounded chunks, so the interleaved buffer never exceeds kChunkFrames frames.
+        int total = 0;
+        while (total < maxFrames) {
+            const int left = maxFrames - total;
+            const int want = left < static_cast<int>(kChunkFrames) ? left : static_cast<int>(kChunkFrames);
+            impl_->interleaved.resize(static_cast<std::size_t>(want) * static_cast<std::size_t>(ch));
+            const sf_count_t got = sf_readf_float(impl_->file, impl_->interleaved.data(), want);
+            if (got < 0) {
+                error_ = impl_->name + ": read error (libsndfile: " + sf_strerror(impl_->file) + ")";
+                return 0;
             }
-            out[i] = static_cast<float>(sum / ch);
+            for (sf_count_t i = 0; i < got; ++i) {
+                double sum = 0.0;
+                for (int c = 0; c < ch; ++c) {
+                    sum += static_cast<double>(impl_->interleaved[static_cast<std::size_t>(i * ch + c)]);
+                }
+                out[total + i] = static_cast<float>(sum / ch);
+            }
+            total += static_cast<int>(got);
+            if (got < want) {
+                break;  // end of file
+            }
         }
-        return static_cast<int>(got);
+        return total;
     }
     if (impl_->raw == nullptr) {
         return 0;
     }
     const std::size_t frameBytes = static_cast<std::size_t>(rawSampleBytes(impl_->rawFormat)) * static_cast<std::size_t>(ch);
-    const std::size_t want = frameBytes * static_cast<std::size_t>(maxFrames);
+    // At most kChunkFrames frames per call (a stream returns what it has anyway).
+    const std::size_t frameLimit = static_cast<std::size_t>(maxFrames) < kChunkFrames ? static_cast<std::size_t>(maxFrames)
+                                                                                      : kChunkFrames;
+    const std::size_t want = frameBytes * frameLimit;
     impl_->bytes.resize(want);
     std::size_t have = impl_->carry;
     // Read until at least one whole frame or the end of the stream.
