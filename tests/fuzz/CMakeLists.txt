@@ -10,6 +10,9 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 
 set(EARSHOT_FUZZ_SECONDS 12 CACHE STRING "ctest run time of each fuzzer")
+# A fixed seed keeps the gate reproducible: a run explores the same inputs in the same order, so
+# it only differs in how far it gets in the time. Long runs (docs/reliability.md) use fresh seeds.
+set(EARSHOT_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the ctest runs")
 
 function(earshot_add_fuzzer name)
   cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
@@ -22,7 +25,7 @@ function(earshot_add_fuzzer name)
   set(work ${CMAKE_BINARY_DIR}/corpus/${name})
   add_test(NAME ${name}
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1
-                   $<TARGET_FILE:${name}> -max_total_time=${EARSHOT_FUZZ_SECONDS} -timeout=10
+                   $<TARGET_FILE:${name}> -max_total_time=${EARSHOT_FUZZ_SECONDS} -seed=${EARSHOT_FUZZ_SEED} -timeout=10
                    -rss_limit_mb=2048 -print_final_stats=1 ${work} ${seed})
   set_tests_properties(${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED ${name}_corpus)
   add_test(NAME ${name}_corpus COMMAND ${CMAKE_COMMAND} -E make_directory ${work})
