@@ -440,6 +440,26 @@ TEST_CASE("int16 input equals float input of x / 32768") {
     CHECK(sameReports(ra, rb));
 }
 
+TEST_CASE("A non-finite time in an EnergyConfig falls back to the default and is flagged") {
+    audio::EnergyConfig bad;
+    bad.faultTimeoutMs = std::numeric_limits<float>::quiet_NaN();
+    bad.onDelayMs = std::numeric_limits<float>::infinity();
+    audio::EnergyDetector det(bad);
+    CHECK_FALSE(det.valid());
+    // The fail-safe keeps the default 100 ms: 50 ms of NaN samples are fault hops, not yet ON.
+    std::vector<float> nan(800, std::numeric_limits<float>::quiet_NaN());
+    int faultHops = 0;
+    int failSafeHops = 0;
+    det.process(nan.data(), static_cast<int>(nan.size()), [&](const audio::HopReport& r) {
+        faultHops += r.fault == 1 ? 1 : 0;
+        failSafeHops += r.fault == 2 ? 1 : 0;
+    });
+    CHECK(faultHops == 12);
+    CHECK(failSafeHops == 0);
+    audio::EnergyDetector good{audio::EnergyConfig{}};
+    CHECK(good.valid());
+}
+
 TEST_CASE("Sample rates 8-48 kHz give 4 ms hops; out-of-range configs are clamped and flagged") {
     struct Case {
         int rate;

@@ -7,6 +7,8 @@
 
 namespace earshot::audio {
 
+using detail::finiteOr;
+
 namespace {
 constexpr float kTinyPower = 1.0e-18f;
 constexpr float kSnrLimitDb = 120.0f;
@@ -21,14 +23,18 @@ EnergyDetector::EnergyDetector(const EnergyConfig& config)
         config_.offDb = defaults.offDb;
         valid_ = false;
     }
-    int floorValues = timing_.hops(config.floorWindowS * 1000.0f);
+    // Non-finite times fall back to the defaults and flag the config, as in the other detectors
+    // (a NaN fault timeout used to become a 1-hop fail-safe, silently).
+    int floorValues = timing_.hops(finiteOr(config.floorWindowS, defaults.floorWindowS, valid_) * 1000.0f);
     if (floorValues > kMaxFloorValues) {
         floorValues = kMaxFloorValues;
         valid_ = false;
     }
     floor_.setWindow(floorValues);
-    gate_.configure(timing_.hops(config.onDelayMs), timing_.hops(config.offDelayMs));
-    failSafe_.configure(timing_.hops(config.faultTimeoutMs), timing_.hops(config.faultRecoverMs));
+    gate_.configure(timing_.hops(finiteOr(config.onDelayMs, defaults.onDelayMs, valid_)),
+                    timing_.hops(finiteOr(config.offDelayMs, defaults.offDelayMs, valid_)));
+    failSafe_.configure(timing_.hops(finiteOr(config.faultTimeoutMs, defaults.faultTimeoutMs, valid_)),
+                        timing_.hops(finiteOr(config.faultRecoverMs, defaults.faultRecoverMs, valid_)));
     reset();
 }
 
