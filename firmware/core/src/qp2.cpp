@@ -434,9 +434,9 @@ using FastRows = SseRows;
 using FastRows = PortableRows;
 #endif
 
-/// Rows from which the solver takes the most violated row first. On the qp-notes instances at
-/// m = 16 this cuts the median number of moves from 3 to 2 and the rows scanned per solve from
-/// 17 to 9; with fewer rows the extra pass costs about what it saves.
+/// Rows from which the solver takes the most violated row first: that row is usually on the
+/// optimum, so the point moves fewer times and each move scans fewer kept rows. With fewer rows
+/// the extra pass costs about what it saves.
 constexpr int kLeadFromRows = 8;
 /// Rows from which solve() uses the four-row kernel (where there is one): below that the
 /// row-at-a-time kernel has the shorter dependency chain. Both give the same bits.
@@ -530,10 +530,11 @@ template <class Rows>
 /// Any violation, however small, moves the point: skipping violations below the tolerance would
 /// let a nearly parallel row shift the optimum by tol / sin(angle).
 template <class Rows>
-[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead) {
+[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead,
+                                                float boxX, float boxY) {
     PassState st;
-    st.x = clampBranchFree(d.tx, d.lox, d.hix);
-    st.y = clampBranchFree(d.ty, d.loy, d.hiy);
+    st.x = boxX;  // the optimum over the box alone
+    st.y = boxY;
     const std::uint32_t leadBit = lead >= 0 ? 1u << static_cast<unsigned>(lead) : 0u;
     // One call site for takeRow (so it inlines): the lead row, then the violated ones in order.
     int i = lead >= 0 ? lead : kernel.firstViolated(0, st.x, st.y, 0u);
@@ -566,12 +567,12 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
     // order, and it is usually on that row's line. If that pass drops a row, the problem is
     // infeasible (up to tolerance) and the documented fallback depends on the given order, so
     // the solve is redone in that order.
-    const int lead = m >= kLeadFromRows ? kernel.mostViolated(clampBranchFree(d.tx, d.lox, d.hix),
-                                                               clampBranchFree(d.ty, d.loy, d.hiy))
-                                        : -1;
+    const float boxX = clampBranchFree(d.tx, d.lox, d.hix);
+    const float boxY = clampBranchFree(d.ty, d.loy, d.hiy);
+    const int lead = m >= kLeadFromRows ? kernel.mostViolated(boxX, boxY) : -1;
     PassState st;
     for (int order = lead; /* at most twice */; order = -1) {
-        st = runPass(kernel, d, tol, m, order);
+        st = runPass(kernel, d, tol, m, order, boxX, boxY);
         if (order < 0 || st.dropped == 0 || st.overflow) {
             break;
         }

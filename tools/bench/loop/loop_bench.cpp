@@ -24,6 +24,7 @@
 
 #include "bench_clock.hpp"
 #include "qp_instances.hpp"
+#include "qp_timing.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/audio/detector.hpp"
 #include "earshot/qp/qp2.hpp"
@@ -341,26 +342,12 @@ struct QpRow {
 
 QpRow timeQp(int m, int instances, int passes, const TimingContext& tc, volatile float& sink) {
     const auto problems = bench::makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
-    for (const auto& p : problems) sink = sink + qp::solve(p).u.x();  // warm-up
-    std::vector<double> samples;
-    samples.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes));
+    bench::QpSweep sweep = bench::timeQpSolves(problems, passes, tc.overheadTicks, tc.ticksPerNs, sink);
     QpRow row;
     row.m = m;
-    for (int pass = 0; pass < passes; ++pass) {
-        for (const auto& p : problems) {
-            const auto t0 = bench::ticksBegin();
-            const qp::Result r = qp::solve(p);
-            const auto t1 = bench::ticksEnd();
-            sink = sink + r.u.x();
-            row.optimal += r.status == qp::Status::Optimal ? 1 : 0;
-            samples.push_back(toNs(tc, t0, t1));
-        }
-    }
-    const auto b0 = bench::ticksBegin();
-    for (const auto& p : problems) sink = sink + qp::solve(p).u.y();
-    const auto b1 = bench::ticksEnd();
-    row.meanUntimedNs = static_cast<double>(b1 - b0) / tc.ticksPerNs / instances;
-    row.ns = bench::summarise(samples);
+    row.optimal = sweep.optimal;
+    row.meanUntimedNs = sweep.untimedNs / instances;
+    row.ns = bench::summarise(sweep.ns);
     return row;
 }
 

@@ -13,6 +13,7 @@
 
 #include "bench_clock.hpp"
 #include "qp_instances.hpp"
+#include "qp_timing.hpp"
 #include "earshot/qp/qp2.hpp"
 
 using earshot::Vec2f;
@@ -70,27 +71,11 @@ int main(int argc, char** argv) {
     }
     for (int rep = 0; rep < repeats; ++rep) {
         for (auto& ser : series) {
-            // Warm-up pass (caches, branch predictors on the code, not on one instance).
-            for (const auto& p : ser.problems) sink = sink + qp::solve(p).u.x();
-            std::vector<double> mine;
-            mine.reserve(static_cast<std::size_t>(instances) * static_cast<std::size_t>(passes));
-            for (int pass = 0; pass < passes; ++pass) {
-                for (const auto& p : ser.problems) {
-                    const auto t0 = bench::ticksBegin();
-                    const qp::Result r = qp::solve(p);
-                    const auto t1 = bench::ticksEnd();
-                    sink = sink + r.u.x();
-                    ser.optimal += r.status == qp::Status::Optimal ? 1 : 0;
-                    mine.push_back(std::max(0.0, (double(t1 - t0) - overhead) / tpn));
-                }
-            }
-            ser.samples.insert(ser.samples.end(), mine.begin(), mine.end());
-            ser.repeatMedians.push_back(bench::summarise(mine).median);
-            // Mean without per-call timers: one timed sweep over all instances.
-            const auto b0 = bench::ticksBegin();
-            for (const auto& p : ser.problems) sink = sink + qp::solve(p).u.y();
-            const auto b1 = bench::ticksEnd();
-            ser.batchNs += double(b1 - b0) / tpn;
+            bench::QpSweep sweep = bench::timeQpSolves(ser.problems, passes, overhead, tpn, sink);
+            ser.optimal += sweep.optimal;
+            ser.batchNs += sweep.untimedNs;
+            ser.samples.insert(ser.samples.end(), sweep.ns.begin(), sweep.ns.end());
+            ser.repeatMedians.push_back(bench::summarise(sweep.ns).median);
         }
     }
     std::vector<Row> rows;
