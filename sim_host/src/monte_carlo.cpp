@@ -46,7 +46,7 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
                 const ControllerSpec& spec = kControllers[static_cast<std::size_t>(options.controllers[c])];
                 TrialMetrics m;
                 if (options.traceDir.empty()) {
-                    m = runTrial(scenario, obstacles, spec, risk.zAtTick, nullptr);
+                    m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, nullptr);
                 } else {
                     char name[128];
                     std::snprintf(name, sizeof name, "/trace_%s_t%04d.csv", std::string(spec.name).c_str(), t);
@@ -58,7 +58,7 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
                         failed = true;
                         return;
                     }
-                    m = runTrial(scenario, obstacles, spec, risk.zAtTick, &csv);
+                    m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, &csv);
                     if (!csv.finish()) {
                         std::lock_guard<std::mutex> lock(errorMutex);
                         error = path + ": write failed";

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "earshot/timing/control_period.hpp"
+
 #include "earshot/audio/detector.hpp"
 #include "sim/recording.hpp"
 #include "sim/jackhammer_synth.hpp"
@@ -11,20 +13,29 @@ namespace sim {
 
 const char* detectorName(DetectorKind kind) { return kind == DetectorKind::Paper ? "paper" : "robust"; }
 
-std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz,
-                            int ticks, std::uint32_t periodUs) {
-    std::vector<float> z(static_cast<std::size_t>(ticks) + 1, 0.0f);
-    for (int k = 0; k <= ticks; ++k) {
-        // Same integer arithmetic as TimelineAudioSource: samples arrived by the tick.
-        const std::uint64_t tickUs = static_cast<std::uint64_t>(k) * periodUs;
-        const std::uint64_t arrived = tickUs * static_cast<std::uint64_t>(sampleRateHz) / 1000000u;
+std::vector<int> lastHopPerTick(int hopCount, int hopSamples, int sampleRateHz, int ticks, std::uint32_t periodUs) {
+    std::vector<int> last(static_cast<std::size_t>(ticks) + 1, -1);
+    for (int k = 0; k <= ticks && hopCount > 0; ++k) {
+        // Same arithmetic as the audio sources: the samples arrived by the tick.
+        const std::uint64_t arrived =
+            earshot::samplesArrivedBy(static_cast<std::uint64_t>(k) * periodUs, static_cast<std::uint32_t>(sampleRateHz));
         const std::uint64_t hopsDone = arrived / static_cast<std::uint64_t>(hopSamples);
         if (hopsDone == 0) {
             continue;
         }
-        const std::size_t last = static_cast<std::size_t>(hopsDone - 1);
-        const std::size_t idx = last < hopStates.size() ? last : hopStates.size() - 1;
-        z[static_cast<std::size_t>(k)] = hopStates.empty() ? 0.0f : (hopStates[idx] != 0 ? 1.0f : 0.0f);
+        const std::uint64_t hop = hopsDone - 1;
+        last[static_cast<std::size_t>(k)] = hop < static_cast<std::uint64_t>(hopCount) ? static_cast<int>(hop) : hopCount - 1;
+    }
+    return last;
+}
+
+std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz,
+                            int ticks, std::uint32_t periodUs) {
+    const std::vector<int> last =
+        lastHopPerTick(static_cast<int>(hopStates.size()), hopSamples, sampleRateHz, ticks, periodUs);
+    std::vector<float> z(last.size(), 0.0f);
+    for (std::size_t k = 0; k < last.size(); ++k) {
+        z[k] = last[k] >= 0 && hopStates[static_cast<std::size_t>(last[k])] != 0 ? 1.0f : 0.0f;
     }
     return z;
 }
@@ -123,6 +134,14 @@ bool buildRiskTimeline(const Scenario& scenario, DetectorKind detectorKind, int 
         hopSamples = detector.hopSamples();
     }
     out.zAtTick = zPerTick(states, hopSamples, out.sampleRateHz, ticks, periodUs);
+    // The detector's fail-safe (fault code 2: invalid or missing samples for its fault timeout)
+    // is what AudioRisk::faulted() reports to the loop at that tick.
+    const std::vector<int> last =
+        lastHopPerTick(static_cast<int>(out.hops.size()), hopSamples, out.sampleRateHz, ticks, periodUs);
+    out.faultedAtTick.assign(last.size(), 0);
+    for (std::size_t k = 0; k < last.size(); ++k) {
+        out.faultedAtTick[k] = last[k] >= 0 && out.hops[static_cast<std::size_t>(last[k])].fault == 2 ? 1 : 0;
+    }
     return true;
 }
 

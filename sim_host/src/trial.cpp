@@ -10,6 +10,7 @@
 #include "hal_host/csv_telemetry.hpp"
 #include "hal_host/simulated_plant.hpp"
 #include "sim/controllers.hpp"
+#include "sim/loop_config.hpp"
 #include "sim/rng.hpp"
 
 namespace sim {
@@ -56,9 +57,7 @@ double negativeTime(double d0, double d1, double h) {
 
 }  // namespace
 
-std::uint32_t periodUs(const Scenario& scenario) {
-    return static_cast<std::uint32_t>(std::llround(scenario.controller.dtS * 1e6));
-}
+std::uint32_t periodUs(const Scenario& scenario) { return controlPeriod(scenario).us(); }
 
 int tickBudget(const Scenario& scenario) {
     return static_cast<int>(std::floor(scenario.timeLimitS / scenario.controller.dtS + 1e-9));
@@ -79,58 +78,14 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
                       earshot::safety::BarrierMode mode, const std::vector<float>& z,
                       hal::host::CsvTelemetry* telemetry) {
     const ControllerSpec paper{"", "", mode, true, false};
-    return runTrial(sc, obstacles, paper, z, telemetry);
+    return runTrial(sc, obstacles, paper, z, {}, telemetry);
 }
 
 TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
                       const ControllerSpec& controller, const std::vector<float>& z,
-                      hal::host::CsvTelemetry* telemetry) {
-    const earshot::safety::BarrierMode mode = controller.mode;
-    using earshot::Vec2f;
+                      const std::vector<std::uint8_t>& audioFaulted, hal::host::CsvTelemetry* telemetry) {
     namespace app = earshot::app;
-    const auto& c = sc.controller;
-
-    app::LoopConfig config;
-    config.filter.c1 = static_cast<float>(c.c1);
-    config.filter.c2 = static_cast<float>(c.c2);
-    config.filter.dtS = static_cast<float>(c.dtS);
-    config.filter.aspect = static_cast<float>(c.aspect);
-    config.filter.nominal.k1 = static_cast<float>(c.k1);
-    config.filter.nominal.k2 = static_cast<float>(c.k2);
-    config.filter.nominal.vDesMps = static_cast<float>(c.vDesMps);
-    config.filter.nominal.aMax = static_cast<float>(c.aMax);
-    config.filter.nominal.omegaMax = static_cast<float>(c.omegaMax);
-    config.mode = mode;
-    config.obstacleCount = static_cast<int>(obstacles.size());
-    for (std::size_t i = 0; i < obstacles.size(); ++i) {
-        config.obstacles[i].center = Vec2f(static_cast<float>(obstacles[i].center.x), static_cast<float>(obstacles[i].center.y));
-        config.obstacles[i].radiusM = static_cast<float>(obstacles[i].radiusM);
-        config.obstacles[i].dBaseM = static_cast<float>(obstacles[i].dBaseM);
-    }
-    config.waypointCount = static_cast<int>(sc.waypoints.size());
-    for (std::size_t i = 0; i < sc.waypoints.size(); ++i) {
-        config.waypoints[i] = Vec2f(static_cast<float>(sc.waypoints[i].x), static_cast<float>(sc.waypoints[i].y));
-    }
-    config.reachToleranceM = static_cast<float>(sc.reachToleranceM);
-    config.periodUs = periodUs(sc);
-    config.odomMaxAgeUs = 2 * config.periodUs;
-    if (controller.beyondPaper && mode != earshot::safety::BarrierMode::Nominal) {
-        config.filter.relax = true;
-        config.filter.goalClearanceM = static_cast<float>(sc.reachToleranceM);
-        config.filter.holdMarginM = 0.003f;  // zero-order-hold drift allowance (docs/safety.md)
-        config.governInflation = true;
-        config.governor.maxRiskRatePerS = static_cast<float>(c.inflationRatePerS);
-        config.governor.dtS = config.filter.dtS;
-        config.resolveDeadlocks = true;
-        config.deadlock.dtS = config.filter.dtS;
-        const std::size_t walls = std::min(sc.walls.size(), static_cast<std::size_t>(earshot::safety::kMaxWalls));
-        config.wallCount = static_cast<int>(walls);
-        for (std::size_t i = 0; i < walls; ++i) {
-            config.walls[i] = {Vec2f(static_cast<float>(sc.walls[i].from.x), static_cast<float>(sc.walls[i].from.y)),
-                               Vec2f(static_cast<float>(sc.walls[i].to.x), static_cast<float>(sc.walls[i].to.y)),
-                               static_cast<float>(c.wallClearanceM)};
-        }
-    }
+    const app::LoopConfig config = loopConfig(sc, obstacles, controller);
 
     hal::host::SimClock clock;
     hal::host::WallClock wall;
@@ -187,14 +142,16 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     }
 
     const int ticks = tickBudget(sc);
-    const double dtS = c.dtS;
-    const std::uint32_t period = config.periodUs;
+    const double dtS = sc.controller.dtS;
+    const std::uint32_t period = config.period.us();
     double stillS = 0.0;
     bool done = false;
     int k = 0;
     for (; k <= ticks; ++k) {
-        const float risk = static_cast<std::size_t>(k) < z.size() ? z[static_cast<std::size_t>(k)] : 0.0f;
-        const app::TickOutcome outcome = loop.tick(risk);
+        const std::size_t tick = static_cast<std::size_t>(k);
+        const float risk = tick < z.size() ? z[tick] : 0.0f;
+        const bool faulted = tick < audioFaulted.size() && audioFaulted[tick] != 0;
+        const app::TickOutcome outcome = loop.tick(app::RiskSample{risk, faulted});
         const auto& out = loop.lastOutputs();
         if (out.status == earshot::safety::FilterStatus::Infeasible) {
             ++m.qpInfeasibleSteps;
@@ -258,6 +215,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     m.waypointsReached = loop.tracker().index();
     const auto& goal = sc.waypoints.back();
     m.finalGoalDistanceM = std::hypot(plant.state().x - goal.x, plant.state().y - goal.y);
+    m.audioFaultTicks = loop.faults().risk.audioFault;
     m.execMaxUs = loop.stats().execution.maxUs();
     m.execMeanUs = static_cast<double>(loop.stats().execution.meanUs());
     if (obstacles.empty()) {

@@ -3,26 +3,29 @@
 
 #include <cmath>
 
+#include "earshot/cbf/barrier.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::safety {
 namespace {
 
+/// The barrier a report describes, around `center` (a circle when the semi-axes are equal).
+cbf::QuadraticBarrier reportedBarrier(const Vec2f& center, const BarrierReport& b) {
+    return b.semiMajorM == b.semiMinorM ? cbf::makeCircle(center, b.semiMinorM)
+                                        : cbf::makeEllipse(center, b.semiMajorM, b.semiMinorM, b.phiRad);
+}
+
 /// Smallest h1 over all circles/ellipses and walls of `in` at point p (static sizes, full risk).
-float clearanceAt(const FilterInputs& in, const FilterOutputs& previous, const Vec2f& p, int skip) {
+float clearanceAt(const World& world, const FilterOutputs& previous, const Vec2f& p, int skip) {
     float worst = 1e30f;
-    for (int i = 0; i < in.obstacleCount && i < previous.barrierCount; ++i) {
+    for (int i = 0; i < world.obstacles.size() && i < previous.barriers.size(); ++i) {
         if (i == skip) continue;
-        const Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
-        const BarrierReport& b = previous.barriers[static_cast<unsigned>(i)];
-        const cbf::QuadraticBarrier q = b.semiMajorM == b.semiMinorM
-            ? cbf::makeCircle(o.center, b.semiMinorM)
-            : cbf::makeEllipse(o.center, b.semiMajorM, b.semiMinorM, b.phiRad);
-        const float h = cbf::geometryOf(q, p).h1;
+        const Obstacle& o = world.obstacles[i];
+        const BarrierReport& b = previous.barriers[i];
+        const float h = cbf::geometryOf(reportedBarrier(o.center, b), p).h1;
         worst = h < worst ? h : worst;
     }
-    for (int i = 0; i < in.wallCount; ++i) {
-        const Wall& w = in.walls[static_cast<unsigned>(i)];
+    for (const Wall& w : world.walls) {
         const float h = cbf::geometryOf(cbf::SegmentBarrier{w.a, w.b, w.clearanceM}, p).h1;
         worst = h < worst ? h : worst;
     }
@@ -52,25 +55,23 @@ void DeadlockResolver::reset() {
     preferredSide_ = 0.0f;
 }
 
-Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& previous, float waypointReachM) {
+Vec2f DeadlockResolver::update(const World& world, const FilterInputs& in, const FilterOutputs& previous,
+                              float waypointReachM) {
     const Vec2f p = in.state.position();
     const Vec2f& waypoint = in.goal;
     if (!math::isFinite(p) || !math::isFinite(waypoint)) {
         return waypoint;  // the filter brakes on bad input anyway
     }
     if (escaping_) {
-        escapeS_ += params_.dtS;
+        escapeS_ += dtS_;
         const bool reached = (subGoal_ - p).squaredNorm() <= params_.reachM * params_.reachM;
         // Past the obstacle's middle (towards the waypoint), or the straight line to the
         // waypoint clears the blocking barrier with room to spare: the way is open again.
         const bool passed = (p - blockerCenter_).dot(escapeDirection_) > 0.0f;
         bool inView = false;
-        if (blocker_ >= 0 && blocker_ < previous.barrierCount) {
-            const BarrierReport& b = previous.barriers[static_cast<unsigned>(blocker_)];
-            const cbf::QuadraticBarrier q = b.semiMajorM == b.semiMinorM
-                ? cbf::makeCircle(blockerCenter_, b.semiMinorM)
-                : cbf::makeEllipse(blockerCenter_, b.semiMajorM, b.semiMinorM, b.phiRad);
-            inView = minH1AlongSegment(q, p, waypoint) > params_.clearViewH1;
+        if (blocker_ >= 0 && blocker_ < previous.barriers.size()) {
+            const BarrierReport& b = previous.barriers[blocker_];
+            inView = minH1AlongSegment(reportedBarrier(blockerCenter_, b), p, waypoint) > params_.clearViewH1;
         }
         if (reached || passed || inView) {
             escaping_ = false;
@@ -89,8 +90,8 @@ Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& prev
     const Vec2f toWaypoint = waypoint - p;
     int blocker = -1;
     float blockerH1 = params_.blockingH1;
-    for (int i = 0; i < in.obstacleCount && i < previous.barrierCount; ++i) {
-        const BarrierReport& b = previous.barriers[static_cast<unsigned>(i)];
+    for (int i = 0; i < world.obstacles.size() && i < previous.barriers.size(); ++i) {
+        const BarrierReport& b = previous.barriers[i];
         // Blocking: close, and heading for the waypoint would lower h1 (the barrier's outward
         // normal opposes the way to go), whichever side of the obstacle the robot is on.
         if (b.h1 < blockerH1 && b.gradH1.dot(toWaypoint) < 0.0f) {
@@ -100,7 +101,7 @@ Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& prev
     }
     const bool slow = std::fabs(in.state.v) < params_.stallSpeedMps;
     const bool away = toWaypoint.squaredNorm() > waypointReachM * waypointReachM;
-    stalledS_ = (slow && away && blocker >= 0) ? stalledS_ + params_.dtS : 0.0f;
+    stalledS_ = (slow && away && blocker >= 0) ? stalledS_ + dtS_ : 0.0f;
     if (stalledS_ < params_.stallTimeS) {
         return waypoint;
     }
@@ -110,8 +111,8 @@ Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& prev
     // clearance. The straight path there stays at least as far from the centre as the robot is
     // now (so the barrier does not block it), and from there the waypoint is in clear view.
     // Prefer the robot's own side, unless the other is clearly freer or a timeout said so.
-    const Obstacle& o = in.obstacles[static_cast<unsigned>(blocker)];
-    const BarrierReport& b = previous.barriers[static_cast<unsigned>(blocker)];
+    const Obstacle& o = world.obstacles[blocker];
+    const BarrierReport& b = previous.barriers[blocker];
     Vec2f axis = waypoint - o.center;
     const float axisNorm = axis.norm();
     axis = axisNorm > 1e-6f ? Vec2f(axis / axisNorm) : Vec2f(1.0f, 0.0f);
@@ -120,8 +121,8 @@ Vec2f DeadlockResolver::update(const FilterInputs& in, const FilterOutputs& prev
     const Vec2f base = o.center + axis * (p - o.center).dot(axis);
     const Vec2f left = base + across * offset;
     const Vec2f right = base - across * offset;
-    const float leftClear = clearanceAt(in, previous, left, blocker);
-    const float rightClear = clearanceAt(in, previous, right, blocker);
+    const float leftClear = clearanceAt(world, previous, left, blocker);
+    const float rightClear = clearanceAt(world, previous, right, blocker);
     float side = (p - o.center).dot(across) >= 0.0f ? 1.0f : -1.0f;
     if (preferredSide_ != 0.0f) {
         side = preferredSide_;

@@ -18,17 +18,17 @@ float criticality(const Obstacle& o, const Vec2f& p, float risk) {
 
 }  // namespace
 
-int selectMostCritical(const Obstacle* all, int count, const UnicycleState& state, float risk, FilterInputs& in) {
-    in.obstacleCount = 0;
+int selectMostCritical(const Obstacle* all, int count, const Vec2f& position, float risk,
+                       Vector<Obstacle, kMaxObstacles>& selected) {
+    selected.clear();
     if (all == nullptr || count <= 0) {
         return 0;
     }
-    const Vec2f p = state.position();
+    const Vec2f& p = position;
     if (count <= kMaxObstacles) {
         for (int i = 0; i < count; ++i) {
-            in.obstacles[static_cast<unsigned>(i)] = all[i];
+            (void)selected.push(all[i]);
         }
-        in.obstacleCount = count;
         return 0;
     }
     // Insertion into a sorted list of the best kMaxObstacles seen so far.
@@ -42,13 +42,13 @@ int selectMostCritical(const Obstacle* all, int count, const UnicycleState& stat
         int k = kept < kMaxObstacles ? kept++ : kMaxObstacles - 1;
         while (k > 0 && keys[k - 1] > key) {
             keys[k] = keys[k - 1];
-            in.obstacles[static_cast<unsigned>(k)] = in.obstacles[static_cast<unsigned>(k - 1)];
+            selected[k] = selected[k - 1];
             --k;
         }
         keys[k] = key;
-        in.obstacles[static_cast<unsigned>(k)] = all[i];
+        selected[k] = all[i];
     }
-    in.obstacleCount = kept;
+    selected.resize(kept);
     return count - kept;
 }
 

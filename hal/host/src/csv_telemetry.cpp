@@ -26,20 +26,19 @@ CsvTelemetry::~CsvTelemetry() {
 }
 
 Status CsvTelemetry::publish(const TelemetryRecord& r) {
-    if (file_ == nullptr || r.filter == nullptr) {
+    if (file_ == nullptr) {
         return Status::Error;
     }
-    const auto& f = *r.filter;
     const double tS = static_cast<double>(r.timeUs) * 1e-6;
     int n = std::fprintf(file_, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tS,
                          static_cast<double>(r.state.x), static_cast<double>(r.state.y),
                          static_cast<double>(r.state.v), static_cast<double>(r.state.theta),
-                         static_cast<double>(f.uNom.x()), static_cast<double>(f.uNom.y()),
-                         static_cast<double>(f.u.x()), static_cast<double>(f.u.y()),
+                         static_cast<double>(r.uNom.x()), static_cast<double>(r.uNom.y()),
+                         static_cast<double>(r.u.x()), static_cast<double>(r.u.y()),
                          static_cast<double>(r.risk));
     for (int i = 0; i < barrierCount_ && n >= 0; ++i) {
-        if (i < f.barrierCount) {
-            const auto& b = f.barriers[static_cast<std::size_t>(i)];
+        if (i < r.barrierCount) {
+            const auto& b = r.barriers[static_cast<std::size_t>(i)];
             n = std::fprintf(file_, ",%.9g,%.9g,%.9g,%.9g,%.9g", static_cast<double>(b.h1),
                              static_cast<double>(b.h2), static_cast<double>(b.lgH2.x()),
                              static_cast<double>(b.lgH2.y()), static_cast<double>(b.rhs));

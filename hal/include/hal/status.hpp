@@ -14,6 +14,4 @@ enum class Status : std::uint8_t {
     Error,        ///< the device failed; outputs untouched
 };
 
-[[nodiscard]] constexpr bool isOk(Status s) { return s == Status::Ok; }
-
 }  // namespace hal

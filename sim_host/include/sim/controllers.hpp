@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/filter_params.hpp"
 
 namespace sim {
 

@@ -30,6 +30,7 @@ struct HopCue {
 
 struct RiskTimeline {
     std::vector<float> zAtTick;                        ///< z for ticks 0..ticks
+    std::vector<std::uint8_t> faultedAtTick;           ///< 1: audio path faulted at the tick (empty: never)
     std::vector<HopCue> hops;                          ///< detector cues (empty without a detector)
     std::vector<std::pair<double, double>> truthOnS;   ///< generated ON intervals (timeline audio)
     std::vector<std::int16_t> samples;                 ///< the signal from simulated t = 0
@@ -44,6 +45,11 @@ struct RiskTimeline {
 [[nodiscard]] bool buildRiskTimeline(const Scenario& scenario, DetectorKind detector, int ticks,
                                      std::uint32_t periodUs, const std::string& audioOverride,
                                      RiskTimeline& out, std::string& error);
+
+/// For each tick k in [0, ticks]: the index of the last of hopCount hops ending at or before
+/// k*periodUs (-1: none yet).
+[[nodiscard]] std::vector<int> lastHopPerTick(int hopCount, int hopSamples, int sampleRateHz, int ticks,
+                                              std::uint32_t periodUs);
 
 /// z of tick k from per-hop states: the last hop ending at or before k*periodUs.
 [[nodiscard]] std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples,

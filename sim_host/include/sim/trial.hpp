@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/filter_params.hpp"
 #include "sim/scenario.hpp"
 
 namespace hal::host {
@@ -34,6 +34,7 @@ struct TrialMetrics {
     std::uint32_t invalidInputSteps = 0;
     std::uint32_t wallContacts = 0;   ///< times the robot came into contact with a wall
     std::uint32_t ticks = 0;
+    std::uint32_t audioFaultTicks = 0;  ///< ticks the loop enforced z = 1 for a faulted audio path
     // Host timing of ControlLoop::tick (not deterministic: never written to JSON).
     std::uint32_t execMaxUs = 0;
     double execMeanUs = 0.0;
@@ -44,9 +45,12 @@ struct TrialMetrics {
 
 struct ControllerSpec;
 
-/// Runs one trial. z[k] is the risk at tick k (size > ticks). telemetry may be null.
+/// Runs one trial. z[k] is the risk at tick k (size > ticks); audioFaulted[k] != 0 says the
+/// audio path is faulted at tick k (RiskTimeline::faultedAtTick; empty: never), which the loop
+/// enforces as z = 1. telemetry may be null.
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     const ControllerSpec& controller, const std::vector<float>& z,
+                                    const std::vector<std::uint8_t>& audioFaulted,
                                     hal::host::CsvTelemetry* telemetry);
 
 /// The paper's controller with this barrier mode (no beyond-paper options).

@@ -7,6 +7,8 @@
 #include <array>
 #include <cstdint>
 
+#include "earshot/app/risk_sample.hpp"
+#include "earshot/math/saturate.hpp"
 #include "hal/audio_source.hpp"
 
 namespace earshot::app {
@@ -29,22 +31,22 @@ public:
     AudioRisk(hal::AudioSource& source, Detector& detector, int stallTimeoutTicks = 3)
         : source_(source), detector_(detector), stallTimeoutTicks_(stallTimeoutTicks < 1 ? 1 : stallTimeoutTicks) {}
 
-    /// Reads at most kMaxChunksPerTick chunks (bounded work per tick) and returns z = state(),
-    /// or 1 while the audio is stalled.
-    float update() {
+    /// Reads at most kMaxChunksPerTick chunks (bounded work per tick) and returns this tick's
+    /// risk for ControlLoop::tick: z = state(), or 1 while the audio is stalled, and faulted().
+    RiskSample update() {
         bool heard = false;
         int chunk = 0;
         for (; chunk < kMaxChunksPerTick; ++chunk) {
             hal::AudioRead got{};
             const hal::Status status = source_.read(buffer_.data(), kChunkSamples, got);
             if (status == hal::Status::Error) {
-                ++faults_.readErrors;
+                math::saturatingAdd(faults_.readErrors);
                 break;
             }
             if (got.missingSamples > 0) {
                 heard = true;  // time advanced: the detector's own fail-safe handles the gap
-                ++faults_.overruns;
-                faults_.missingSamples += static_cast<std::uint32_t>(got.missingSamples);
+                math::saturatingAdd(faults_.overruns);
+                math::saturatingAdd(faults_.missingSamples, static_cast<std::uint32_t>(got.missingSamples));
                 detector_.noteMissing(got.missingSamples, [this](const auto& hop) { this->onHop(hop); });
             }
             if (got.samples <= 0) {
@@ -57,23 +59,23 @@ public:
             }
         }
         if (chunk == kMaxChunksPerTick) {
-            ++faults_.backlogTicks;
+            math::saturatingAdd(faults_.backlogTicks);
         }
         silentTicks_ = heard ? 0 : (silentTicks_ < stallTimeoutTicks_ ? silentTicks_ + 1 : silentTicks_);
         stalled_ = silentTicks_ >= stallTimeoutTicks_;
         if (stalled_) {
-            ++faults_.stallTicks;
-            return 1.0f;
+            math::saturatingAdd(faults_.stallTicks);
+            return RiskSample{1.0f, true};
         }
         if (failSafe_) {
-            ++faults_.failSafeTicks;
+            math::saturatingAdd(faults_.failSafeTicks);
         }
-        return detector_.state() != 0 ? 1.0f : 0.0f;
+        return RiskSample{detector_.state() != 0 ? 1.0f : 0.0f, failSafe_};
     }
 
     /// The audio path is faulted: stopped for stallTimeoutTicks, or the detector's fail-safe
     /// (invalid or missing samples beyond its fault timeout) holds z = 1. ControlLoop::tick
-    /// takes this flag and counts it (LoopFaults::audioFault).
+    /// takes this flag with z (RiskSample) and counts it (RiskFaults::audioFault).
     [[nodiscard]] bool faulted() const { return stalled_ || failSafe_; }
     [[nodiscard]] bool stalled() const { return stalled_; }
     [[nodiscard]] const AudioRiskFaults& faults() const { return faults_; }
@@ -82,7 +84,7 @@ public:
 private:
     template <class Hop>
     void onHop(const Hop& hop) {
-        ++hops_;
+        math::saturatingAdd(hops_);
         failSafe_ = hop.fault == 2;  // HopReport: 2 = fail-safe active
     }
 

@@ -6,7 +6,10 @@
 // filter is untouched, so the barrier guarantee is kept (docs/safety.md).
 #include <cstdint>
 
-#include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/filter_inputs.hpp"
+#include "earshot/safety/filter_outputs.hpp"
+#include "earshot/safety/world.hpp"
+#include "earshot/timing/control_period.hpp"
 
 namespace earshot::safety {
 
@@ -18,25 +21,26 @@ struct DeadlockParams {
     float reachM = 0.2f;          ///< sub-goal reached within this distance
     float timeoutS = 12.0f;       ///< give up an escape after this long (then try the other side)
     float clearViewH1 = 0.3f;     ///< end the escape once the line to the waypoint keeps h1 above this
-    float dtS = 0.1f;
 };
 
 class DeadlockResolver {
 public:
-    explicit DeadlockResolver(const DeadlockParams& params = DeadlockParams{}) : params_(params) {}
+    explicit DeadlockResolver(const DeadlockParams& params = DeadlockParams{}, ControlPeriod period = ControlPeriod{})
+        : params_(params), dtS_(period.seconds()) {}
 
     /// The target the nominal controller should steer to this tick: `in.goal` (the waypoint) or
     /// an escape sub-goal. `previous` is the filter's output of the last tick (its barrier
     /// reports say which barrier blocks and how large it is).
-    [[nodiscard]] Vec2f update(const FilterInputs& in, const FilterOutputs& previous, float waypointReachM);
+    [[nodiscard]] Vec2f update(const World& world, const FilterInputs& in, const FilterOutputs& previous,
+                               float waypointReachM);
 
     [[nodiscard]] bool escaping() const { return escaping_; }
     [[nodiscard]] std::uint32_t escapes() const { return escapes_; }
-    [[nodiscard]] const Vec2f& subGoal() const { return subGoal_; }
     void reset();
 
 private:
     DeadlockParams params_;
+    float dtS_;
     float stalledS_ = 0.0f;
     float escapeS_ = 0.0f;
     bool escaping_ = false;

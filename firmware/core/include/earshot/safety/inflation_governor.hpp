@@ -4,15 +4,15 @@
 // rate and only grows while the robot stays inside the growing barrier's safe set, so switching
 // the jackhammer on never makes the filter infeasible for a safe robot nor puts it inside the
 // inflated margin (docs/safety.md).
-#include <cstdint>
-
+#include "earshot/safety/filter_inputs.hpp"
+#include "earshot/safety/filter_outputs.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/world.hpp"
 
 namespace earshot::safety {
 
 struct GovernorParams {
     float maxRiskRatePerS = 2.0f;  ///< |dz/dt| bound: 0 -> 1 in 0.5 s
-    float dtS = 0.1f;              ///< control period
 };
 
 /// What to feed SafetyFilter this tick: FilterInputs::risk and ::riskRate.
@@ -24,26 +24,24 @@ struct RiskCommand {
 
 class InflationGovernor {
 public:
-    explicit InflationGovernor(const GovernorParams& params = GovernorParams{}) : params_(params) {}
+    explicit InflationGovernor(const GovernorParams& params = GovernorParams{}, ControlPeriod period = ControlPeriod{})
+        : params_(params), dtS_(period.seconds()) {}
 
     /// targetRisk: the detector's z (0 or 1; clamped to [0, 1], NaN counts as 1: assume risk).
     /// inputs: this tick's filter inputs (risk fields ignored). Probes the filter (evaluate(),
-    /// no side effects) for at most four candidate rates. Shrinking is always allowed.
-    RiskCommand update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter);
-
-    /// The same, using `scratch` for the probes instead of a 1.3 KB local (the MCU loop passes
-    /// its output buffer, which the filter overwrites right after).
-    RiskCommand update(float targetRisk, const FilterInputs& inputs, const SafetyFilter& filter,
+    /// no side effects) for at most four candidate rates, two evaluations each, using `scratch`
+    /// for the probes (the loop passes its output buffer, which the filter overwrites right
+    /// after). Shrinking is always allowed.
+    RiskCommand update(float targetRisk, const World& world, const FilterInputs& inputs, const SafetyFilter& filter,
                        FilterOutputs& scratch);
 
     [[nodiscard]] float risk() const { return risk_; }
-    [[nodiscard]] std::uint32_t heldTicks() const { return heldTicks_; }
     void reset(float risk = 0.0f) { risk_ = risk; }
 
 private:
     GovernorParams params_;
+    float dtS_;
     float risk_ = 0.0f;
-    std::uint32_t heldTicks_ = 0;
 };
 
 }  // namespace earshot::safety

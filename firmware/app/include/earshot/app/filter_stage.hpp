@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The filter stage of a tick: picks the obstacles the filter can hold, lets the deadlock
+// resolver choose the steering target and the inflation governor the enforced risk, then runs
+// SafetyFilter::step. Owns the filter's World and per-tick inputs; counts the filter's faults.
+#include <cstdint>
+
+#include "earshot/app/loop_config.hpp"
+#include "earshot/math/types.hpp"
+#include "earshot/safety/deadlock_resolver.hpp"
+#include "earshot/safety/filter_inputs.hpp"
+#include "earshot/safety/filter_outputs.hpp"
+#include "earshot/safety/inflation_governor.hpp"
+#include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/world.hpp"
+
+namespace earshot::app {
+
+/// Counted filter-stage faults (saturating).
+struct FilterStageFaults {
+    std::uint32_t invalid = 0;           ///< SafetyFilter reported InvalidInput (it braked)
+    std::uint32_t infeasible = 0;        ///< QP infeasible (rows dropped, see qp::Result)
+    std::uint32_t obstaclesDropped = 0;  ///< ticks that left obstacles out (world > capacity)
+};
+
+class FilterStage {
+public:
+    /// Keeps a reference to `config` (owned by the ControlLoop), which must outlive the stage.
+    explicit FilterStage(const LoopConfig& config);
+
+    /// One filtered tick toward `waypoint` at risk z in [0, 1]. `outputs` holds last tick's
+    /// result on entry (the resolver reads its barrier reports) and this tick's on return.
+    void run(const UnicycleState& state, const Vec2f& waypoint, float risk, safety::FilterOutputs& outputs);
+
+    [[nodiscard]] const safety::SafetyFilter& filter() const { return filter_; }
+    [[nodiscard]] const safety::InflationGovernor& governor() const { return governor_; }
+    [[nodiscard]] const safety::DeadlockResolver& resolver() const { return resolver_; }
+    [[nodiscard]] const safety::World& world() const { return world_; }
+    /// The risk the filter enforced last tick (the governed one when governInflation is on).
+    [[nodiscard]] float enforcedRisk() const { return inputs_.risk; }
+    [[nodiscard]] float enforcedRiskRate() const { return inputs_.riskRate; }
+    /// Obstacles left out last tick (world larger than the filter's capacity).
+    [[nodiscard]] int droppedObstacles() const { return dropped_; }
+    [[nodiscard]] const FilterStageFaults& faults() const { return faults_; }
+
+private:
+    const LoopConfig& config_;
+    safety::SafetyFilter filter_;
+    safety::InflationGovernor governor_;
+    safety::DeadlockResolver resolver_;
+    safety::World world_;
+    safety::FilterInputs inputs_{};
+    FilterStageFaults faults_{};
+    int dropped_ = 0;
+};
+
+}  // namespace earshot::app

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Everything the control loop needs that does not change while it runs.
+#include "earshot/app/odometry_monitor.hpp"
+#include "earshot/container/vector.hpp"
+#include "earshot/control/nominal.hpp"
+#include "earshot/math/types.hpp"
+#include "earshot/safety/deadlock_resolver.hpp"
+#include "earshot/safety/filter_params.hpp"
+#include "earshot/safety/inflation_governor.hpp"
+#include "earshot/safety/world.hpp"
+#include "earshot/timing/control_period.hpp"
+
+#ifndef EARSHOT_MAX_WORLD_OBSTACLES
+#define EARSHOT_MAX_WORLD_OBSTACLES 64
+#endif
+
+namespace earshot::app {
+
+/// Obstacles the loop can be given; the filter takes the safety::kMaxObstacles most critical of
+/// them each tick when there are more (safety::selectMostCritical), and counts the rest.
+inline constexpr int kMaxWorldObstacles = EARSHOT_MAX_WORLD_OBSTACLES;
+static_assert(kMaxWorldObstacles >= safety::kMaxObstacles, "the world holds at least the filter's capacity");
+
+struct LoopConfig {
+    ControlPeriod period{};  ///< the one control period every stage derives its timing from
+    safety::FilterParams filter{};
+    Vector<safety::Obstacle, kMaxWorldObstacles> obstacles;
+    Vector<Vec2f, control::kMaxWaypoints> waypoints;
+    float reachToleranceM = 0.25f;
+    OdometryLimits odometry{};
+    // Beyond the paper (docs/safety.md); all off = the paper's filter. filter.relax turns on
+    // the relaxation chain and the recovery from inside a barrier.
+    Vector<safety::Wall, safety::kMaxWalls> walls;  ///< walls as barriers
+    bool governInflation = false;  ///< rate-limited, safe-set-preserving inflation
+    safety::GovernorParams governor{};
+    bool resolveDeadlocks = false;  ///< escape sub-goals when stalled in front of a barrier
+    safety::DeadlockParams deadlock{};
+};
+
+}  // namespace earshot::app

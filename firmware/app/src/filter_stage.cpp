@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/app/filter_stage.hpp"
+
+#include "earshot/math/saturate.hpp"
+#include "earshot/safety/obstacle_selection.hpp"
+
+namespace earshot::app {
+
+FilterStage::FilterStage(const LoopConfig& config)
+    : config_(config),
+      filter_(config.filter, config.period),
+      governor_(config.governor, config.period),
+      resolver_(config.deadlock, config.period) {
+    world_.walls = config.walls;
+    if (config.obstacles.size() <= safety::kMaxObstacles) {
+        for (const safety::Obstacle& o : config.obstacles) {
+            (void)world_.obstacles.push(o);
+        }
+    }
+}
+
+void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, float risk, safety::FilterOutputs& outputs) {
+    inputs_.state = state;
+    inputs_.goal = waypoint;
+    if (config_.obstacles.size() > safety::kMaxObstacles) {
+        // More obstacles than the filter holds: the most critical at the full target margin
+        // are kept, the others counted.
+        dropped_ = safety::selectMostCritical(config_.obstacles.data(), config_.obstacles.size(), state.position(),
+                                              risk, world_.obstacles);
+        if (dropped_ > 0) {
+            math::saturatingAdd(faults_.obstaclesDropped);
+        }
+    }
+    if (config_.resolveDeadlocks) {
+        // Uses last tick's barrier reports; only the nominal command's target changes.
+        inputs_.steerTarget = resolver_.update(world_, inputs_, outputs, config_.reachToleranceM);
+        inputs_.steerOverride = resolver_.escaping();
+    }
+    if (config_.governInflation) {
+        const safety::RiskCommand governed = governor_.update(risk, world_, inputs_, filter_, outputs);
+        inputs_.risk = governed.risk;
+        // Growth enters the constraint as a time term; shrinking does not: the margin is held
+        // static for the tick (it only gets smaller, so that is conservative). Letting the
+        // robot close in at the shrink rate fails when the ramp stops.
+        inputs_.riskRate = governed.riskRate > 0.0f ? governed.riskRate : 0.0f;
+    } else {
+        inputs_.risk = risk;
+        inputs_.riskRate = 0.0f;
+    }
+    filter_.step(world_, inputs_, outputs);
+    if (outputs.status == safety::FilterStatus::InvalidInput) {
+        math::saturatingAdd(faults_.invalid);
+    } else if (outputs.status == safety::FilterStatus::Infeasible) {
+        math::saturatingAdd(faults_.infeasible);
+    }
+}
+
+}  // namespace earshot::app

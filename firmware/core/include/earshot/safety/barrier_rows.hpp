@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Barrier assembly: one CBF constraint row per obstacle and wall, with the per-barrier reports.
+// Obstacles become circles or goal-aligned ellipses inflated by the risk; walls become capsules.
+#include <array>
+#include <cstdint>
+
+#include "earshot/cbf/barrier.hpp"
+#include "earshot/qp/qp2.hpp"
+#include "earshot/safety/filter_inputs.hpp"
+#include "earshot/safety/filter_outputs.hpp"
+#include "earshot/safety/filter_params.hpp"
+#include "earshot/safety/world.hpp"
+
+namespace earshot::safety {
+
+using RowProblem = qp::BasicProblem<kMaxRows>;
+
+/// Which barrier each QP row came from: obstacle i is i, wall j is obstacles.size() + j.
+using RowOrder = std::array<std::uint8_t, kMaxRows>;
+
+/// The shape the filter gives one obstacle at a given inflation [m].
+struct ObstacleBarrier {
+    cbf::QuadraticBarrier barrier;
+    float semiMajorM = 0.0f;  ///< along phiRad (equals semiMinorM for circles)
+    float semiMinorM = 0.0f;
+    float phiRad = 0.0f;
+};
+
+/// Circle of radius r + inflation, or (Elliptical) the ellipse with semi-axes aspect r +
+/// inflation along the direction to `goal` and r + inflation across; goalClearanceM > 0 shortens
+/// the major semi-axis so the ellipse ends that far before the goal (never below the minor one).
+[[nodiscard]] ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM,
+                                              float aspect, const Vec2f& goal, float goalClearanceM);
+
+/// Evaluates every barrier of `world` at `inflationScale` of the inflation `in.risk` asks for
+/// (growing at in.riskRate) into out's reports and problem's rows, most critical (smallest h1)
+/// first; `order` maps rows back to barriers. Bounded: O(kMaxRows^2) for the ordering.
+void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in,
+                         float inflationScale, FilterOutputs& out, RowProblem& problem, RowOrder& order);
+
+}  // namespace earshot::safety

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The one mapping from a scenario and a controller to the firmware loop's configuration, shared
+// by the simulator, the sweep and the benchmarks, so they all run the same controller.
+#include <vector>
+
+#include "earshot/app/loop_config.hpp"
+#include "earshot/timing/control_period.hpp"
+#include "sim/controllers.hpp"
+#include "sim/scenario.hpp"
+
+namespace sim {
+
+/// The scenario's control period (dt rounded to whole microseconds).
+[[nodiscard]] earshot::ControlPeriod controlPeriod(const Scenario& scenario);
+
+/// The filter parameters of the scenario's [controller] table (gains, limits, ellipse aspect).
+[[nodiscard]] earshot::safety::FilterParams filterParams(const Scenario& scenario, earshot::safety::BarrierMode mode);
+
+/// LoopConfig for one trial: the scenario's waypoints and timing, these obstacles (perturbed or
+/// not), and the controller's options (the beyond-paper ones add walls, the governor, the
+/// resolver and the relaxation chain). Obstacles beyond app::kMaxWorldObstacles and walls
+/// beyond safety::kMaxWalls are left out (the scenario parser rejects such files).
+[[nodiscard]] earshot::app::LoopConfig loopConfig(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
+                                                  const ControllerSpec& controller);
+
+}  // namespace sim
