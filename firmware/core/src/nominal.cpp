@@ -17,29 +17,4 @@ Vec2f nominalCommand(const UnicycleState& state, const Vec2f& target, const Nomi
                  math::clampFinite(omega, -gains.omegaMax, gains.omegaMax));
 }
 
-int WaypointTracker::load(const Vec2f* waypoints, int count, float reachToleranceM) {
-    count_ = 0;
-    index_ = 0;
-    reachToleranceM_ = reachToleranceM;
-    if (waypoints == nullptr || count <= 0) {
-        return 0;
-    }
-    const int kept = count < kMaxWaypoints ? count : kMaxWaypoints;
-    for (int i = 0; i < kept; ++i) {
-        waypoints_[static_cast<unsigned>(i)] = waypoints[i];
-    }
-    count_ = kept;
-    return kept;
-}
-
-bool WaypointTracker::update(const Vec2f& position) {
-    if (index_ < count_ && math::isFinite(position)) {
-        const Vec2f delta = waypoints_[static_cast<unsigned>(index_)] - position;
-        if (delta.squaredNorm() <= reachToleranceM_ * reachToleranceM_) {
-            ++index_;
-        }
-    }
-    return done();
-}
-
 }  // namespace earshot::control

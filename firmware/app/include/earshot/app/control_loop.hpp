@@ -11,7 +11,7 @@
 #include "earshot/app/loop_stats.hpp"
 #include "earshot/app/odometry_monitor.hpp"
 #include "earshot/app/risk_sample.hpp"
-#include "earshot/control/nominal.hpp"
+#include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/safety/filter_outputs.hpp"
 #include "hal/actuator_sink.hpp"
 #include "hal/clock.hpp"

@@ -3,7 +3,7 @@
 // Everything the control loop needs that does not change while it runs.
 #include "earshot/app/odometry_monitor.hpp"
 #include "earshot/container/vector.hpp"
-#include "earshot/control/nominal.hpp"
+#include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/math/types.hpp"
 #include "earshot/safety/deadlock_resolver.hpp"
 #include "earshot/safety/filter_params.hpp"
