@@ -5,13 +5,14 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "earshot/audio/detector.hpp"
+#include "hal_host/atomic_file.hpp"
 #include "hal/host/audio_input.hpp"
+#include "sim/command_line.hpp"
 #include "sim/commands.hpp"
 
 namespace sim {
@@ -105,13 +106,8 @@ int detectCommand(int argc, char** argv) {
     app.add_option("--channels", opt.rawChannels, "raw PCM (FILE = -): interleaved channels, mixed to mono");
     app.add_option("--tick-hz", opt.tickHz, "frames per second handed to the detector (simulated tick rate)")
         ->check(CLI::Range(1, 48000));
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "earshot-sim detect: %s\n", e.what());
-        return 2;
+    if (const auto exit = parseCommandLine(app, argc, argv)) {
+        return *exit;
     }
 
     hal::host::AudioInput in;
@@ -138,11 +134,11 @@ int detectCommand(int argc, char** argv) {
         return 1;
     }
 
+    std::optional<hal::host::AtomicFile> file;
     std::FILE* csv = stdout;
-    std::string tmpPath;
     if (!opt.csvPath.empty()) {
-        tmpPath = opt.csvPath + ".tmp." + std::to_string(static_cast<long>(::getpid()));
-        csv = std::fopen(tmpPath.c_str(), "w");
+        file.emplace(opt.csvPath);
+        csv = file->stream();
         if (csv == nullptr) {
             std::fprintf(stderr, "earshot-sim detect: %s: cannot write the CSV\n", opt.csvPath.c_str());
             return 1;
@@ -168,15 +164,14 @@ int detectCommand(int argc, char** argv) {
         audio::RobustDetector det(cfg);
         ok = runDetector(det, in, opt.tickHz, csv, sum, faults);
     }
-    const bool writeOk = std::fflush(csv) == 0 && std::ferror(csv) == 0;
-    if (csv != stdout) {
-        const bool closeOk = std::fclose(csv) == 0;
-        if (!ok || !writeOk || !closeOk || std::rename(tmpPath.c_str(), opt.csvPath.c_str()) != 0) {
-            std::remove(tmpPath.c_str());
-            if (ok) {
-                std::fprintf(stderr, "earshot-sim detect: %s: cannot write the CSV\n", opt.csvPath.c_str());
-            }
-        }
+    bool writeOk = true;
+    if (!file) {
+        writeOk = std::fflush(csv) == 0 && std::ferror(csv) == 0;
+    } else if (!ok) {
+        file->discard();
+    } else if (!file->commit()) {
+        writeOk = false;
+        std::fprintf(stderr, "earshot-sim detect: %s: cannot write the CSV\n", opt.csvPath.c_str());
     }
     if (!ok) {
         std::fprintf(stderr, "earshot-sim detect: %s\n", in.error().c_str());

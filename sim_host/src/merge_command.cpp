@@ -11,16 +11,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include "hal_host/atomic_file.hpp"
+#include "sim/command_line.hpp"
 #include "sim/commands.hpp"
 #include "sim/summary.hpp"
 
 namespace sim {
 namespace {
 
-int fail(const std::string& message) {
-    std::fprintf(stderr, "earshot-sim merge: %s\n", message.c_str());
-    return 2;
-}
+int fail(const std::string& message) { return commandFailure("earshot-sim merge", message); }
 
 }  // namespace
 
@@ -31,12 +30,8 @@ int mergeCommand(int argc, char** argv) {
     std::string jsonPath;
     app.add_option("shards", inputs, "JSON summaries written by earshot-sim run --shard K/N --json")->required();
     app.add_option("--json", jsonPath, "write the merged JSON summary here");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        return fail(e.what());
+    if (const auto exit = parseCommandLine(app, argc, argv)) {
+        return *exit;
     }
 
     std::vector<StudyResult> parts;
@@ -105,7 +100,7 @@ int mergeCommand(int argc, char** argv) {
         }
     }
     std::string error;
-    if (!jsonPath.empty() && !writeFileAtomic(jsonPath, toJson(merged), error)) {
+    if (!jsonPath.empty() && !hal::host::writeFileAtomic(jsonPath, toJson(merged), error)) {
         return fail(error);
     }
     std::fputs(markdownTables(merged).c_str(), stdout);

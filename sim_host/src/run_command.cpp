@@ -8,6 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include "earshot/audio/detector.hpp"
+#include "hal_host/atomic_file.hpp"
+#include "sim/command_line.hpp"
 #include "sim/commands.hpp"
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"
@@ -21,10 +23,7 @@
 namespace sim {
 namespace {
 
-int fail(const std::string& message) {
-    std::fprintf(stderr, "earshot-sim run: %s\n", message.c_str());
-    return 2;
-}
+int fail(const std::string& message) { return commandFailure("earshot-sim run", message); }
 
 bool parseShard(const std::string& text, int& index, int& count) {
     const std::size_t slash = text.find('/');
@@ -45,69 +44,61 @@ bool parseShard(const std::string& text, int& index, int& count) {
     return true;
 }
 
-std::string point(const Point& p) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "[%.17g, %.17g]", p.x, p.y);
-    return buf;
-}
+json::Json point(const Point& p) { return json::Json::array({p.x, p.y}); }
+
+/// A detector threshold as the geometry file gives it: six significant digits.
+json::Json threshold(float v) { return json::rounded(static_cast<double>(v), 6); }
 
 /// Geometry and detector settings for the plot scripts (tools/plots).
 std::string geometryJson(const Scenario& s, const StudyOptions& options, DetectorKind detector, bool usesDetector) {
-    std::string o = "{\n  \"scenario\": " + json::quote(s.name) + ",\n";
-    char buf[1024];
-    std::snprintf(buf, sizeof buf, "  \"arena\": [%.17g, %.17g],\n  \"dt_s\": %.17g,\n  \"aspect\": %.17g,\n"
-                  "  \"reach_tolerance_m\": %.17g,\n  \"start\": [%.17g, %.17g, %.17g],\n",
-                  s.arenaWidthM, s.arenaHeightM, s.controller.dtS, s.controller.aspect, s.reachToleranceM, s.startX,
-                  s.startY, s.startThetaRad);
-    o += buf;
-    o += "  \"walls\": [";
-    for (std::size_t i = 0; i < s.walls.size(); ++i) {
-        o += (i ? ", " : "") + std::string("[") + point(s.walls[i].from) + ", " + point(s.walls[i].to) + "]";
+    using json::Json;
+    Json o;
+    o["scenario"] = s.name;
+    o["arena"] = Json::array({s.arenaWidthM, s.arenaHeightM});
+    o["dt_s"] = s.controller.dtS;
+    o["aspect"] = s.controller.aspect;
+    o["reach_tolerance_m"] = s.reachToleranceM;
+    o["start"] = Json::array({s.startX, s.startY, s.startThetaRad});
+    Json& walls = o["walls"] = Json::array();
+    for (const auto& w : s.walls) {
+        walls.push_back(Json::array({point(w.from), point(w.to)}));
     }
-    o += "],\n  \"waypoints\": [";
-    for (std::size_t i = 0; i < s.waypoints.size(); ++i) {
-        o += (i ? ", " : "") + point(s.waypoints[i]);
+    Json& waypoints = o["waypoints"] = Json::array();
+    for (const Point& p : s.waypoints) {
+        waypoints.push_back(point(p));
     }
-    o += "],\n  \"audio_on_s\": [";
-    for (std::size_t i = 0; i < s.audio.onIntervalsS.size(); ++i) {
-        o += (i ? ", " : "") + point({s.audio.onIntervalsS[i].first, s.audio.onIntervalsS[i].second});
+    Json& audioOn = o["audio_on_s"] = Json::array();
+    for (const auto& [from, to] : s.audio.onIntervalsS) {
+        audioOn.push_back(Json::array({from, to}));
     }
-    o += "],\n";
     if (usesDetector && detector == DetectorKind::Paper) {
         const earshot::audio::DetectorConfig c;
-        std::snprintf(buf, sizeof buf,
-                      "  \"detector\": {\"name\": \"paper\", \"snr_on_db\": %g, \"snr_off_db\": %g, \"periodicity_on\": %g, "
-                      "\"periodicity_off\": %g},\n",
-                      static_cast<double>(c.snrOnDb), static_cast<double>(c.snrOffDb), static_cast<double>(c.periodOn),
-                      static_cast<double>(c.periodOff));
-        o += buf;
+        o["detector"] = Json{{"name", "paper"},
+                             {"snr_on_db", threshold(c.snrOnDb)},
+                             {"snr_off_db", threshold(c.snrOffDb)},
+                             {"periodicity_on", threshold(c.periodOn)},
+                             {"periodicity_off", threshold(c.periodOff)}};
     } else if (usesDetector) {
         const earshot::audio::RobustConfig c;
-        std::snprintf(buf, sizeof buf,
-                      "  \"detector\": {\"name\": \"robust\", \"score_on\": %g, \"score_off\": %g, \"snr_low_db\": %g, "
-                      "\"snr_high_db\": %g, \"periodicity_low\": %g, \"periodicity_high\": %g},\n",
-                      static_cast<double>(c.scoreOn), static_cast<double>(c.scoreOff), static_cast<double>(c.snrLowDb),
-                      static_cast<double>(c.snrHighDb), static_cast<double>(c.periodLow), static_cast<double>(c.periodHigh));
-        o += buf;
+        o["detector"] = Json{{"name", "robust"},
+                             {"score_on", threshold(c.scoreOn)},
+                             {"score_off", threshold(c.scoreOff)},
+                             {"snr_low_db", threshold(c.snrLowDb)},
+                             {"snr_high_db", threshold(c.snrHighDb)},
+                             {"periodicity_low", threshold(c.periodLow)},
+                             {"periodicity_high", threshold(c.periodHigh)}};
     } else {
-        o += "  \"detector\": null,\n";
+        o["detector"] = nullptr;
     }
-    o += "  \"trials\": [";
-    bool first = true;
+    Json& trials = o["trials"] = Json::array();
     for (int t = options.shardIndex - 1; t < options.trials; t += options.shardCount) {
-        const auto obstacles = perturbObstacles(s, trialSeed(options.seed, static_cast<std::uint64_t>(t)));
-        o += first ? "\n" : ",\n";
-        first = false;
-        o += "    {\"trial\": " + std::to_string(t) + ", \"obstacles\": [";
-        for (std::size_t i = 0; i < obstacles.size(); ++i) {
-            std::snprintf(buf, sizeof buf, "%s{\"center\": %s, \"radius_m\": %.17g, \"d_base_m\": %.17g}", i ? ", " : "",
-                          point(obstacles[i].center).c_str(), obstacles[i].radiusM, obstacles[i].dBaseM);
-            o += buf;
+        Json obstacles = Json::array();
+        for (const ObstacleSpec& ob : perturbObstacles(s, trialSeed(options.seed, static_cast<std::uint64_t>(t)))) {
+            obstacles.push_back(Json{{"center", point(ob.center)}, {"radius_m", ob.radiusM}, {"d_base_m", ob.dBaseM}});
         }
-        o += "]}";
+        trials.push_back(Json{{"trial", t}, {"obstacles", std::move(obstacles)}});
     }
-    o += "\n  ]\n}\n";
-    return o;
+    return json::text(o);
 }
 
 std::string riskCsv(const RiskTimeline& risk, double dtS) {
@@ -159,12 +150,8 @@ int runCommand(int argc, char** argv) {
     app.add_flag("--trace", trace, "per-step CSV per trial and controller in the --out directory");
     app.add_option("--shard", shard, "K/N: run trials t with t mod N = K-1 (K in 1..N)");
     app.add_option("--jobs", jobs, "worker threads (default: all cores); results do not depend on it");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        return fail(e.what());
+    if (const auto exit = parseCommandLine(app, argc, argv)) {
+        return *exit;
     }
 
     StudyOptions options;
@@ -225,15 +212,15 @@ int runCommand(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const std::string table = markdownTables(result);
-    if (!jsonPath.empty() && !writeFileAtomic(jsonPath, toJson(result), error)) {
+    if (!jsonPath.empty() && !hal::host::writeFileAtomic(jsonPath, toJson(result), error)) {
         return fail(error);
     }
     if (!outDir.empty()) {
         const std::string dir = outDir + "/";
-        if (!writeFileAtomic(dir + "table.md", table, error) ||
-            !writeFileAtomic(dir + "geometry.json", geometryJson(scenario, options, kind, risk.usesDetector), error) ||
-            !writeFileAtomic(dir + "risk.csv", riskCsv(risk, scenario.controller.dtS), error) ||
-            !writeFileAtomic(dir + "hops.csv", hopsCsv(risk), error)) {
+        if (!hal::host::writeFileAtomic(dir + "table.md", table, error) ||
+            !hal::host::writeFileAtomic(dir + "geometry.json", geometryJson(scenario, options, kind, risk.usesDetector), error) ||
+            !hal::host::writeFileAtomic(dir + "risk.csv", riskCsv(risk, scenario.controller.dtS), error) ||
+            !hal::host::writeFileAtomic(dir + "hops.csv", hopsCsv(risk), error)) {
             return fail(error);
         }
     }

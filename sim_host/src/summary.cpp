@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"
@@ -92,22 +91,17 @@ std::string rate(int success, int trials) {
     return buf;
 }
 
-std::string num(double v) {
-    if (!std::isfinite(v)) {
-        return "null";
-    }
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
-
-std::string statJson(const Stat& s, bool withRange) {
-    std::string out = "{\"n\": " + std::to_string(s.n) + ", \"mean\": " + (s.n ? num(s.mean) : "null") +
-                      ", \"std\": " + (s.n ? num(s.std) : "null");
+json::Json statJson(const Stat& s, bool withRange) {
+    const auto orNull = [&](double v) { return s.n ? json::number(v) : json::Json(nullptr); };
+    json::Json o;
+    o["n"] = s.n;
+    o["mean"] = orNull(s.mean);
+    o["std"] = orNull(s.std);
     if (withRange) {
-        out += ", \"min\": " + (s.n ? num(s.min) : "null") + ", \"max\": " + (s.n ? num(s.max) : "null");
+        o["min"] = orNull(s.min);
+        o["max"] = orNull(s.max);
     }
-    return out + "}";
+    return o;
 }
 
 }  // namespace
@@ -148,177 +142,195 @@ std::string markdownTables(const StudyResult& r) {
 }
 
 std::string toJson(const StudyResult& r) {
-    std::string o = "{\n";
-    o += "  \"scenario\": " + json::quote(r.scenario) + ",\n";
-    o += "  \"trials\": " + std::to_string(r.trials) + ",\n";
-    o += "  \"seed\": " + std::to_string(r.seed) + ",\n";
-    o += "  \"audio\": " + json::quote(r.audio) + ",\n";
-    o += "  \"detector\": " + json::quote(r.detector) + ",\n";
-    o += "  \"has_audio\": " + std::string(r.hasAudio ? "true" : "false") + ",\n";
-    o += "  \"shard\": {\"index\": " + std::to_string(r.shardIndex) + ", \"count\": " + std::to_string(r.shardCount) + "},\n";
-    o += "  \"std_definition\": \"population (divide by n)\",\n";
-    o += "  \"controllers\": {";
-    for (std::size_t i = 0; i < r.controllers.size(); ++i) {
-        const auto& c = r.controllers[i];
+    using json::Json;
+    using json::number;
+    Json o;
+    o["scenario"] = r.scenario;
+    o["trials"] = r.trials;
+    o["seed"] = r.seed;
+    o["audio"] = r.audio;
+    o["detector"] = r.detector;
+    o["has_audio"] = r.hasAudio;
+    o["shard"] = Json{{"index", r.shardIndex}, {"count", r.shardCount}};
+    o["std_definition"] = "population (divide by n)";
+    Json& controllers = o["controllers"] = Json::object();
+    for (const auto& c : r.controllers) {
         const ControllerSummary s = summarise(c.trials);
         const ControllerSpec& spec = kControllers[static_cast<std::size_t>(c.controller)];
-        o += i == 0 ? "\n" : ",\n";
-        o += "    " + json::quote(std::string(spec.name)) + ": {\n";
-        o += "      \"label\": " + json::quote(controllerLabel(c.controller, r.hasAudio)) + ",\n";
-        o += "      \"trials\": " + std::to_string(s.trials) + ",\n";
-        o += "      \"success\": " + std::to_string(s.success) + ",\n";
-        o += "      \"success_rate\": " + num(s.trials ? static_cast<double>(s.success) / s.trials : 0.0) + ",\n";
-        o += "      \"path_length_m\": " + statJson(s.pathLength, false) + ",\n";
-        o += "      \"min_signed_distance_m\": " + statJson(s.minDistance, false) + ",\n";
-        o += "      \"violation_time_s\": " + statJson(s.violationTime, false) + ",\n";
-        o += "      \"completion_time_s\": " + statJson(s.completionTime, false) + ",\n";
-        o += "      \"min_signed_distance_all_m\": " + statJson(s.minDistanceAll, true) + ",\n";
-        o += "      \"violation_time_all_s\": " + statJson(s.violationTimeAll, true) + ",\n";
-        o += "      \"min_signed_distance_inflated_m\": " + statJson(s.minDistanceInflated, false) + ",\n";
-        o += "      \"min_signed_distance_inflated_all_m\": " + statJson(s.minDistanceInflatedAll, true) + ",\n";
-        o += "      \"violation_time_inflated_all_s\": " + statJson(s.violationTimeInflatedAll, true) + ",\n";
-        o += "      \"trials_with_violation\": " + std::to_string(s.trialsWithViolation) + ",\n";
-        o += "      \"deadlocks\": " + std::to_string(s.deadlocks) + ",\n";
-        o += "      \"deadlocks_recovered\": " + std::to_string(s.deadlocksRecovered) + ",\n";
-        o += "      \"qp_infeasible_steps\": " + std::to_string(s.qpInfeasibleSteps) + ",\n";
-        o += "      \"invalid_input_steps\": " + std::to_string(s.invalidInputSteps) + ",\n";
-        o += "      \"wall_contacts\": " + std::to_string(s.wallContacts) + ",\n";
-        o += "      \"per_trial\": [";
-        for (std::size_t k = 0; k < c.trials.size(); ++k) {
-            const TrialMetrics& t = c.trials[k];
-            o += k == 0 ? "\n" : ",\n";
-            o += "        {\"trial\": " + std::to_string(t.trial) + ", \"seed\": " + std::to_string(t.seed) +
-                 ", \"success\": " + (t.success ? "true" : "false") + ", \"deadlock\": " + (t.deadlock ? "true" : "false") +
-                 ", \"completion_time_s\": " + num(t.completionTimeS) + ", \"path_length_m\": " + num(t.pathLengthM) +
-                 ", \"min_signed_distance_m\": " + num(t.minSignedDistanceM) +
-                 ", \"violation_time_s\": " + num(t.violationTimeS) +
-                 ", \"min_signed_distance_inflated_m\": " + num(t.minSignedDistanceInflatedM) +
-                 ", \"violation_time_inflated_s\": " + num(t.violationTimeInflatedS) +
-                 ", \"deadlock_start_s\": " + num(t.deadlockStartS) +
-                 ", \"final_goal_distance_m\": " + num(t.finalGoalDistanceM) +
-                 ", \"waypoints_reached\": " + std::to_string(t.waypointsReached) +
-                 ", \"qp_infeasible_steps\": " + std::to_string(t.qpInfeasibleSteps) +
-                 ", \"invalid_input_steps\": " + std::to_string(t.invalidInputSteps) +
-                 ", \"wall_contacts\": " + std::to_string(t.wallContacts) + ", \"ticks\": " + std::to_string(t.ticks) + "}";
+        Json& j = controllers[std::string(spec.name)];
+        j["label"] = controllerLabel(c.controller, r.hasAudio);
+        j["trials"] = s.trials;
+        j["success"] = s.success;
+        j["success_rate"] = number(s.trials ? static_cast<double>(s.success) / s.trials : 0.0);
+        j["path_length_m"] = statJson(s.pathLength, false);
+        j["min_signed_distance_m"] = statJson(s.minDistance, false);
+        j["violation_time_s"] = statJson(s.violationTime, false);
+        j["completion_time_s"] = statJson(s.completionTime, false);
+        j["min_signed_distance_all_m"] = statJson(s.minDistanceAll, true);
+        j["violation_time_all_s"] = statJson(s.violationTimeAll, true);
+        j["min_signed_distance_inflated_m"] = statJson(s.minDistanceInflated, false);
+        j["min_signed_distance_inflated_all_m"] = statJson(s.minDistanceInflatedAll, true);
+        j["violation_time_inflated_all_s"] = statJson(s.violationTimeInflatedAll, true);
+        j["trials_with_violation"] = s.trialsWithViolation;
+        j["deadlocks"] = s.deadlocks;
+        j["deadlocks_recovered"] = s.deadlocksRecovered;
+        j["qp_infeasible_steps"] = s.qpInfeasibleSteps;
+        j["invalid_input_steps"] = s.invalidInputSteps;
+        j["wall_contacts"] = s.wallContacts;
+        Json& per = j["per_trial"] = Json::array();
+        for (const TrialMetrics& t : c.trials) {
+            per.push_back(Json{{"trial", t.trial},
+                               {"seed", t.seed},
+                               {"success", t.success},
+                               {"deadlock", t.deadlock},
+                               {"completion_time_s", number(t.completionTimeS)},
+                               {"path_length_m", number(t.pathLengthM)},
+                               {"min_signed_distance_m", number(t.minSignedDistanceM)},
+                               {"violation_time_s", number(t.violationTimeS)},
+                               {"min_signed_distance_inflated_m", number(t.minSignedDistanceInflatedM)},
+                               {"violation_time_inflated_s", number(t.violationTimeInflatedS)},
+                               {"deadlock_start_s", number(t.deadlockStartS)},
+                               {"final_goal_distance_m", number(t.finalGoalDistanceM)},
+                               {"waypoints_reached", t.waypointsReached},
+                               {"qp_infeasible_steps", t.qpInfeasibleSteps},
+                               {"invalid_input_steps", t.invalidInputSteps},
+                               {"wall_contacts", t.wallContacts},
+                               {"ticks", t.ticks}});
         }
-        o += c.trials.empty() ? "]\n" : "\n      ]\n";
-        o += "    }";
     }
-    o += "\n  }\n}\n";
-    return o;
+    return json::text(o);
 }
 
 namespace {
 
-bool need(const json::Value* v, json::Value::Type type, const std::string& what, std::string& error) {
-    if (v == nullptr || v->type != type) {
+using json::Json;
+
+/// The member `key` of object v if it has type `type`, else null with error set.
+const Json* member(const Json& v, const char* key, Json::value_t type, const std::string& what, std::string& error) {
+    const auto it = v.find(key);
+    const bool numberWanted = type == Json::value_t::number_float;
+    if (it == v.end() || (numberWanted ? !it->is_number() : it->type() != type)) {
         error = "missing or mistyped field '" + what + "'";
+        return nullptr;
+    }
+    return &*it;
+}
+
+constexpr auto kString = Json::value_t::string;
+constexpr auto kNumber = Json::value_t::number_float;  // any number
+constexpr auto kBool = Json::value_t::boolean;
+constexpr auto kObject = Json::value_t::object;
+constexpr auto kArray = Json::value_t::array;
+
+/// A per-trial field: a number, or null for a metric that does not apply (NaN).
+bool trialNumber(const Json& record, const char* key, double& dst, std::string& error) {
+    const auto it = record.find(key);
+    if (it == record.end() || !(it->is_number() || it->is_null())) {
+        error = std::string("per_trial record without '") + key + "'";
         return false;
     }
+    dst = it->is_null() ? std::nan("") : it->get<double>();
+    return true;
+}
+
+bool trialBool(const Json& record, const char* key, bool& dst, std::string& error) {
+    const auto it = record.find(key);
+    if (it == record.end() || !it->is_boolean()) {
+        error = std::string("per_trial record without '") + key + "'";
+        return false;
+    }
+    dst = it->get<bool>();
+    return true;
+}
+
+bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
+    double trial = 0, waypoints = 0, qp = 0, invalid = 0, walls = 0, ticks = 0;
+    if (!trialNumber(item, "trial", trial, error) || !trialBool(item, "success", t.success, error) ||
+        !trialBool(item, "deadlock", t.deadlock, error) ||
+        !trialNumber(item, "completion_time_s", t.completionTimeS, error) ||
+        !trialNumber(item, "path_length_m", t.pathLengthM, error) ||
+        !trialNumber(item, "min_signed_distance_m", t.minSignedDistanceM, error) ||
+        !trialNumber(item, "violation_time_s", t.violationTimeS, error) ||
+        !trialNumber(item, "min_signed_distance_inflated_m", t.minSignedDistanceInflatedM, error) ||
+        !trialNumber(item, "violation_time_inflated_s", t.violationTimeInflatedS, error) ||
+        !trialNumber(item, "deadlock_start_s", t.deadlockStartS, error) ||
+        !trialNumber(item, "final_goal_distance_m", t.finalGoalDistanceM, error) ||
+        !trialNumber(item, "waypoints_reached", waypoints, error) ||
+        !trialNumber(item, "qp_infeasible_steps", qp, error) ||
+        !trialNumber(item, "invalid_input_steps", invalid, error) ||
+        !trialNumber(item, "wall_contacts", walls, error) || !trialNumber(item, "ticks", ticks, error)) {
+        return false;
+    }
+    const Json* seed = member(item, "seed", Json::value_t::number_unsigned, "seed", error);
+    if (seed == nullptr) {
+        return false;
+    }
+    t.seed = seed->get<std::uint64_t>();
+    t.trial = static_cast<int>(trial);
+    t.waypointsReached = static_cast<int>(waypoints);
+    t.qpInfeasibleSteps = static_cast<std::uint32_t>(qp);
+    t.invalidInputSteps = static_cast<std::uint32_t>(invalid);
+    t.wallContacts = static_cast<std::uint32_t>(walls);
+    t.ticks = static_cast<std::uint32_t>(ticks);
     return true;
 }
 
 }  // namespace
 
 bool fromJson(const std::string& text, StudyResult& out, std::string& error) {
-    using T = json::Value::Type;
-    json::Value root;
+    Json root;
     if (!json::parse(text, root, error)) {
         return false;
     }
     out = StudyResult{};
-    const json::Value* v = nullptr;
-    if (!need(v = root.find("scenario"), T::String, "scenario", error)) return false;
-    out.scenario = v->text;
-    if (!need(v = root.find("trials"), T::Number, "trials", error)) return false;
-    out.trials = std::atoi(v->text.c_str());
-    if (!need(v = root.find("seed"), T::Number, "seed", error)) return false;
-    out.seed = std::strtoull(v->text.c_str(), nullptr, 10);
-    if (!need(v = root.find("audio"), T::String, "audio", error)) return false;
-    out.audio = v->text;
-    if (!need(v = root.find("detector"), T::String, "detector", error)) return false;
-    out.detector = v->text;
-    if (!need(v = root.find("has_audio"), T::Bool, "has_audio", error)) return false;
-    out.hasAudio = v->boolean;
-    const json::Value* shard = root.find("shard");
-    if (!need(shard, T::Object, "shard", error)) return false;
-    if (!need(v = shard->find("index"), T::Number, "shard.index", error)) return false;
-    out.shardIndex = std::atoi(v->text.c_str());
-    if (!need(v = shard->find("count"), T::Number, "shard.count", error)) return false;
-    out.shardCount = std::atoi(v->text.c_str());
-    const json::Value* controllers = root.find("controllers");
-    if (!need(controllers, T::Object, "controllers", error)) return false;
-    for (std::size_t member = 0; member < controllers->keys.size(); ++member) {
-        const std::string& name = controllers->keys[member];
-        const json::Value& body = controllers->items[member];
+    if (!root.is_object()) {
+        error = "the document is not a JSON object";
+        return false;
+    }
+    const Json* v = nullptr;
+    if ((v = member(root, "scenario", kString, "scenario", error)) == nullptr) return false;
+    out.scenario = v->get<std::string>();
+    if ((v = member(root, "trials", kNumber, "trials", error)) == nullptr) return false;
+    out.trials = v->get<int>();
+    if ((v = member(root, "seed", Json::value_t::number_unsigned, "seed", error)) == nullptr) return false;
+    out.seed = v->get<std::uint64_t>();
+    if ((v = member(root, "audio", kString, "audio", error)) == nullptr) return false;
+    out.audio = v->get<std::string>();
+    if ((v = member(root, "detector", kString, "detector", error)) == nullptr) return false;
+    out.detector = v->get<std::string>();
+    if ((v = member(root, "has_audio", kBool, "has_audio", error)) == nullptr) return false;
+    out.hasAudio = v->get<bool>();
+    const Json* shard = member(root, "shard", kObject, "shard", error);
+    if (shard == nullptr) return false;
+    if ((v = member(*shard, "index", kNumber, "shard.index", error)) == nullptr) return false;
+    out.shardIndex = v->get<int>();
+    if ((v = member(*shard, "count", kNumber, "shard.count", error)) == nullptr) return false;
+    out.shardCount = v->get<int>();
+    const Json* controllers = member(root, "controllers", kObject, "controllers", error);
+    if (controllers == nullptr) return false;
+    for (const auto& [name, body] : controllers->items()) {
         ControllerResults cr;
         cr.controller = findController(name);
         if (cr.controller < 0) {
             error = "unknown controller '" + name + "'";
             return false;
         }
-        const json::Value* per = body.find("per_trial");
-        if (!need(per, T::Array, "controllers." + name + ".per_trial", error)) return false;
-        for (const auto& item : per->items) {
+        const Json* per = member(body, "per_trial", kArray, "controllers." + name + ".per_trial", error);
+        if (per == nullptr) {
+            return false;
+        }
+        for (const Json& item : *per) {
             TrialMetrics t;
-            auto numField = [&](const char* key, double& dst) {
-                const json::Value* f = item.find(key);
-                if (f == nullptr || (f->type != T::Number && f->type != T::Null)) {
-                    error = std::string("per_trial record without '") + key + "'";
-                    return false;
-                }
-                dst = f->type == T::Null ? std::nan("") : f->number();
-                return true;
-            };
-            auto boolField = [&](const char* key, bool& dst) {
-                const json::Value* f = item.find(key);
-                if (f == nullptr || f->type != T::Bool) {
-                    error = std::string("per_trial record without '") + key + "'";
-                    return false;
-                }
-                dst = f->boolean;
-                return true;
-            };
-            double trial = 0, waypoints = 0, qp = 0, invalid = 0, walls = 0, ticks = 0;
-            if (!numField("trial", trial) || !boolField("success", t.success) || !boolField("deadlock", t.deadlock) ||
-                !numField("completion_time_s", t.completionTimeS) || !numField("path_length_m", t.pathLengthM) ||
-                !numField("min_signed_distance_m", t.minSignedDistanceM) || !numField("violation_time_s", t.violationTimeS) ||
-                !numField("min_signed_distance_inflated_m", t.minSignedDistanceInflatedM) ||
-                !numField("violation_time_inflated_s", t.violationTimeInflatedS) ||
-                !numField("deadlock_start_s", t.deadlockStartS) || !numField("final_goal_distance_m", t.finalGoalDistanceM) ||
-                !numField("waypoints_reached", waypoints) || !numField("qp_infeasible_steps", qp) ||
-                !numField("invalid_input_steps", invalid) || !numField("wall_contacts", walls) || !numField("ticks", ticks)) {
+            if (!item.is_object()) {
+                error = "controllers." + name + ".per_trial holds a record that is not an object";
                 return false;
             }
-            const json::Value* seed = item.find("seed");
-            if (!need(seed, T::Number, "seed", error)) return false;
-            t.seed = std::strtoull(seed->text.c_str(), nullptr, 10);
-            t.trial = static_cast<int>(trial);
-            t.waypointsReached = static_cast<int>(waypoints);
-            t.qpInfeasibleSteps = static_cast<std::uint32_t>(qp);
-            t.invalidInputSteps = static_cast<std::uint32_t>(invalid);
-            t.wallContacts = static_cast<std::uint32_t>(walls);
-            t.ticks = static_cast<std::uint32_t>(ticks);
+            if (!readTrial(item, t, error)) {
+                return false;
+            }
             cr.trials.push_back(t);
         }
         out.controllers.push_back(std::move(cr));
-    }
-    return true;
-}
-
-bool writeFileAtomic(const std::string& path, const std::string& text, std::string& error) {
-    const std::string tmp = path + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (f == nullptr) {
-        error = path + ": cannot create file";
-        return false;
-    }
-    const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    const bool closed = std::fclose(f) == 0;
-    if (!wrote || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        error = path + ": write failed";
-        return false;
     }
     return true;
 }

@@ -2,14 +2,16 @@
 #include "sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "hal_host/atomic_file.hpp"
+#include "sim/command_line.hpp"
 #include "sim/controllers.hpp"
+#include "sim/json.hpp"
+#include "sim/parallel.hpp"
 #include "sim/rng.hpp"
 
 namespace sweep {
@@ -119,32 +121,15 @@ std::vector<ControllerTotals> runSweep(const SweepOptions& options) {
     const auto trials = replay ? options.replaySeeds.size() : static_cast<std::size_t>(options.trials);
     std::vector<sim::TrialMetrics> slots(trials * nc);
     std::vector<std::uint64_t> seeds(trials);
-    std::atomic<std::size_t> next{0};
-    auto worker = [&]() {
-        for (;;) {
-            const std::size_t t = next.fetch_add(1);
-            if (t >= trials) {
-                return;
-            }
-            const std::uint64_t seed = replay ? options.replaySeeds[t] : sim::trialSeed(options.seed, t);
-            seeds[t] = seed;
-            const Field field = makeField(options.field, seed);
-            for (std::size_t c = 0; c < nc; ++c) {
-                const auto& spec = sim::kControllers[static_cast<std::size_t>(options.controllers[c])];
-                slots[t * nc + c] = sim::runTrial(field.scenario, field.scenario.obstacles, spec, field.zAtTick, nullptr);
-            }
+    sim::runIndexed(trials, options.jobs, [&](std::size_t t) {
+        const std::uint64_t seed = replay ? options.replaySeeds[t] : sim::trialSeed(options.seed, t);
+        seeds[t] = seed;
+        const Field field = makeField(options.field, seed);
+        for (std::size_t c = 0; c < nc; ++c) {
+            const auto& spec = sim::kControllers[static_cast<std::size_t>(options.controllers[c])];
+            slots[t * nc + c] = sim::runTrial(field.scenario, field.scenario.obstacles, spec, field.zAtTick, nullptr);
         }
-    };
-    int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
-    jobs = std::clamp(jobs, 1, 64);
-    std::vector<std::thread> pool;
-    for (int j = 1; j < jobs; ++j) {
-        pool.emplace_back(worker);
-    }
-    worker();
-    for (auto& th : pool) {
-        th.join();
-    }
+    });
 
     std::vector<ControllerTotals> totals(nc);
     for (std::size_t c = 0; c < nc; ++c) {
@@ -184,43 +169,38 @@ namespace {
 
 double pct(long n, long d) { return d > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(d) : 0.0; }
 
-bool writeJson(const std::string& path, const SweepOptions& o, const std::vector<ControllerTotals>& totals,
-               std::string& error) {
-    const std::string tmp = path + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
-    if (f == nullptr) {
-        error = path + ": cannot create output file";
-        return false;
+/// The totals as JSON; the two double fields keep the nine significant digits they are
+/// documented with.
+std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals>& totals) {
+    using sim::json::Json;
+    Json doc;
+    doc["trials"] = o.trials;
+    doc["seed"] = o.seed;
+    doc["obstacles"] = Json::array({o.field.minObstacles, o.field.maxObstacles});
+    Json& controllers = doc["controllers"] = Json::array();
+    for (const auto& a : totals) {
+        controllers.push_back(Json{{"name", std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name)},
+                                   {"trials", a.trials},
+                                   {"successes", a.successes},
+                                   {"deadlocks", a.deadlocks},
+                                   {"violating_trials", a.violatingTrials},
+                                   {"violation_time_s", sim::json::rounded(a.violationTimeS, 9)},
+                                   {"min_signed_distance_m", sim::json::rounded(a.minSignedDistanceM, 9)},
+                                   {"worst_seed", a.worstSeed},
+                                   {"inflated_violating_trials", a.inflatedViolatingTrials},
+                                   {"wall_contact_trials", a.wallContactTrials},
+                                   {"infeasible_steps", a.infeasibleSteps},
+                                   {"invalid_input_steps", a.invalidInputSteps}});
     }
-    std::fprintf(f, "{\n  \"trials\": %ld,\n  \"seed\": %llu,\n  \"obstacles\": [%d, %d],\n  \"controllers\": [\n", o.trials,
-                 static_cast<unsigned long long>(o.seed), o.field.minObstacles, o.field.maxObstacles);
-    for (std::size_t i = 0; i < totals.size(); ++i) {
-        const auto& a = totals[i];
-        std::fprintf(f,
-                     "    {\"name\": \"%s\", \"trials\": %ld, \"successes\": %ld, \"deadlocks\": %ld, "
-                     "\"violating_trials\": %ld, \"violation_time_s\": %.9g, \"min_signed_distance_m\": %.9g, "
-                     "\"worst_seed\": %llu, \"inflated_violating_trials\": %ld, \"wall_contact_trials\": %ld, "
-                     "\"infeasible_steps\": %ld, \"invalid_input_steps\": %ld}%s\n",
-                     std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name).c_str(), a.trials,
-                     a.successes, a.deadlocks, a.violatingTrials, a.violationTimeS, a.minSignedDistanceM,
-                     static_cast<unsigned long long>(a.worstSeed), a.inflatedViolatingTrials, a.wallContactTrials,
-                     a.infeasibleSteps, a.invalidInputSteps, i + 1 < totals.size() ? "," : "");
-    }
-    std::fprintf(f, "  ]\n}\n");
-    const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
-    if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        error = path + ": write failed";
-        return false;
-    }
-    return true;
+    return sim::json::text(doc);
 }
 
 }  // namespace
 
 int sweepMain(int argc, char** argv) {
     CLI::App app{"Safety at scale: random walled rooms with 1..16 static obstacles and a switching audio risk; "
-                 "every barrier controller on each field. Exit 1 if any spent time inside a physical radius."};
+                 "every barrier controller on each field. Exit 1 if any spent time inside a physical radius.",
+                 "earshot-sweep"};
     SweepOptions options;
     std::string controllers = "barrier";
     std::string jsonPath;
@@ -238,15 +218,8 @@ int sweepMain(int argc, char** argv) {
                                 "print the field of this trial seed as a scenario TOML (for earshot-sim run --trace) "
                                 "and exit; with --risk switching its schedule is an ideal [audio] timeline");
     app.add_option("--json", jsonPath, "also write the totals as JSON (temp file, then rename)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) {
-            std::fputs(app.help().c_str(), stdout);
-            return 0;
-        }
-        std::fprintf(stderr, "earshot-sweep: %s\n", e.what());
-        return 2;
+    if (const auto exit = sim::parseCommandLine(app, argc, argv)) {
+        return *exit;
     }
     options.field.risk = risk == "off"  ? FieldOptions::Risk::Off
                          : risk == "on" ? FieldOptions::Risk::On
@@ -305,14 +278,11 @@ int sweepMain(int argc, char** argv) {
     }
 
     if (!jsonPath.empty()) {  // fail before the run, not after it
-        const std::string probe = jsonPath + ".tmp";
-        std::FILE* f = std::fopen(probe.c_str(), "w");
-        if (f == nullptr) {
+        const hal::host::AtomicFile probe(jsonPath);
+        if (!probe.ok()) {
             std::fprintf(stderr, "earshot-sweep: %s: cannot create output file\n", jsonPath.c_str());
             return 2;
         }
-        std::fclose(f);
-        std::remove(probe.c_str());
     }
     const std::vector<ControllerTotals> totals = runSweep(options);
     std::printf("sweep: %ld random fields (seed %llu), %d..%d obstacles, walled rooms %.0f-%.0f m, risk %s\n",
@@ -333,7 +303,7 @@ int sweepMain(int argc, char** argv) {
     }
     if (!jsonPath.empty()) {
         std::string error;
-        if (!writeJson(jsonPath, options, totals, error)) {
+        if (!hal::host::writeFileAtomic(jsonPath, totalsJson(options, totals), error)) {
             std::fprintf(stderr, "earshot-sweep: %s\n", error.c_str());
             return 2;
         }

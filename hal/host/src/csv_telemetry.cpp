@@ -6,8 +6,7 @@
 namespace hal::host {
 
 CsvTelemetry::CsvTelemetry(const std::string& path, int barrierCount)
-    : path_(path), tmpPath_(path + ".tmp"), barrierCount_(barrierCount < 0 ? 0 : barrierCount) {
-    file_ = std::fopen(tmpPath_.c_str(), "w");
+    : out_(path), file_(out_.stream()), barrierCount_(barrierCount < 0 ? 0 : barrierCount) {
     if (file_ == nullptr) {
         return;
     }
@@ -16,13 +15,6 @@ CsvTelemetry::CsvTelemetry(const std::string& path, int barrierCount)
         std::fprintf(file_, ",h1_%d,h2_%d,lg_a_%d,lg_omega_%d,rhs_%d", i, i, i, i, i);
     }
     std::fputc('\n', file_);
-}
-
-CsvTelemetry::~CsvTelemetry() {
-    if (file_ != nullptr) {
-        std::fclose(file_);
-        std::remove(tmpPath_.c_str());
-    }
 }
 
 Status CsvTelemetry::publish(const TelemetryRecord& r) {
@@ -58,13 +50,12 @@ bool CsvTelemetry::finish() {
     if (file_ == nullptr) {
         return false;
     }
-    const bool closedOk = std::fclose(file_) == 0;
     file_ = nullptr;
-    if (failed_ || !closedOk || std::rename(tmpPath_.c_str(), path_.c_str()) != 0) {
-        std::remove(tmpPath_.c_str());
+    if (failed_) {
+        out_.discard();
         return false;
     }
-    return true;
+    return out_.commit();
 }
 
 }  // namespace hal::host

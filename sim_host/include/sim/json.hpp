@@ -1,28 +1,27 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// A small JSON reader for the simulator's own summaries (earshot-sim merge). Numbers keep their
-// source text so that integers up to 2^64 and %.17g doubles round-trip exactly.
-#include <memory>
+// JSON on the host (nlohmann-json): documents keep their members in insertion order, so what is
+// written reads in the order it was built and what is read keeps the order of the file.
 #include <string>
-#include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace sim::json {
 
-struct Value {
-    enum class Type { Null, Bool, Number, String, Array, Object } type = Type::Null;
-    bool boolean = false;
-    std::string text;  ///< number source text, or the decoded string
-    std::vector<Value> items;         ///< array elements, or object member values
-    std::vector<std::string> keys;    ///< object member keys (keys[i] names items[i])
+using Json = nlohmann::ordered_json;
 
-    [[nodiscard]] const Value* find(const std::string& key) const;
-    [[nodiscard]] double number() const;
-};
+/// Parses a whole document. False with "line L, column C: what" in error.
+[[nodiscard]] bool parse(const std::string& text, Json& out, std::string& error);
 
-/// Parses a whole document. False with "line N: what" in error.
-[[nodiscard]] bool parse(const std::string& text, Value& out, std::string& error);
+/// The text of a document as the tools write it: two-space indent, a newline at the end.
+/// Doubles print with the fewest digits that read back to the same value; NaN and inf as null.
+[[nodiscard]] std::string text(const Json& document);
 
-/// JSON string literal with escapes.
-[[nodiscard]] std::string quote(const std::string& s);
+/// A finite double as a number, anything else as null.
+[[nodiscard]] Json number(double v);
+
+/// v rounded to `digits` significant decimal digits, for fields whose documented precision is
+/// below a double's (the value printf("%.*g") would print).
+[[nodiscard]] double rounded(double v, int digits);
 
 }  // namespace sim::json

@@ -45,7 +45,4 @@ struct ControllerSummary {
 /// Reads a summary written by toJson. False with "what" in error.
 [[nodiscard]] bool fromJson(const std::string& text, StudyResult& out, std::string& error);
 
-/// Writes text to path atomically (temp file + rename). False with a one-line error.
-[[nodiscard]] bool writeFileAtomic(const std::string& path, const std::string& text, std::string& error);
-
 }  // namespace sim

@@ -22,8 +22,10 @@ target_include_directories(earshot_hal_api INTERFACE ${EARSHOT_SOURCE_DIR}/hal/i
 target_link_libraries(earshot_hal_api INTERFACE earshot_core)
 add_subdirectory(${EARSHOT_SOURCE_DIR}/firmware/app app)
 
-add_executable(pil-render-audio render_audio.cpp ${EARSHOT_SOURCE_DIR}/sim_host/src/jackhammer_synth.cpp)
-target_include_directories(pil-render-audio PRIVATE ${EARSHOT_SOURCE_DIR}/sim_host/include)
+add_executable(pil-render-audio render_audio.cpp ${EARSHOT_SOURCE_DIR}/sim_host/src/jackhammer_synth.cpp
+               ${EARSHOT_SOURCE_DIR}/hal/host/src/atomic_file.cpp)
+target_include_directories(pil-render-audio PRIVATE ${EARSHOT_SOURCE_DIR}/sim_host/include
+                           ${EARSHOT_SOURCE_DIR}/hal/host/include)
 target_link_libraries(pil-render-audio PRIVATE earshot_warnings)
 
 set(gen ${EARSHOT_PIL_GEN_DIR})

@@ -6,11 +6,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "hal_host/atomic_file.hpp"
 #include "sim/jackhammer_synth.hpp"
 
 namespace {
@@ -82,21 +82,22 @@ int main(int argc, char** argv) {
         die("need --out, a positive --duration and --rate");
     }
     const std::vector<std::int16_t> pcm = sim::renderJackhammer(spec);
-    const std::string tmp = outPath + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (f == nullptr) {
-        die(tmp + ": cannot open for writing: " + std::strerror(errno));
+    hal::host::AtomicFile file(outPath);
+    if (!file.ok()) {
+        die(file.error());
     }
     bool ok = true;
     for (const std::int16_t s : pcm) {  // little-endian whatever the host
         const unsigned char bytes[2] = {static_cast<unsigned char>(static_cast<std::uint16_t>(s) & 0xffu),
                                         static_cast<unsigned char>(static_cast<std::uint16_t>(s) >> 8)};
-        ok = ok && std::fwrite(bytes, 1, 2, f) == 2;
+        ok = ok && std::fwrite(bytes, 1, 2, file.stream()) == 2;
     }
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok || std::rename(tmp.c_str(), outPath.c_str()) != 0) {
-        std::remove(tmp.c_str());
+    if (!ok) {
+        file.discard();  // die() exits without running destructors
         die(outPath + ": write failed");
+    }
+    if (!file.commit()) {
+        die(file.error());
     }
     return 0;
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "hal/telemetry.hpp"
+#include "hal_host/atomic_file.hpp"
 
 namespace hal::host {
 
@@ -15,7 +16,6 @@ class CsvTelemetry final : public Telemetry {
 public:
     /// Opens PATH.tmp; ok() tells whether that worked. barrierCount fixes the column set.
     CsvTelemetry(const std::string& path, int barrierCount);
-    ~CsvTelemetry();
 
     [[nodiscard]] bool ok() const { return file_ != nullptr; }
     [[nodiscard]] Status publish(const TelemetryRecord& record) override;
@@ -23,9 +23,8 @@ public:
     [[nodiscard]] bool finish();
 
 private:
-    std::string path_;
-    std::string tmpPath_;
-    std::FILE* file_ = nullptr;
+    AtomicFile out_;
+    std::FILE* file_ = nullptr;  ///< out_'s stream while open
     int barrierCount_ = 0;
     bool failed_ = false;
 };
