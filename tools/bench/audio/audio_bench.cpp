@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: MIT
 // Detector benchmark: host time per second of audio for each detector, fed in 10 ms frames (one
-// control tick) as the firmware would. Target (issue 3): <= 0.2 ms per second of 16 kHz audio.
+// control tick) as the firmware would. Target: <= 0.2 ms per second of 16 kHz audio.
 // Prints figures; never fails on timing.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "detector_timing.hpp"
 #include "earshot/audio/detector.hpp"
 
 namespace audio = earshot::audio;
@@ -35,41 +35,6 @@ std::vector<float> makeSignal(int rate, double seconds) {
     return x;
 }
 
-struct Result {
-    double nsPerAudioSecond = 0;     // median pass
-    double minNsPerAudioSecond = 0;  // fastest pass (least disturbed by other load)
-    double onFraction = 0;
-};
-
-template <class Detector, class Config>
-Result measure(const Config& cfg, const std::vector<float>& x, int rate, int passes, int frame) {
-    std::vector<double> perPass;
-    std::uint64_t on = 0, hops = 0;
-    for (int p = 0; p < passes; ++p) {
-        Detector det(cfg);
-        on = 0;
-        hops = 0;
-        auto sink = [&](const audio::HopReport& r) {
-            on += r.state;
-            ++hops;
-        };
-        const auto t0 = std::chrono::steady_clock::now();
-        for (std::size_t i = 0; i < x.size(); i += std::size_t(frame)) {
-            const int n = int(std::min<std::size_t>(std::size_t(frame), x.size() - i));
-            det.process(x.data() + i, n, sink);
-        }
-        const auto t1 = std::chrono::steady_clock::now();
-        perPass.push_back(double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
-    }
-    std::sort(perPass.begin(), perPass.end());
-    const double audioSeconds = double(x.size()) / rate;
-    Result r;
-    r.nsPerAudioSecond = perPass[perPass.size() / 2] / audioSeconds;
-    r.minNsPerAudioSecond = perPass.front() / audioSeconds;
-    r.onFraction = hops > 0 ? double(on) / double(hops) : 0.0;
-    return r;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,25 +50,26 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     const int core = bench::pinToCore();
+    const bench::TscTimer timer = bench::calibrateTsc();
     std::printf("audio_bench: %s, pinned to core %d, %.0f s of audio per pass, %d passes (median and min), %d ms frames\n",
                 bench::machineDescription().c_str(), core, seconds, passes, frameMs);
     std::printf("%-8s %-8s %16s %16s %14s %12s\n", "rate_hz", "detector", "us_per_audio_s", "min_us_per_s",
                 "x_real_time", "on_frac");
     for (int rate : rates) {
         const auto x = makeSignal(rate, seconds);
-        const int frame = rate * frameMs / 1000;
+        const auto frame = static_cast<std::size_t>(rate * frameMs / 1000);
         audio::DetectorConfig pc;
         pc.sampleRateHz = rate;
         audio::RobustConfig rc;
         rc.sampleRateHz = rate;
         audio::EnergyConfig ec;
         ec.sampleRateHz = rate;
-        const Result rp = measure<audio::PaperDetector>(pc, x, rate, passes, frame);
-        const Result rr = measure<audio::RobustDetector>(rc, x, rate, passes, frame);
-        const Result re = measure<audio::EnergyDetector>(ec, x, rate, passes, frame);
+        const auto rp = bench::timeDetectorPasses<audio::PaperDetector>(pc, x, rate, passes, frame, timer);
+        const auto rr = bench::timeDetectorPasses<audio::RobustDetector>(rc, x, rate, passes, frame, timer);
+        const auto re = bench::timeDetectorPasses<audio::EnergyDetector>(ec, x, rate, passes, frame, timer);
         const struct {
             const char* name;
-            Result r;
+            bench::DetectorPasses r;
         } rows[] = {{"paper", rp}, {"robust", rr}, {"energy", re}};
         for (const auto& row : rows) {
             std::printf("%-8d %-8s %16.1f %16.1f %14.0f %12.3f\n", rate, row.name, row.r.nsPerAudioSecond / 1000.0,

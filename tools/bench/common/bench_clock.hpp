@@ -53,6 +53,27 @@ inline double timerOverheadTicks() {
     return v[v.size() / 2];
 }
 
+/// A calibrated TSC: converts a timed region's ticks to nanoseconds, the empty region's cost
+/// taken out.
+struct TscTimer {
+    double ticksPerNs = 1.0;
+    double overheadTicks = 0.0;
+
+    [[nodiscard]] double ns(std::uint64_t t0, std::uint64_t t1) const {
+        return std::max(0.0, (double(t1 - t0) - overheadTicks) / ticksPerNs);
+    }
+    /// A long region (many calls), with no overhead to take out.
+    [[nodiscard]] double spanNs(std::uint64_t t0, std::uint64_t t1) const { return double(t1 - t0) / ticksPerNs; }
+};
+
+/// Measures ticksPerNs, then timerOverheadTicks.
+inline TscTimer calibrateTsc() {
+    TscTimer timer;
+    timer.ticksPerNs = ticksPerNs();
+    timer.overheadTicks = timerOverheadTicks();
+    return timer;
+}
+
 /// Pins the calling thread to one core (the last one, away from most interrupts).
 inline int pinToCore() {
     const int n = int(std::thread::hardware_concurrency());

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // One measurement of qp::solve over distinct instances, as qp_bench and loop_bench both take it.
-#include <algorithm>
 #include <vector>
 
 #include "bench_clock.hpp"
@@ -18,8 +17,8 @@ struct QpSweep {
 /// A warm-up pass (caches, the branch predictor on the code, not on one instance), `passes`
 /// passes with each solve timed alone (the timer overhead subtracted), then one untimed sweep.
 /// `sink` keeps the solves from being optimised away.
-inline QpSweep timeQpSolves(const std::vector<earshot::qp::Problem>& problems, int passes, double overheadTicks,
-                            double ticksPerNs, volatile float& sink) {
+inline QpSweep timeQpSolves(const std::vector<earshot::qp::Problem>& problems, int passes, const TscTimer& timer,
+                            volatile float& sink) {
     namespace qp = earshot::qp;
     QpSweep out;
     for (const auto& p : problems) sink = sink + qp::solve(p).u.x();
@@ -31,13 +30,13 @@ inline QpSweep timeQpSolves(const std::vector<earshot::qp::Problem>& problems, i
             const auto t1 = ticksEnd();
             sink = sink + r.u.x();
             out.optimal += r.status == qp::Status::Optimal ? 1 : 0;
-            out.ns.push_back(std::max(0.0, (double(t1 - t0) - overheadTicks) / ticksPerNs));
+            out.ns.push_back(timer.ns(t0, t1));
         }
     }
     const auto b0 = ticksBegin();
     for (const auto& p : problems) sink = sink + qp::solve(p).u.y();
     const auto b1 = ticksEnd();
-    out.untimedNs = double(b1 - b0) / ticksPerNs;
+    out.untimedNs = timer.spanNs(b0, b1);
     return out;
 }
 

@@ -1,26 +1,19 @@
 # SPDX-License-Identifier: MIT
-# Loop-latency benchmark (issue 6): the control step over inputs recorded from simulator runs,
+# Loop-latency benchmark: the control step over inputs recorded from simulator runs,
 # the QP alone, the detectors, CPU share and simulator throughput. Prints figures; never fails
 # on timing (exit 1 only if the replay does not reproduce the recorded commands bit for bit).
 if(NOT TARGET earshot_sim OR NOT TARGET earshot_app OR NOT TARGET earshot_hal_host)
   message(STATUS "tools/bench/loop: earshot_sim/earshot_app/earshot_hal_host missing, loop_bench not built")
   return()
 endif()
-find_package(CLI11 REQUIRED)
-add_executable(loop_bench loop_bench.cpp)
-target_include_directories(loop_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../common)
-target_link_libraries(loop_bench PRIVATE earshot_sim earshot_app earshot_hal_host earshot_core CLI11::CLI11
-                      earshot_warnings)
-target_compile_options(loop_bench PRIVATE -Wno-double-promotion)
-target_compile_definitions(loop_bench PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
-# Smoke run so the benchmark cannot rot: tiny sizes, checks the recorded-input replay and the
-# JSON output, never the timing.
-add_test(NAME bench_loop_smoke
-         COMMAND loop_bench --ticks 2000 --warmup 100 --field-episodes 2 --paper-trials 1 --qp-instances 100
-                 --qp-passes 1 --audio-passes 1 --audio-seconds 2 --sim-trials 1 --min-repeats 1 --cold-ticks 10
-                 --evict-kib 64 --json ${CMAKE_CURRENT_BINARY_DIR}/loop_smoke.json)
-set_tests_properties(bench_loop_smoke PROPERTIES LABELS "bench" TIMEOUT 120)
-set_tests_properties(bench_loop_smoke PROPERTIES FIXTURES_SETUP loop_smoke_json)
+# The smoke run uses tiny sizes: it checks the recorded-input replay and the JSON output, never
+# the timing.
+earshot_add_bench(loop_bench SOURCES loop_bench.cpp
+                  LIBS earshot_sim earshot_app earshot_hal_host earshot_core CLI11::CLI11 nlohmann_json::nlohmann_json
+                  SMOKE bench_loop_smoke --ticks 2000 --warmup 100 --field-episodes 2 --paper-trials 1
+                        --qp-instances 100 --qp-passes 1 --audio-passes 1 --audio-seconds 2 --sim-trials 1
+                        --min-repeats 1 --cold-ticks 10 --evict-kib 64 --json ${CMAKE_CURRENT_BINARY_DIR}/loop_smoke.json)
+set_tests_properties(bench_loop_smoke PROPERTIES TIMEOUT 120 FIXTURES_SETUP loop_smoke_json)
 # The JSON the smoke run wrote parses and holds every m with a bit-exact replay.
 find_program(EARSHOT_BENCH_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(EARSHOT_BENCH_PYTHON3)

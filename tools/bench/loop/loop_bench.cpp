@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Loop-latency benchmark (issue 6). Records realistic control-step inputs from closed-loop
+// Loop-latency benchmark. Records realistic control-step inputs from closed-loop
 // simulator episodes (the firmware ControlLoop driving the exact-flow SimulatedPlant, as
 // sim::runTrial composes them), then replays them round-robin through SafetyFilter::step and
 // times every tick with a serialised TSC, pinned to one core. Also: the QP alone over distinct
@@ -23,15 +23,18 @@
 #include <vector>
 
 #include "bench_clock.hpp"
-#include "qp_instances.hpp"
-#include "qp_timing.hpp"
+#include "bench_json.hpp"
+#include "detector_timing.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/audio/detector.hpp"
 #include "earshot/qp/qp2.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "hal_host/atomic_file.hpp"
 #include "hal_host/clocks.hpp"
 #include "hal_host/simulated_plant.hpp"
 #include "obstacle_field.hpp"
+#include "qp_instances.hpp"
+#include "qp_timing.hpp"
 #include "sim/monte_carlo.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/scenario.hpp"
@@ -209,15 +212,6 @@ std::size_t replayMismatches(const Corpus& corpus, const safety::FilterParams& p
 // ---------------------------------------------------------------------------------------------
 // Timing
 
-struct TimingContext {
-    double ticksPerNs = 1.0;
-    double overheadTicks = 0.0;
-};
-
-double toNs(const TimingContext& tc, std::uint64_t t0, std::uint64_t t1) {
-    return std::max(0.0, (static_cast<double>(t1 - t0) - tc.overheadTicks) / tc.ticksPerNs);
-}
-
 struct StepRow {
     int m = 0;
     std::size_t distinct = 0;
@@ -238,7 +232,7 @@ struct StepRow {
 /// (hot) input struct outside the timed region, as ControlLoop fills inputs_, then times one
 /// SafetyFilter::step(in, out).
 bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks, long warmup,
-                         const TimingContext& tc, volatile float& sink) {
+                         const bench::TscTimer& tc, volatile float& sink) {
     safety::SafetyFilter filter(params);
     safety::FilterInputs in;
     safety::FilterOutputs out;
@@ -258,7 +252,7 @@ bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& param
         filter.step(in, out);
         const auto t1 = bench::ticksEnd();
         sink = sink + out.u.x();
-        samples[static_cast<std::size_t>(i)] = toNs(tc, t0, t1);
+        samples[static_cast<std::size_t>(i)] = tc.ns(t0, t1);
     }
     return bench::summarise(samples);
 }
@@ -269,7 +263,7 @@ bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& param
 /// time, so the per-input minimum is the cost of that input; its distribution shows which tail
 /// is the algorithm's and which is the machine's.
 bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterParams& params, int repeats,
-                                   bool flushSubnormals, const TimingContext& tc, volatile float& sink) {
+                                   bool flushSubnormals, const bench::TscTimer& tc, volatile float& sink) {
     // What-if only: FTZ|DAZ changes results for subnormal operands (the firmware does not set it).
     const unsigned savedCsr = _mm_getcsr();
     if (flushSubnormals) _mm_setcsr(savedCsr | 0x8040u);
@@ -284,7 +278,7 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
             filter.step(in, out);
             const auto t1 = bench::ticksEnd();
             sink = sink + out.u.x();
-            best[j] = std::min(best[j], toNs(tc, t0, t1));
+            best[j] = std::min(best[j], tc.ns(t0, t1));
         }
     }
     _mm_setcsr(savedCsr);
@@ -296,7 +290,7 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
 /// one byte per cache line), so the filter's code and data come from L3 or memory, then copies
 /// the next input (the loop has just written it, so it is hot) and times the step.
 bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks,
-                             std::size_t evictBytes, const TimingContext& tc, volatile float& sink) {
+                             std::size_t evictBytes, const bench::TscTimer& tc, volatile float& sink) {
     safety::SafetyFilter filter(params);
     safety::FilterInputs in;
     safety::FilterOutputs out;
@@ -313,7 +307,7 @@ bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& p
         filter.step(in, out);
         const auto t1 = bench::ticksEnd();
         sink = sink + out.u.x();
-        samples[static_cast<std::size_t>(i)] = toNs(tc, t0, t1);
+        samples[static_cast<std::size_t>(i)] = tc.ns(t0, t1);
     }
     sink = sink + static_cast<float>(evict[64]);
     return bench::summarise(samples);
@@ -340,9 +334,9 @@ struct QpRow {
     int optimal = 0;
 };
 
-QpRow timeQp(int m, int instances, int passes, const TimingContext& tc, volatile float& sink) {
+QpRow timeQp(int m, int instances, int passes, const bench::TscTimer& tc, volatile float& sink) {
     const auto problems = bench::makeQpInstances(m, instances, 0xBE7C4000u + static_cast<unsigned>(m));
-    bench::QpSweep sweep = bench::timeQpSolves(problems, passes, tc.overheadTicks, tc.ticksPerNs, sink);
+    bench::QpSweep sweep = bench::timeQpSolves(problems, passes, tc, sink);
     QpRow row;
     row.m = m;
     row.optimal = sweep.optimal;
@@ -362,17 +356,12 @@ struct AudioRow {
 
 template <class Detector, class Config>
 AudioRow timeDetector(const char* name, const Config& cfg, const std::vector<std::int16_t>& x, int rate, int passes,
-                      const TimingContext& tc) {
+                      const bench::TscTimer& tc) {
     AudioRow row;
     row.name = name;
-    std::uint64_t on = 0;
-    std::uint64_t hops = 0;
-    auto sink = [&](const audio::HopReport& r) {
-        on += r.state;
-        ++hops;
-    };
     {
         // Per hop: each timed call hands over exactly one hop of samples, so it completes one hop.
+        auto sink = [](const audio::HopReport&) {};
         Detector det(cfg);
         const std::size_t hop = static_cast<std::size_t>(det.hopSamples());
         row.hopSamples = det.hopSamples();
@@ -384,27 +373,15 @@ AudioRow timeDetector(const char* name, const Config& cfg, const std::vector<std
             const auto t0 = bench::ticksBegin();
             det.process(x.data() + i, static_cast<int>(hop), sink);
             const auto t1 = bench::ticksEnd();
-            samples.push_back(toNs(tc, t0, t1));
+            samples.push_back(tc.ns(t0, t1));
         }
         row.hopNs = bench::summarise(samples);
     }
-    std::vector<double> perPass;
-    constexpr std::size_t kChunk = 256;
-    for (int p = 0; p < passes; ++p) {
-        Detector det(cfg);
-        on = 0;
-        hops = 0;
-        const auto t0 = bench::ticksBegin();
-        for (std::size_t i = 0; i < x.size(); i += kChunk) {
-            det.process(x.data() + i, static_cast<int>(std::min(kChunk, x.size() - i)), sink);
-        }
-        const auto t1 = bench::ticksEnd();
-        perPass.push_back(static_cast<double>(t1 - t0) / tc.ticksPerNs);
-    }
-    std::sort(perPass.begin(), perPass.end());
-    row.nsPerAudioSecond = perPass[perPass.size() / 2] / (static_cast<double>(x.size()) / rate);
-    row.minNsPerAudioSecond = perPass.front() / (static_cast<double>(x.size()) / rate);
-    row.onFraction = hops > 0 ? static_cast<double>(on) / static_cast<double>(hops) : 0.0;
+    constexpr std::size_t kChunk = 256;  // AudioRisk's read size
+    const bench::DetectorPasses passesOut = bench::timeDetectorPasses<Detector>(cfg, x, rate, passes, kChunk, tc);
+    row.nsPerAudioSecond = passesOut.nsPerAudioSecond;
+    row.minNsPerAudioSecond = passesOut.minNsPerAudioSecond;
+    row.onFraction = passesOut.onFraction;
     return row;
 }
 
@@ -491,39 +468,6 @@ std::string buildFlags() {
     return std::string("g++ ") + __VERSION__ + ", " + opt + nd + san;
 }
 
-std::string jsonEscape(const std::string& s) {
-    std::string o;
-    for (char ch : s) {
-        if (ch == '"' || ch == '\\') o += '\\';
-        if (static_cast<unsigned char>(ch) >= 0x20) o += ch;
-    }
-    return o;
-}
-
-void jsonSummary(std::ostream& o, const bench::Summary& s) {
-    o << "{\"count\": " << s.count << ", \"min_ns\": " << s.min << ", \"median_ns\": " << s.median
-      << ", \"p99_ns\": " << s.p99 << ", \"p999_ns\": " << s.p999 << ", \"max_ns\": " << s.max
-      << ", \"mean_ns\": " << s.mean << "}";
-}
-
-bool writeAtomically(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.close();
-        if (!out) {
-            std::remove(tmp.c_str());
-            return false;
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        return false;
-    }
-    return true;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -568,9 +512,7 @@ int main(int argc, char** argv) {
 
     const std::string loadBefore = loadAverage();
     const int core = bench::pinToCore();
-    TimingContext tc;
-    tc.ticksPerNs = bench::ticksPerNs();
-    tc.overheadTicks = bench::timerOverheadTicks();
+    const bench::TscTimer tc = bench::calibrateTsc();
 
     // Scenarios and the paper-s2 audio risk (rendered and run through the robust detector by
     // the simulator's own code): the z every recorded episode sees, and the audio benchmarked.
@@ -800,65 +742,79 @@ int main(int argc, char** argv) {
                       simTrials * controllers / simSeconds, static_cast<double>(simTicks) / simSeconds);
         md << buf;
     }
-    md << "\nTargets (issue 6): m=2 median <= 300 ns and p99.9 <= 2000 ns; m=16 median <= 2000 ns; growth at "
+    md << "\nTargets: m=2 median <= 300 ns and p99.9 <= 2000 ns; m=16 median <= 2000 ns; growth at "
           "most linear.\n";
     if (!replayOk) md << "\nERROR: the replay did not reproduce the recorded commands bit for bit.\n";
     std::fputs(md.str().c_str(), stdout);
     std::fprintf(stderr, "loop_bench: recording + step timing took %.1f s\n", recordAndStepS);
 
     if (!jsonPath.empty()) {
-        std::ostringstream js;
-        js.precision(10);
-        js << "{\n  \"benchmark\": \"loop\",\n  \"machine\": \"" << jsonEscape(bench::machineDescription())
-           << "\",\n  \"kernel\": \"" << jsonEscape(kernel()) << "\",\n  \"build\": \"" << jsonEscape(buildFlags())
-           << "\",\n  \"core\": " << core << ",\n  \"tsc_ghz\": " << tc.ticksPerNs << ",\n  \"timer_overhead_ticks\": "
-           << tc.overheadTicks << ",\n  \"load_before\": \"" << loadBefore << "\",\n  \"load_after\": \"" << loadAfter
-           << "\",\n  \"ticks\": " << ticks << ",\n  \"warmup\": " << warmup << ",\n  \"step\": [";
+        using bench::Json;
+        using bench::summaryJson;
+        Json js;
+        js["benchmark"] = "loop";
+        js["machine"] = bench::machineDescription();
+        js["kernel"] = kernel();
+        js["build"] = buildFlags();
+        js["core"] = core;
+        js["tsc_ghz"] = tc.ticksPerNs;
+        js["timer_overhead_ticks"] = tc.overheadTicks;
+        js["load_before"] = loadBefore;
+        js["load_after"] = loadAfter;
+        js["ticks"] = ticks;
+        js["warmup"] = warmup;
+        Json& step = js["step"] = Json::array();
         for (std::size_t i = 0; i < stepRows.size(); ++i) {
             const auto& r = stepRows[i];
-            js << (i ? ",\n    " : "\n    ") << "{\"m\": " << r.m << ", \"distinct_inputs\": " << r.distinct
-               << ", \"episodes\": " << r.episodes << ", \"goals_reached\": " << r.goalsReached
-               << ", \"active_ticks\": " << r.activeTicks << ", \"infeasible_ticks\": " << r.infeasibleTicks
-               << ", \"replay_mismatches\": " << r.mismatches << ", \"sources\": \"" << jsonEscape(r.sources)
-               << "\", \"ns\": ";
-            jsonSummary(js, r.ns);
-            js << ", \"per_input_min_ns\": ";
-            jsonSummary(js, r.intrinsic);
-            js << ", \"per_input_min_ftz_daz_ns\": ";
-            jsonSummary(js, r.intrinsicFtz);
-            js << ", \"cold_ns\": ";
-            jsonSummary(js, r.cold);
-            js << ", \"subnormal_inputs\": " << r.subnormal << ", \"cpu_share_median\": " << shareMedian[i] << ", \"cpu_share_p999\": " << shareTail[i] << "}";
+            step.push_back({{"m", r.m},
+                            {"distinct_inputs", r.distinct},
+                            {"episodes", r.episodes},
+                            {"goals_reached", r.goalsReached},
+                            {"active_ticks", r.activeTicks},
+                            {"infeasible_ticks", r.infeasibleTicks},
+                            {"replay_mismatches", r.mismatches},
+                            {"sources", r.sources},
+                            {"ns", summaryJson(r.ns)},
+                            {"per_input_min_ns", summaryJson(r.intrinsic)},
+                            {"per_input_min_ftz_daz_ns", summaryJson(r.intrinsicFtz)},
+                            {"cold_ns", summaryJson(r.cold)},
+                            {"subnormal_inputs", r.subnormal},
+                            {"cpu_share_median", shareMedian[i]},
+                            {"cpu_share_p999", shareTail[i]}});
         }
-        js << "\n  ],\n  \"step_fit\": {\"a_ns\": " << fit.a << ", \"b_ns_per_obstacle\": " << fit.b
-           << ", \"r2\": " << fit.r2 << ", \"quad_a\": " << fit.a2 << ", \"quad_b\": " << fit.b2
-           << ", \"quad_c\": " << fit.c2 << "},\n  \"step_fit_per_input_min\": {\"a_ns\": " << fitIntrinsic.a
-           << ", \"b_ns_per_obstacle\": " << fitIntrinsic.b << ", \"r2\": " << fitIntrinsic.r2
-           << ", \"quad_a\": " << fitIntrinsic.a2 << ", \"quad_b\": " << fitIntrinsic.b2
-           << ", \"quad_c\": " << fitIntrinsic.c2 << "},\n  \"qp\": [";
-        for (std::size_t i = 0; i < qpRows.size(); ++i) {
-            const auto& r = qpRows[i];
-            js << (i ? ",\n    " : "\n    ") << "{\"m\": " << r.m << ", \"instances\": " << qpInstances
-               << ", \"mean_untimed_ns\": " << r.meanUntimedNs << ", \"optimal\": " << r.optimal << ", \"ns\": ";
-            jsonSummary(js, r.ns);
-            js << "}";
+        const auto fitJson = [](const Fit& f) {
+            return Json{{"a_ns", f.a},      {"b_ns_per_obstacle", f.b}, {"r2", f.r2},
+                        {"quad_a", f.a2}, {"quad_b", f.b2},            {"quad_c", f.c2}};
+        };
+        js["step_fit"] = fitJson(fit);
+        js["step_fit_per_input_min"] = fitJson(fitIntrinsic);
+        Json& qpJson = js["qp"] = Json::array();
+        for (const auto& r : qpRows) {
+            qpJson.push_back({{"m", r.m},
+                              {"instances", qpInstances},
+                              {"mean_untimed_ns", r.meanUntimedNs},
+                              {"optimal", r.optimal},
+                              {"ns", summaryJson(r.ns)}});
         }
-        js << "\n  ],\n  \"audio\": {\"sample_rate_hz\": " << rate << ", \"seconds\": "
-           << (haveAudio ? static_cast<double>(clip.size()) / rate : 0.0) << ", \"detectors\": [";
-        for (std::size_t i = 0; i < audioRows.size(); ++i) {
-            const auto& r = audioRows[i];
-            js << (i ? ",\n    " : "\n    ") << "{\"name\": \"" << r.name << "\", \"hop_samples\": " << r.hopSamples
-               << ", \"ns_per_audio_second\": " << r.nsPerAudioSecond
-               << ", \"min_ns_per_audio_second\": " << r.minNsPerAudioSecond << ", \"on_fraction\": " << r.onFraction
-               << ", \"hop_ns\": ";
-            jsonSummary(js, r.hopNs);
-            js << "}";
+        Json detectors = Json::array();
+        for (const auto& r : audioRows) {
+            detectors.push_back({{"name", r.name},
+                                 {"hop_samples", r.hopSamples},
+                                 {"ns_per_audio_second", r.nsPerAudioSecond},
+                                 {"min_ns_per_audio_second", r.minNsPerAudioSecond},
+                                 {"on_fraction", r.onFraction},
+                                 {"hop_ns", summaryJson(r.hopNs)}});
         }
-        js << "]},\n  \"sim\": {\"trials\": " << simTrials << ", \"controllers\": " << controllers
-           << ", \"seconds\": " << simSeconds << ", \"ticks\": " << simTicks << ", \"trials_per_second\": "
-           << (simSeconds > 0 ? simTrials / simSeconds : 0.0) << "}\n}\n";
-        if (!writeAtomically(jsonPath, js.str())) {
-            std::fprintf(stderr, "loop_bench: cannot write %s\n", jsonPath.c_str());
+        js["audio"] = Json{{"sample_rate_hz", rate},
+                           {"seconds", haveAudio ? static_cast<double>(clip.size()) / rate : 0.0},
+                           {"detectors", std::move(detectors)}};
+        js["sim"] = Json{{"trials", simTrials},
+                         {"controllers", controllers},
+                         {"seconds", simSeconds},
+                         {"ticks", simTicks},
+                         {"trials_per_second", simSeconds > 0 ? simTrials / simSeconds : 0.0}};
+        if (!hal::host::writeFileAtomic(jsonPath, bench::jsonText(js), error)) {
+            std::fprintf(stderr, "loop_bench: %s\n", error.c_str());
             return 2;
         }
     }

@@ -7,20 +7,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <random>
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "bench_json.hpp"
+#include "earshot/qp/qp2.hpp"
+#include "hal_host/atomic_file.hpp"
 #include "qp_instances.hpp"
 #include "qp_timing.hpp"
-#include "earshot/qp/qp2.hpp"
 
 using earshot::Vec2f;
 namespace qp = earshot::qp;
 
 namespace {
-
 
 struct Row {
     int m;
@@ -51,8 +51,7 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     const int core = bench::pinToCore();
-    const double tpn = bench::ticksPerNs();
-    const double overhead = bench::timerOverheadTicks();
+    const bench::TscTimer timer = bench::calibrateTsc();
     volatile float sink = 0.0f;
 
     struct Series {
@@ -71,7 +70,7 @@ int main(int argc, char** argv) {
     }
     for (int rep = 0; rep < repeats; ++rep) {
         for (auto& ser : series) {
-            bench::QpSweep sweep = bench::timeQpSolves(ser.problems, passes, overhead, tpn, sink);
+            bench::QpSweep sweep = bench::timeQpSolves(ser.problems, passes, timer, sink);
             ser.optimal += sweep.optimal;
             ser.batchNs += sweep.untimedNs;
             ser.samples.insert(ser.samples.end(), sweep.ns.begin(), sweep.ns.end());
@@ -97,7 +96,7 @@ int main(int argc, char** argv) {
     };
     std::printf("# QP solve latency (earshot::qp::solve, float)\n\n");
     std::printf("Machine: %s; pinned to core %d; TSC %.3f GHz; timer overhead %.0f ticks subtracted.\n",
-                bench::machineDescription().c_str(), core, tpn, overhead);
+                bench::machineDescription().c_str(), core, timer.ticksPerNs, timer.overheadTicks);
     std::printf("Instances: %d distinct per m (qp-notes.md generator), %d timed passes each, %d repeats interleaved "
                 "over m.\n\n",
                 instances, passes, repeats);
@@ -110,22 +109,25 @@ int main(int argc, char** argv) {
                     r.repeatMin, r.repeatMax, r.batchMeanNs, r.optimal, r.ns.count, daqpMedianNs(r.m));
     }
     if (!jsonPath.empty()) {
-        const std::string tmp = jsonPath + ".tmp";
-        std::ofstream out(tmp);
-        out << "{\"benchmark\": \"qp\", \"machine\": \"" << bench::machineDescription() << "\", \"instances\": "
-            << instances << ", \"passes\": " << passes << ", \"repeats\": " << repeats << ", \"results\": [";
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-            const Row& r = rows[i];
-            out << (i ? ", " : "") << "{\"m\": " << r.m << ", \"median_ns\": " << r.ns.median
-                << ", \"p99_ns\": " << r.ns.p99 << ", \"max_ns\": " << r.ns.max
-                << ", \"repeat_median_min_ns\": " << r.repeatMin << ", \"repeat_median_max_ns\": " << r.repeatMax
-                << ", \"mean_ns\": " << r.batchMeanNs << "}";
+        bench::Json doc;
+        doc["benchmark"] = "qp";
+        doc["machine"] = bench::machineDescription();
+        doc["instances"] = instances;
+        doc["passes"] = passes;
+        doc["repeats"] = repeats;
+        bench::Json& results = doc["results"] = bench::Json::array();
+        for (const Row& r : rows) {
+            results.push_back({{"m", r.m},
+                               {"median_ns", r.ns.median},
+                               {"p99_ns", r.ns.p99},
+                               {"max_ns", r.ns.max},
+                               {"repeat_median_min_ns", r.repeatMin},
+                               {"repeat_median_max_ns", r.repeatMax},
+                               {"mean_ns", r.batchMeanNs}});
         }
-        out << "]}\n";
-        out.close();
-        if (!out || std::rename(tmp.c_str(), jsonPath.c_str()) != 0) {
-            std::fprintf(stderr, "qp_bench: cannot write %s\n", jsonPath.c_str());
-            std::remove(tmp.c_str());
+        std::string error;
+        if (!hal::host::writeFileAtomic(jsonPath, bench::jsonText(doc), error)) {
+            std::fprintf(stderr, "qp_bench: %s\n", error.c_str());
             return 1;
         }
     }

@@ -1,6 +1,3 @@
 # SPDX-License-Identifier: MIT
-# Monte Carlo throughput: paper-s2, all three controllers. Prints figures; never fails on timing.
-add_executable(bench_sim bench_sim.cpp)
-target_link_libraries(bench_sim PRIVATE earshot_sim earshot_warnings)
-target_compile_definitions(bench_sim PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
-add_test(NAME bench_sim_smoke COMMAND bench_sim --trials 4)
+# Monte Carlo throughput: paper-s2, all three controllers.
+earshot_add_bench(bench_sim SOURCES bench_sim.cpp LIBS earshot_sim SMOKE bench_sim_smoke --trials 4)
