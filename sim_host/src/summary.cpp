@@ -144,16 +144,16 @@ std::string markdownTables(const StudyResult& r) {
 std::string toJson(const StudyResult& r) {
     using json::Json;
     using json::number;
-    Json o;
-    o["scenario"] = r.scenario;
-    o["trials"] = r.trials;
-    o["seed"] = r.seed;
-    o["audio"] = r.audio;
-    o["detector"] = r.detector;
-    o["has_audio"] = r.hasAudio;
-    o["shard"] = Json{{"index", r.shardIndex}, {"count", r.shardCount}};
-    o["std_definition"] = "population (divide by n)";
-    Json& controllers = o["controllers"] = Json::object();
+    Json o{{"scenario", r.scenario},
+           {"trials", r.trials},
+           {"seed", r.seed},
+           {"audio", r.audio},
+           {"detector", r.detector},
+           {"has_audio", r.hasAudio},
+           {"shard", {{"index", r.shardIndex}, {"count", r.shardCount}}},
+           {"std_definition", "population (divide by n)"},
+           {"controllers", Json::object()}};
+    Json& controllers = o["controllers"];
     for (const auto& c : r.controllers) {
         const ControllerSummary s = summarise(c.trials);
         const ControllerSpec& spec = kControllers[static_cast<std::size_t>(c.controller)];

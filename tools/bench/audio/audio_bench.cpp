@@ -58,23 +58,12 @@ int main(int argc, char** argv) {
     for (int rate : rates) {
         const auto x = makeSignal(rate, seconds);
         const auto frame = static_cast<std::size_t>(rate * frameMs / 1000);
-        audio::DetectorConfig pc;
-        pc.sampleRateHz = rate;
-        audio::RobustConfig rc;
-        rc.sampleRateHz = rate;
-        audio::EnergyConfig ec;
-        ec.sampleRateHz = rate;
-        const auto rp = bench::timeDetectorPasses<audio::PaperDetector>(pc, x, rate, passes, frame, timer);
-        const auto rr = bench::timeDetectorPasses<audio::RobustDetector>(rc, x, rate, passes, frame, timer);
-        const auto re = bench::timeDetectorPasses<audio::EnergyDetector>(ec, x, rate, passes, frame, timer);
-        const struct {
-            const char* name;
-            bench::DetectorPasses r;
-        } rows[] = {{"paper", rp}, {"robust", rr}, {"energy", re}};
-        for (const auto& row : rows) {
-            std::printf("%-8d %-8s %16.1f %16.1f %14.0f %12.3f\n", rate, row.name, row.r.nsPerAudioSecond / 1000.0,
-                        row.r.minNsPerAudioSecond / 1000.0, 1e9 / row.r.nsPerAudioSecond, row.r.onFraction);
-        }
+        bench::forEachDetector(rate, [&](const char* name, auto detector, const auto& cfg) {
+            using Detector = typename decltype(detector)::type;
+            const auto r = bench::timeDetectorPasses<Detector>(cfg, x, rate, passes, frame, timer);
+            std::printf("%-8d %-8s %16.1f %16.1f %14.0f %12.3f\n", rate, name, r.nsPerAudioSecond / 1000.0,
+                        r.minNsPerAudioSecond / 1000.0, 1e9 / r.nsPerAudioSecond, r.onFraction);
+        });
     }
     std::printf("target: <= 200 us per second of 16 kHz audio (>= 5000x real time)\n");
     return 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "bench_clock.hpp"
@@ -46,6 +47,22 @@ DetectorPasses timeDetectorPasses(const Config& cfg, const std::vector<Sample>& 
     out.minNsPerAudioSecond = perPass.front() / audioSeconds;
     out.onFraction = hops > 0 ? static_cast<double>(on) / static_cast<double>(hops) : 0.0;
     return out;
+}
+
+/// Calls fn(name, std::type_identity<Detector>{}, config) for the paper, robust and energy
+/// detectors, each with its default configuration at `rate`.
+template <class Fn>
+void forEachDetector(int rate, Fn&& fn) {
+    namespace audio = earshot::audio;
+    audio::DetectorConfig paper;
+    paper.sampleRateHz = rate;
+    fn("paper", std::type_identity<audio::PaperDetector>{}, paper);
+    audio::RobustConfig robust;
+    robust.sampleRateHz = rate;
+    fn("robust", std::type_identity<audio::RobustDetector>{}, robust);
+    audio::EnergyConfig energy;
+    energy.sampleRateHz = rate;
+    fn("energy", std::type_identity<audio::EnergyDetector>{}, energy);
 }
 
 }  // namespace bench

@@ -583,15 +583,10 @@ int main(int argc, char** argv) {
     }
     const bool haveAudio = !clip.empty() && rate > 0;
     if (haveAudio) {
-        audio::DetectorConfig pc;
-        pc.sampleRateHz = rate;
-        audio::RobustConfig rc;
-        rc.sampleRateHz = rate;
-        audio::EnergyConfig ec;
-        ec.sampleRateHz = rate;
-        audioRows.push_back(timeDetector<audio::PaperDetector>("paper", pc, clip, rate, audioPasses, tc));
-        audioRows.push_back(timeDetector<audio::RobustDetector>("robust", rc, clip, rate, audioPasses, tc));
-        audioRows.push_back(timeDetector<audio::EnergyDetector>("energy", ec, clip, rate, audioPasses, tc));
+        bench::forEachDetector(rate, [&](const char* name, auto detector, const auto& cfg) {
+            using Detector = typename decltype(detector)::type;
+            audioRows.push_back(timeDetector<Detector>(name, cfg, clip, rate, audioPasses, tc));
+        });
     }
 
     // Simulator throughput: the paper-s2 Monte Carlo, all three controllers, one worker thread
