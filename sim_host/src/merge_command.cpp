@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // earshot-sim merge SHARD.json...: recombines the JSON summaries of --shard runs. The result
 // (table and JSON) is identical to that of the unsharded run, because summaries are recomputed
-// from the per-trial records, which round-trip exactly (%.17g).
+// from the per-trial records, whose doubles round-trip exactly (written with the fewest digits
+// that read back to the same value).
 #include <algorithm>
 #include <cstdio>
 #include <fstream>

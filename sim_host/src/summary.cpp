@@ -205,22 +205,23 @@ namespace {
 
 using json::Json;
 
-/// The member `key` of object v if it has type `type`, else null with error set.
+constexpr auto kString = Json::value_t::string;
+constexpr auto kNumber = Json::value_t::number_float;  // any number
+constexpr auto kUnsigned = Json::value_t::number_unsigned;
+constexpr auto kBool = Json::value_t::boolean;
+constexpr auto kObject = Json::value_t::object;
+constexpr auto kArray = Json::value_t::array;
+
+/// The member `key` of object v if it has type `type` (kNumber: any number), else null with
+/// error set.
 const Json* member(const Json& v, const char* key, Json::value_t type, const std::string& what, std::string& error) {
     const auto it = v.find(key);
-    const bool numberWanted = type == Json::value_t::number_float;
-    if (it == v.end() || (numberWanted ? !it->is_number() : it->type() != type)) {
+    if (it == v.end() || (type == kNumber ? !it->is_number() : it->type() != type)) {
         error = "missing or mistyped field '" + what + "'";
         return nullptr;
     }
     return &*it;
 }
-
-constexpr auto kString = Json::value_t::string;
-constexpr auto kNumber = Json::value_t::number_float;  // any number
-constexpr auto kBool = Json::value_t::boolean;
-constexpr auto kObject = Json::value_t::object;
-constexpr auto kArray = Json::value_t::array;
 
 /// A per-trial field: a number, or null for a metric that does not apply (NaN).
 bool trialNumber(const Json& record, const char* key, double& dst, std::string& error) {
@@ -261,7 +262,7 @@ bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
         !trialNumber(item, "wall_contacts", walls, error) || !trialNumber(item, "ticks", ticks, error)) {
         return false;
     }
-    const Json* seed = member(item, "seed", Json::value_t::number_unsigned, "seed", error);
+    const Json* seed = member(item, "seed", kUnsigned, "seed", error);
     if (seed == nullptr) {
         return false;
     }
@@ -292,7 +293,7 @@ bool fromJson(const std::string& text, StudyResult& out, std::string& error) {
     out.scenario = v->get<std::string>();
     if ((v = member(root, "trials", kNumber, "trials", error)) == nullptr) return false;
     out.trials = v->get<int>();
-    if ((v = member(root, "seed", Json::value_t::number_unsigned, "seed", error)) == nullptr) return false;
+    if ((v = member(root, "seed", kUnsigned, "seed", error)) == nullptr) return false;
     out.seed = v->get<std::uint64_t>();
     if ((v = member(root, "audio", kString, "audio", error)) == nullptr) return false;
     out.audio = v->get<std::string>();
