@@ -18,12 +18,30 @@ function(earshot_add_doctest)
   doctest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:")
 endfunction()
 
+# Debian's python3 (tools/deps installs the modules the scripts need there).
+find_program(EARSHOT_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
+# The folders mirror the code: core/<area>, app, hal/host, sim; fakes holds the port fakes and
+# support the shared oracles and helpers; fuzz the libFuzzer targets (host-fuzz preset only).
 add_subdirectory(support)
-foreach(dir unit audio sil fuzz nomalloc reliability)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+add_subdirectory(fakes)
+foreach(dir core app hal sim fuzz)
+  add_subdirectory(${dir})
 endforeach()
+
+# The include rules of the layers (docs/architecture.md) over the whole tree, and a negative
+# control: a fixture tree that breaks every rule must be rejected with each violation named.
+if(EARSHOT_DEBIAN_PYTHON)
+  add_test(NAME include_rules COMMAND ${EARSHOT_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tools/check_includes.py
+                                      --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME include_rules_negative_control
+           COMMAND ${EARSHOT_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tools/fw/expect_gate_failure.py --
+                   ${EARSHOT_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tools/check_includes.py --strict
+                   --root ${CMAKE_CURRENT_SOURCE_DIR}/support/layering)
+  set_tests_properties(include_rules_negative_control PROPERTIES PASS_REGULAR_EXPRESSION
+                       "check_includes: 13 files checked, 18 violations\n[^\n]*negative control ok")
+  set_tests_properties(include_rules include_rules_negative_control PROPERTIES LABELS lint)
+endif()
 
 # Static analysis of firmware/ with clang-tidy's bugprone and performance checks (.clang-tidy),
 # once, in the plain Debug build (it reads that build's compile_commands.json).

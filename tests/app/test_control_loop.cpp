@@ -8,51 +8,17 @@
 #include "alloc_counter.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/app/loop_stats.hpp"
+#include "fakes/counting_telemetry.hpp"
+#include "fakes/fake_actuator.hpp"
+#include "fakes/fake_clock.hpp"
+#include "fakes/fake_odometry.hpp"
 
 namespace {
 
-class FakeClock final : public hal::Clock {
-public:
-    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_; }
-    std::uint64_t nowUs_ = 0;
-};
-
-class FakeOdometry final : public hal::OdometrySource {
-public:
-    [[nodiscard]] hal::Status read(hal::OdomSample& out) override {
-        if (status == hal::Status::Ok || status == hal::Status::Invalid) {
-            out = sample;
-        }
-        return status;
-    }
-    hal::Status status = hal::Status::Ok;
-    hal::OdomSample sample{};
-};
-
-class FakeActuator final : public hal::ActuatorSink {
-public:
-    [[nodiscard]] hal::Status write(const hal::ActuatorCommand& c) override {
-        last = c;
-        ++writes;
-        return status;
-    }
-    hal::ActuatorCommand last{};
-    int writes = 0;
-    hal::Status status = hal::Status::Ok;
-};
-
-class CountingTelemetry final : public hal::Telemetry {
-public:
-    [[nodiscard]] hal::Status publish(const hal::TelemetryRecord& r) override {
-        ++records;
-        lastRisk = r.risk;
-        hadFilter = r.filter != nullptr;
-        return hal::Status::Ok;
-    }
-    int records = 0;
-    float lastRisk = -1.0f;
-    bool hadFilter = false;
-};
+using fakes::CountingTelemetry;
+using fakes::FakeActuator;
+using fakes::FakeClock;
+using fakes::FakeOdometry;
 
 earshot::app::LoopConfig makeConfig() {
     earshot::app::LoopConfig c;
@@ -66,14 +32,26 @@ earshot::app::LoopConfig makeConfig() {
     return c;
 }
 
+/// One loop over fake ports, its odometry sample valid. `clock` also serves as the execution clock
+/// unless `separateExecClock` (then `exec` does); `telemetry` wires `tel`.
+struct Rig {
+    explicit Rig(bool telemetry = false, bool separateExecClock = false)
+        : loop(makeConfig(), clock, separateExecClock ? exec : clock, odom, act, telemetry ? &tel : nullptr) {
+        odom.sample.valid = true;
+    }
+    FakeClock clock;
+    FakeClock exec;
+    FakeOdometry odom;
+    FakeActuator act;
+    CountingTelemetry tel;
+    earshot::app::ControlLoop loop;
+};
+
 }  // namespace
 
 TEST_CASE("odometry faults brake without steering and are counted by kind") {
-    FakeClock clock;
-    FakeOdometry odom;
-    FakeActuator act;
-    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, nullptr);
-    odom.sample.valid = true;
+    Rig rig;
+    auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.v = 0.5f;
     odom.sample.state.theta = 0.3f;
     CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Filtered);
@@ -113,12 +91,8 @@ TEST_CASE("odometry faults brake without steering and are counted by kind") {
 }
 
 TEST_CASE("invalid risk means full margin; the inflated barrier is what the filter used") {
-    FakeClock clock;
-    FakeOdometry odom;
-    FakeActuator act;
-    CountingTelemetry tel;
-    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, &tel);
-    odom.sample.valid = true;
+    Rig rig(true);
+    auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.x = 1.0f;
     (void)loop.tick(NAN);
     CHECK(loop.faults().riskInvalid == 1);
@@ -136,11 +110,8 @@ TEST_CASE("invalid risk means full margin; the inflated barrier is what the filt
 }
 
 TEST_CASE("reaching the last waypoint brakes and reports GoalReached; actuator errors are counted") {
-    FakeClock clock;
-    FakeOdometry odom;
-    FakeActuator act;
-    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, nullptr);
-    odom.sample.valid = true;
+    Rig rig;
+    auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.x = 7.9f;
     odom.sample.state.v = 0.1f;
     act.status = hal::Status::Error;
@@ -173,12 +144,8 @@ TEST_CASE("loop statistics: Welford mean and variance match a two-pass double co
 }
 
 TEST_CASE("overruns and slips are counted from the clocks") {
-    FakeClock clock;
-    FakeClock exec;
-    FakeOdometry odom;
-    FakeActuator act;
-    earshot::app::ControlLoop loop(makeConfig(), clock, exec, odom, act, nullptr);
-    odom.sample.valid = true;
+    Rig rig(false, true);
+    auto& [clock, exec, odom, act, tel, loop] = rig;
     (void)loop.tick(0.0f);
     clock.nowUs_ = 100000;
     (void)loop.tick(0.0f);
@@ -191,12 +158,8 @@ TEST_CASE("overruns and slips are counted from the clocks") {
 }
 
 TEST_CASE("a control tick allocates nothing") {
-    FakeClock clock;
-    FakeOdometry odom;
-    FakeActuator act;
-    CountingTelemetry tel;
-    earshot::app::ControlLoop loop(makeConfig(), clock, clock, odom, act, &tel);
-    odom.sample.valid = true;
+    Rig rig(true);
+    auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.v = 0.4f;
     alloc_count::Scope scope;
     for (int i = 0; i < 100; ++i) {

@@ -9,10 +9,14 @@
 #include <random>
 #include <vector>
 
-#include "../unit/unicycle_reference.hpp"
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/audio/detector.hpp"
+#include "fakes/fake_actuator.hpp"
+#include "fakes/fake_clock.hpp"
+#include "fakes/scripted_audio.hpp"
+#include "fakes/scripted_odometry.hpp"
+#include "unicycle_reference.hpp"
 
 namespace app = earshot::app;
 namespace safety = earshot::safety;
@@ -23,60 +27,11 @@ namespace {
 constexpr double kDt = 0.1;
 constexpr std::uint64_t kPeriodUs = 100000;
 
-class FakeClock final : public hal::Clock {
-public:
-    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_; }
-    std::uint64_t nowUs_ = 0;
-};
-
-/// Each nowUs() call advances by stepUs: a tick (two calls) appears to take stepUs.
-class SteppingClock final : public hal::Clock {
-public:
-    [[nodiscard]] std::uint64_t nowUs() const override { return nowUs_ += stepUs; }
-    mutable std::uint64_t nowUs_ = 0;
-    std::uint64_t stepUs = 0;
-};
-
-class FakeActuator final : public hal::ActuatorSink {
-public:
-    [[nodiscard]] hal::Status write(const hal::ActuatorCommand& c) override {
-        last = c;
-        return hal::Status::Ok;
-    }
-    hal::ActuatorCommand last{};
-};
-
-/// Odometry from a reference plant, with a fault injected on demand.
-class ScriptedOdometry final : public hal::OdometrySource {
-public:
-    explicit ScriptedOdometry(const FakeClock& clock) : clock_(clock) {}
-    [[nodiscard]] hal::Status read(hal::OdomSample& out) override {
-        if (status != hal::Status::Ok && status != hal::Status::Invalid) {
-            return status;
-        }
-        if (!freeze) {
-            sample.state = earshot::UnicycleState{static_cast<float>(s.x) + dx, static_cast<float>(s.y),
-                                                  static_cast<float>(s.v) + dv, static_cast<float>(s.th) + dth};
-            sample.timestampUs = clock_.nowUs();
-            sample.valid = true;
-        }
-        if (poison) {
-            sample.state.y = poisonValue;
-        }
-        out = sample;
-        return status;
-    }
-    reference::State s{};
-    hal::Status status = hal::Status::Ok;
-    bool freeze = false;  ///< keep returning the last sample (timestamp does not advance)
-    bool poison = false;
-    float poisonValue = NAN;
-    float dx = 0.0f, dv = 0.0f, dth = 0.0f;  ///< offsets added to the true state (jumps)
-    hal::OdomSample sample{};
-
-private:
-    const FakeClock& clock_;
-};
+using fakes::FakeActuator;
+using fakes::FakeClock;
+using fakes::ScriptedAudio;
+using fakes::ScriptedOdometry;
+using fakes::SteppingClock;
 
 /// Advances the reference plant by one period under the command just written.
 void advance(reference::State& s, const hal::ActuatorCommand& c) {
@@ -94,6 +49,18 @@ app::LoopConfig baseConfig() {
     return c;
 }
 
+/// One loop over fake ports, its odometry read from the reference plant started at `start`.
+struct Rig {
+    explicit Rig(const app::LoopConfig& config, const reference::State& start = {})
+        : odom(clock), loop(config, clock, clock, odom, act, nullptr) {
+        odom.s = start;
+    }
+    FakeClock clock;
+    FakeActuator act;
+    ScriptedOdometry odom;
+    app::ControlLoop loop;
+};
+
 /// Runs one tick and the plant; returns the outcome.
 app::TickOutcome step(app::ControlLoop& loop, FakeClock& clock, ScriptedOdometry& odom, FakeActuator& act,
                       float risk = 0.0f, bool audioFault = false) {
@@ -105,15 +72,24 @@ app::TickOutcome step(app::ControlLoop& loop, FakeClock& clock, ScriptedOdometry
 
 double brakeAccel(double v) { return std::clamp(-v / kDt, -2.5, 2.5); }
 
+/// One tick with audio: `samples` new samples arrive (and `missing` are reported lost), the
+/// stage's z and fault flag go to the loop, the plant advances. Returns z.
+auto audioTicker(Rig& rig, ScriptedAudio& source, app::AudioRisk<earshot::audio::RobustDetector>& stage) {
+    return [&rig, &source, &stage](int samples, int missing) {
+        source.pending += samples;
+        source.pendingMissing = missing;
+        const float z = stage.update();
+        (void)step(rig.loop, rig.clock, rig.odom, rig.act, z, stage.faulted());
+        return z;
+    };
+}
+
 }  // namespace
 
 TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 3 good ticks") {
     for (const float bad : {NAN, INFINITY, -INFINITY}) {
-        FakeClock clock;
-        FakeActuator act;
-        ScriptedOdometry odom(clock);
-        odom.s = {0.0, 0.0, 0.5, 0.2};
-        app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+        Rig rig(baseConfig(), {0.0, 0.0, 0.5, 0.2});
+        auto& [clock, act, odom, loop] = rig;
         for (int k = 0; k < 5; ++k) {
             REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
         }
@@ -154,11 +130,8 @@ TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 
 }
 
 TEST_CASE("lost odometry: the braking estimate follows the commands, so the robot stops and never reverses") {
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
-    odom.s = {0.0, 0.0, 0.5, 0.0};
-    app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+    Rig rig(baseConfig(), {0.0, 0.0, 0.5, 0.0});
+    auto& [clock, act, odom, loop] = rig;
     for (int k = 0; k < 3; ++k) {
         (void)step(loop, clock, odom, act);
     }
@@ -180,11 +153,8 @@ TEST_CASE("lost odometry: the braking estimate follows the commands, so the robo
 
 TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and counted; real motion never is") {
     SUBCASE("every motion the plant can make within the input bounds is accepted") {
-        FakeClock clock;
-        FakeActuator act;
-        ScriptedOdometry odom(clock);
-        app::LoopConfig cfg = baseConfig();
-        app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+        Rig rig(baseConfig());
+        auto& [clock, act, odom, loop] = rig;
         std::mt19937 rng(5);
         std::uniform_real_distribution<double> ua(-2.5, 2.5), uw(-1.0, 1.0);
         odom.s = {0, 0, 0.3, 0};
@@ -209,11 +179,8 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
         // Bounds at v = 0.5, dt = 0.1: |dp| <= 0.05 + 0.0125 + 0.05, |dv| <= 0.25 + 0.1,
         // |dtheta| <= 0.1 + 0.05. Each jump is just outside (the true motion adds to it).
         for (const Jump j : {Jump{0.3f, 0, 0}, Jump{0, 0.6f, 0}, Jump{0, 0, 0.4f}, Jump{-0.3f, 0, 0}}) {
-            FakeClock clock;
-            FakeActuator act;
-            ScriptedOdometry odom(clock);
-            odom.s = {0, 0, 0.5, 0};
-            app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+            Rig rig(baseConfig(), {0, 0, 0.5, 0});
+            auto& [clock, act, odom, loop] = rig;
             for (int k = 0; k < 3; ++k) {
                 REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
             }
@@ -231,11 +198,8 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
         }
     }
     SUBCASE("a one-sample spike costs two rejected samples and the hold") {
-        FakeClock clock;
-        FakeActuator act;
-        ScriptedOdometry odom(clock);
-        odom.s = {0, 0, 0.4, 0};
-        app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
+        Rig rig(baseConfig(), {0, 0, 0.4, 0});
+        auto& [clock, act, odom, loop] = rig;
         for (int k = 0; k < 3; ++k) {
             (void)step(loop, clock, odom, act);
         }
@@ -251,13 +215,10 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
 }
 
 TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear it after the hold") {
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
-    odom.s = {0, 0, 0.3, 0};
     app::LoopConfig cfg = baseConfig();
     cfg.odomMaxAgeUs = 10 * kPeriodUs;  // the age test alone would not fire: the tick count must
-    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    Rig rig(cfg, {0, 0, 0.3, 0});
+    auto& [clock, act, odom, loop] = rig;
     REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
     odom.freeze = true;
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);  // 1 tick without an update
@@ -275,53 +236,16 @@ TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear
     CHECK(loop.faults().odomImplausible == 0);
 }
 
-namespace {
-
-class ScriptedAudio final : public hal::AudioSource {
-public:
-    [[nodiscard]] hal::Status read(std::int16_t* buffer, int capacity, hal::AudioRead& out) override {
-        out = hal::AudioRead{};
-        if (pendingMissing > 0) {
-            out.missingSamples = pendingMissing;
-            pendingMissing = 0;
-        }
-        const int n = std::min(capacity, pending);
-        for (int i = 0; i < n; ++i) {
-            buffer[i] = static_cast<std::int16_t>((phase_++ * 7919) % 200 - 100);  // quiet noise
-        }
-        pending -= n;
-        out.samples = n;
-        return out.missingSamples > 0 ? hal::Status::Overrun : hal::Status::Ok;
-    }
-    [[nodiscard]] int sampleRateHz() const override { return 16000; }
-    int pending = 0;
-    int pendingMissing = 0;
-
-private:
-    int phase_ = 0;
-};
-
-}  // namespace
-
 TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the loop; it recovers") {
     ScriptedAudio source;
     earshot::audio::RobustDetector detector;
     app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
-    odom.s = {0, 0, 0.0, 0};
     app::LoopConfig cfg = baseConfig();
     cfg.obstacleCount = 1;
     cfg.obstacles[0] = {Vec2f(3.0f, 0.0f), 0.4f, 0.3f};
-    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
-    auto tickWithAudio = [&](int samples, int missing) {
-        source.pending += samples;
-        source.pendingMissing = missing;
-        const float z = stage.update();
-        (void)step(loop, clock, odom, act, z, stage.faulted());
-        return z;
-    };
+    Rig rig(cfg, {0, 0, 0.0, 0});
+    auto& [clock, act, odom, loop] = rig;
+    auto tickWithAudio = audioTicker(rig, source, stage);
     for (int k = 0; k < 20; ++k) {
         CHECK(tickWithAudio(1600, 0) == 0.0f);  // quiet noise: no jackhammer
     }
@@ -347,17 +271,9 @@ TEST_CASE("audio that loses samples beyond the fault timeout: the detector's fai
     ScriptedAudio source;
     earshot::audio::RobustDetector detector;  // fault timeout 100 ms, recovery 500 ms
     app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
-    app::ControlLoop loop(baseConfig(), clock, clock, odom, act, nullptr);
-    auto tickWithAudio = [&](int samples, int missing) {
-        source.pending += samples;
-        source.pendingMissing = missing;
-        const float z = stage.update();
-        (void)step(loop, clock, odom, act, z, stage.faulted());
-        return z;
-    };
+    Rig rig(baseConfig());
+    auto& [clock, act, odom, loop] = rig;
+    auto tickWithAudio = audioTicker(rig, source, stage);
     for (int k = 0; k < 10; ++k) {
         (void)tickWithAudio(1600, 0);
     }
@@ -399,14 +315,12 @@ TEST_CASE("overrun ticks are counted from the execution clock") {
 }
 
 TEST_CASE("an infeasible QP at loop level: documented fallback (least-critical rows dropped), counted") {
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
     app::LoopConfig cfg = baseConfig();
     cfg.obstacleCount = 1;
     cfg.obstacles[0] = {Vec2f(1.0f, 0.0f), 0.4f, 0.5f};
-    odom.s = {0.35, 0.0, 0.5, 0.0};  // closing, then the margin jumps to 0.9 m: robot inside it
-    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    // Closing, then the margin jumps to 0.9 m: robot inside it.
+    Rig rig(cfg, {0.35, 0.0, 0.5, 0.0});
+    auto& [clock, act, odom, loop] = rig;
     (void)loop.tick(1.0f);
     CHECK(loop.lastOutputs().status == safety::FilterStatus::Infeasible);
     CHECK(loop.faults().filterInfeasible == 1);
@@ -432,11 +346,8 @@ TEST_CASE("more obstacles than capacity: the most critical by barrier value are 
         if (std::fabs(y) < 0.6f) y = y < 0 ? y - 0.6f : y + 0.6f;  // leave a lane along y = 0
         cfg.world[static_cast<std::size_t>(i)] = {Vec2f(ux(rng), y), ur(rng), 0.1f};
     }
-    FakeClock clock;
-    FakeActuator act;
-    ScriptedOdometry odom(clock);
-    odom.s = {0, 0, 0, 0};
-    app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+    Rig rig(cfg, {0, 0, 0, 0});
+    auto& [clock, act, odom, loop] = rig;
     double minClearance = 1e9;
     int checkedTicks = 0;
     for (int k = 0; k < 600 && loop.tracker().index() < 1; ++k) {
@@ -485,12 +396,9 @@ TEST_CASE("start inside an inflated margin (loop level): the robot moves away, n
             cfg.filter.relax = true;
             cfg.obstacleCount = 1;
             cfg.obstacles[0] = {Vec2f(5.0f, 0.0f), 0.4f, 0.4f};
-            FakeClock clock;
-            FakeActuator act;
-            ScriptedOdometry odom(clock);
             // 0.6 m from the centre: outside r = 0.4, inside r + d = 0.8; heading at the obstacle.
-            odom.s = {5.0 + 0.6 * std::cos(startAngle), 0.6 * std::sin(startAngle), 0.0, startAngle + M_PI};
-            app::ControlLoop loop(cfg, clock, clock, odom, act, nullptr);
+            Rig rig(cfg, {5.0 + 0.6 * std::cos(startAngle), 0.6 * std::sin(startAngle), 0.0, startAngle + M_PI});
+            auto& [clock, act, odom, loop] = rig;
             double minDist = 1e9;
             double d0 = 0.6;
             double maxApproach = 0.0;

@@ -1,12 +1,17 @@
 # SPDX-License-Identifier: MIT
-earshot_add_doctest(NAME unit_qp SOURCES test_qp.cpp LIBS earshot_core EMBEDDED)
-# The oracle sweep is 1.7 M instances: optimise it even in Debug so ctest stays quick.
-set_source_files_properties(test_qp.cpp PROPERTIES COMPILE_OPTIONS "-O2")
-earshot_add_doctest(NAME unit_barrier SOURCES test_barrier.cpp LIBS earshot_core EMBEDDED)
-earshot_add_doctest(NAME unit_math SOURCES test_math.cpp LIBS earshot_core EMBEDDED)
-earshot_add_doctest(NAME unit_filter SOURCES test_filter.cpp LIBS earshot_core EMBEDDED)
-set_source_files_properties(test_filter.cpp PROPERTIES COMPILE_OPTIONS "-O2")
-earshot_add_doctest(NAME unit_noalloc SOURCES test_noalloc.cpp LIBS earshot_core EMBEDDED)
+# firmware/core, one executable per area, built with the firmware language subset (EMBEDDED).
+earshot_add_doctest(NAME core_math SOURCES math/test_math.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_cbf SOURCES cbf/test_barrier.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_qp SOURCES qp/test_qp.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_detectors.cpp LIBS earshot_core
+                    EMBEDDED)
+set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_relaxation.cpp safety/test_recovery.cpp
+    safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp)
+earshot_add_doctest(NAME core_safety SOURCES ${_safety} safety/test_noalloc.cpp LIBS earshot_core EMBEDDED)
+# Long double-precision reference loops (the QP oracle sweep is 1.7 M instances): optimise them
+# even in Debug so ctest stays quick.
+set_source_files_properties(qp/test_qp.cpp audio/test_features.cpp audio/test_detectors.cpp ${_safety}
+                            PROPERTIES COMPILE_OPTIONS "-O2")
 
 # firmware/core stays pure: no HAL, host I/O, heap or exception machinery in its sources.
 add_test(NAME core_purity
@@ -16,5 +21,3 @@ add_test(NAME core_purity_negative_control
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/purity_negative
                  -P ${PROJECT_SOURCE_DIR}/tools/cmake/check_core_purity.cmake)
 set_tests_properties(core_purity_negative_control PROPERTIES WILL_FAIL TRUE)
-earshot_add_doctest(NAME unit_beyond SOURCES test_beyond.cpp LIBS earshot_core EMBEDDED)
-set_source_files_properties(test_beyond.cpp PROPERTIES COMPILE_OPTIONS "-O2")

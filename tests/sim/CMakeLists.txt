@@ -1,10 +1,13 @@
 # SPDX-License-Identifier: MIT
-# Software-in-the-loop tests: the firmware control loop on the simulated plant, the paper
-# scenarios, scenario errors, determinism, shard/merge and the in-loop audio path.
-earshot_add_doctest(NAME sil SOURCES test_plant.cpp test_app_loop.cpp test_scenarios.cpp
-                    test_scenario_errors.cpp test_determinism.cpp test_audio_in_loop.cpp
-                    test_beyond_paper.cpp
-                    LIBS earshot_sim)
+# sim_host, software in the loop: the firmware control loop on the simulated plant, the paper
+# scenarios, scenario errors, determinism, shard/merge, the in-loop audio path, the command line,
+# and the reliability gates that run the simulator at scale (earshot-sweep, valgrind).
+if(NOT TARGET earshot_sim)
+  return()
+endif()
+earshot_add_doctest(NAME sil SOURCES test_scenarios.cpp test_scenario_errors.cpp test_determinism.cpp
+                    test_audio_in_loop.cpp test_beyond_paper.cpp
+                    LIBS earshot_sim earshot_test_fakes)
 target_compile_definitions(sil PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
 
 # The CLI itself: one-line errors on stderr, exit code 2, nothing on stdout.
@@ -30,3 +33,62 @@ add_test(NAME sil_plots_smoke
                  -DSCENARIO=${PROJECT_SOURCE_DIR}/sim_host/scenarios/paper-s2.toml
                  -DPLOT=${PROJECT_SOURCE_DIR}/tools/plots/plot_run.py
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_smoke.cmake)
+
+# The detect command line, and the audio evaluation on a small corpus.
+if(EARSHOT_DEBIAN_PYTHON)
+  add_test(NAME audio_detect_cli
+           COMMAND ${EARSHOT_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_cli.py
+                   --sim $<TARGET_FILE:earshot-sim> --workdir ${CMAKE_CURRENT_BINARY_DIR}/cli)
+  # Regression test of a measured property: the robust detector meets its targets on a small
+  # seeded corpus (generated here, never committed).
+  add_test(NAME audio_eval_small
+           COMMAND ${EARSHOT_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tools/audio/evaluate.py
+                   --sim $<TARGET_FILE:earshot-sim> --workdir ${CMAKE_CURRENT_BINARY_DIR}/eval --sets small --check --regenerate)
+  set_tests_properties(audio_eval_small PROPERTIES TIMEOUT 120 LABELS audio)
+endif()
+
+# earshot-sweep (tools/sweep: random obstacle fields through the simulator) and valgrind.
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/sweep)
+
+# Safety at scale: 1,000 random fields, gated on zero time inside a physical radius:
+#  - static obstacles (z = 0): every barrier controller;
+#  - a switching audio risk: the beyond-paper controllers (the paper's instant inflation does
+#    enter physical radii under switching, by design of the paper: docs/reliability.md reports it).
+# Release only (a few seconds there); the other builds run a 40-field smoke with the same gates.
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EARSHOT_SANITIZE)
+  set(_fields 1000)
+  set(_suffix "")
+else()
+  set(_fields 40)
+  set(_suffix "_smoke")
+endif()
+add_test(NAME sweep_random_fields_static${_suffix}
+         COMMAND earshot-sweep --trials ${_fields} --seed 1 --jobs 2 --risk off --controllers barrier)
+add_test(NAME sweep_random_fields_switching${_suffix}
+         COMMAND earshot-sweep --trials ${_fields} --seed 1 --jobs 2 --risk switching
+                 --controllers circular-plus,elliptical-plus)
+get_property(_sweep_tests DIRECTORY PROPERTY TESTS)
+list(FILTER _sweep_tests INCLUDE REGEX "^sweep_random")
+set_tests_properties(${_sweep_tests} PROPERTIES LABELS "reliability" TIMEOUT 300 PROCESSORS 2)
+
+# Bad flags of earshot-sweep: one line on stderr naming the flag, non-zero exit, nothing on stdout.
+foreach(bad "trials;0;--trials" "controllers;bogus;--controllers" "jobs;-3;--jobs")
+  list(GET bad 0 flag)
+  list(GET bad 1 value)
+  list(GET bad 2 regex)
+  add_test(NAME sweep_bad_${flag}
+           COMMAND ${CMAKE_COMMAND} -DREGEX=${regex} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake --
+                   $<TARGET_FILE:earshot-sweep> --${flag} ${value})
+  set_tests_properties(sweep_bad_${flag} PROPERTIES LABELS "reliability")
+endforeach()
+
+# valgrind memcheck on a short closed-loop run (host-debug only: valgrind cannot run ASan builds,
+# and -O0 keeps its reports readable).
+find_program(EARSHOT_VALGRIND valgrind)
+if(EARSHOT_VALGRIND AND CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT EARSHOT_SANITIZE AND NOT EARSHOT_FUZZ)
+  add_test(NAME valgrind_sim_run
+           COMMAND ${EARSHOT_VALGRIND} --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect
+                   --quiet $<TARGET_FILE:earshot-sim> run ${PROJECT_SOURCE_DIR}/sim_host/scenarios/paper-s1.toml
+                   --trials 2 --jobs 1)
+  set_tests_properties(valgrind_sim_run PROPERTIES LABELS "reliability;valgrind" TIMEOUT 300)
+endif()

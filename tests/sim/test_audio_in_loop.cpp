@@ -10,8 +10,8 @@
 
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/audio/detector.hpp"
+#include "fakes/timeline_audio_source.hpp"
 #include "hal_host/clocks.hpp"
-#include "hal_host/timeline_audio_source.hpp"
 #include "sil_support.hpp"
 
 namespace {
@@ -26,7 +26,7 @@ std::vector<float> compare(sim::DetectorKind kind, Detector detector) {
     REQUIRE(sim::buildRiskTimeline(s, kind, ticks, sim::periodUs(s), "", risk, error));
     REQUIRE(risk.usesDetector);
     hal::host::SimClock clock;
-    hal::host::TimelineAudioSource source(risk.samples, risk.sampleRateHz, clock);
+    fakes::TimelineAudioSource source(risk.samples, risk.sampleRateHz, clock);
     // 64 chunks of 256 samples per tick = 1.05 s of 16 kHz audio: more than one 0.1 s tick needs.
     earshot::app::AudioRisk<Detector> stage(source, detector);
     std::vector<float> z;

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # earshot-sweep: random obstacle fields through sim::runTrial (the firmware ControlLoop on the
-# simulated plant). Added by tests/reliability (it needs earshot_sim).
+# simulated plant). Added by tests/sim (it needs earshot_sim).
 add_library(earshot_sweep STATIC sweep.cpp)
 target_include_directories(earshot_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(earshot_sweep PUBLIC earshot_sim PRIVATE earshot_warnings)

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
-#include "hal_host/timeline_audio_source.hpp"
+#include "fakes/timeline_audio_source.hpp"
 
 #include <algorithm>
 
-namespace hal::host {
+namespace fakes {
 
-Status TimelineAudioSource::read(std::int16_t* buffer, int capacity, AudioRead& out) {
-    out = AudioRead{};
+hal::Status TimelineAudioSource::read(std::int16_t* buffer, int capacity, hal::AudioRead& out) {
+    out = hal::AudioRead{};
     if (buffer == nullptr || capacity <= 0) {
-        return Status::Error;
+        return hal::Status::Error;
     }
     // Integer arithmetic: samples arrived by now = floor(nowUs * rate / 1e6).
     const std::int64_t arrived =
@@ -16,14 +16,14 @@ Status TimelineAudioSource::read(std::int16_t* buffer, int capacity, AudioRead& 
     const std::int64_t total = static_cast<std::int64_t>(samples_.size());
     const std::int64_t available = std::min(arrived, total - start_) - delivered_;
     if (available <= 0) {
-        return Status::Ok;
+        return hal::Status::Ok;
     }
     const int n = static_cast<int>(std::min<std::int64_t>(available, capacity));
     const std::int64_t from = start_ + delivered_;
     std::copy(samples_.begin() + from, samples_.begin() + from + n, buffer);
     delivered_ += n;
     out.samples = n;
-    return Status::Ok;
+    return hal::Status::Ok;
 }
 
-}  // namespace hal::host
+}  // namespace fakes

@@ -7,19 +7,19 @@
 #include <vector>
 
 #include "hal/audio_source.hpp"
-#include "hal_host/clocks.hpp"
+#include "hal/clock.hpp"
 
-namespace hal::host {
+namespace fakes {
 
-class TimelineAudioSource final : public AudioSource {
+class TimelineAudioSource final : public hal::AudioSource {
 public:
     /// @param samples     the whole recording (kept by reference; must outlive the source)
     /// @param startSample sample played at simulated time 0 (the scenario's audio offset)
-    TimelineAudioSource(const std::vector<std::int16_t>& samples, int sampleRateHz, const Clock& clock,
+    TimelineAudioSource(const std::vector<std::int16_t>& samples, int sampleRateHz, const hal::Clock& clock,
                         std::int64_t startSample = 0)
         : samples_(samples), rateHz_(sampleRateHz), clock_(clock), start_(startSample) {}
 
-    [[nodiscard]] Status read(std::int16_t* buffer, int capacity, AudioRead& out) override;
+    [[nodiscard]] hal::Status read(std::int16_t* buffer, int capacity, hal::AudioRead& out) override;
     [[nodiscard]] int sampleRateHz() const override { return rateHz_; }
     /// Samples delivered so far.
     [[nodiscard]] std::int64_t delivered() const { return delivered_; }
@@ -27,9 +27,9 @@ public:
 private:
     const std::vector<std::int16_t>& samples_;
     int rateHz_;
-    const Clock& clock_;
+    const hal::Clock& clock_;
     std::int64_t start_;
     std::int64_t delivered_ = 0;
 };
 
-}  // namespace hal::host
+}  // namespace fakes

@@ -1,0 +1,3 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Layering fixture: the core's filter.
