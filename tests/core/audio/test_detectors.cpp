@@ -12,9 +12,12 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "audio_reference.hpp"
 #include "earshot/audio/detector.hpp"
 
 namespace audio = earshot::audio;
+using reference::medianOf;
+using reference::rhoDirect;
 
 namespace {
 struct Lcg {
@@ -89,31 +92,6 @@ bool allFinite(const std::vector<audio::HopReport>& r) {
         }
     }
     return true;
-}
-
-double medianOf(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return (n % 2 == 1) ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double rhoDirect(const std::vector<double>& w, int tau) {
-    const int n = static_cast<int>(w.size());
-    double mean = 0.0;
-    for (double x : w) {
-        mean += x;
-    }
-    mean /= n;
-    double num = 0.0;
-    double den = 0.0;
-    for (int t = 0; t < n; ++t) {
-        const double a = w[static_cast<std::size_t>(t)] - mean;
-        den += a * a;
-        if (t + tau < n) {
-            num += a * (w[static_cast<std::size_t>(t + tau)] - mean);
-        }
-    }
-    return den > 0.0 ? num / den : 0.0;
 }
 }  // namespace
 

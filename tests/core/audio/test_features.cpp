@@ -7,9 +7,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "audio_reference.hpp"
 #include "earshot/audio/features.hpp"
 
 namespace audio = earshot::audio;
+using reference::medianOf;
+using reference::rhoDirect;
 
 namespace {
 // Small deterministic generator (the tests must not depend on <random>'s implementation).
@@ -20,31 +23,6 @@ struct Lcg {
         return static_cast<double>(s >> 11) * (1.0 / 9007199254740992.0);
     }
 };
-
-double medianOf(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return (n % 2 == 1) ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// rho(tau) over a window exactly as the paper writes it, in double.
-double rhoDirect(const std::vector<double>& w, int tau) {
-    const int n = static_cast<int>(w.size());
-    double mean = 0.0;
-    for (double x : w) {
-        mean += x;
-    }
-    mean /= n;
-    double num = 0.0;
-    double den = 0.0;
-    for (int t = 0; t < n; ++t) {
-        den += (w[static_cast<std::size_t>(t)] - mean) * (w[static_cast<std::size_t>(t)] - mean);
-        if (t + tau < n) {
-            num += (w[static_cast<std::size_t>(t)] - mean) * (w[static_cast<std::size_t>(t + tau)] - mean);
-        }
-    }
-    return den > 0.0 ? num / den : 0.0;
-}
 }  // namespace
 
 TEST_CASE("SlidingQuantile: rolling median and quantile equal a sort of the last window values") {
