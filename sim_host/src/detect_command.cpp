@@ -10,7 +10,10 @@
 
 #include <unistd.h>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/limits.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "hal/host/audio_input.hpp"
 #include "sim/commands.hpp"
 

@@ -3,7 +3,8 @@
 
 #include <cmath>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "sim/recording.hpp"
 #include "sim/jackhammer_synth.hpp"
 

@@ -7,7 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/detector_config.hpp"
+#include "earshot/audio/robust_config.hpp"
 #include "sim/commands.hpp"
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"

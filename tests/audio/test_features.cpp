@@ -7,7 +7,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "earshot/audio/features.hpp"
+#include "earshot/audio/biquad.hpp"
+#include "earshot/audio/delayed_hysteresis.hpp"
+#include "earshot/audio/sliding_autocorr.hpp"
+#include "earshot/audio/sliding_quantile.hpp"
 
 namespace audio = earshot::audio;
 

@@ -11,7 +11,10 @@
 #include <cstring>
 #include <vector>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/limits.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "fuzz_input.hpp"
 
 namespace audio = earshot::audio;

@@ -12,7 +12,7 @@
 #include "../unit/unicycle_reference.hpp"
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace app = earshot::app;
 namespace safety = earshot::safety;

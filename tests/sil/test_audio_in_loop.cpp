@@ -9,7 +9,8 @@
 #include <vector>
 
 #include "earshot/app/audio_risk.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "hal_host/clocks.hpp"
 #include "hal_host/timeline_audio_source.hpp"
 #include "sil_support.hpp"

@@ -10,7 +10,7 @@
 #include "board/measure.hpp"
 #include "board/pil_trial.hpp"
 #include "board/systick.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace {
 

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "bench_clock.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace audio = earshot::audio;
 

@@ -1,13 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Baseline for the evaluation: a plain energy threshold with hysteresis and delays.
+#include "earshot/audio/energy_detector.hpp"
+
 #include <cmath>
 
-#include "earshot/audio/detector.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::audio {
-
-using detail::finiteOr;
 
 namespace {
 constexpr float kTinyPower = 1.0e-18f;
@@ -23,18 +22,7 @@ EnergyDetector::EnergyDetector(const EnergyConfig& config)
         config_.offDb = defaults.offDb;
         valid_ = false;
     }
-    // Non-finite times fall back to the defaults and flag the config, as in the other detectors
-    // (a NaN fault timeout used to become a 1-hop fail-safe, silently).
-    int floorValues = timing_.hops(finiteOr(config.floorWindowS, defaults.floorWindowS, valid_) * 1000.0f);
-    if (floorValues > kMaxFloorValues) {
-        floorValues = kMaxFloorValues;
-        valid_ = false;
-    }
-    floor_.setWindow(floorValues);
-    gate_.configure(timing_.hops(finiteOr(config.onDelayMs, defaults.onDelayMs, valid_)),
-                    timing_.hops(finiteOr(config.offDelayMs, defaults.offDelayMs, valid_)));
-    failSafe_.configure(timing_.hops(finiteOr(config.faultTimeoutMs, defaults.faultTimeoutMs, valid_)),
-                        timing_.hops(finiteOr(config.faultRecoverMs, defaults.faultRecoverMs, valid_)));
+    floor_.setWindow(configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues));
     reset();
 }
 

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
-// The paper's detector, exactly as printed (see detector.hpp and docs/audio.md).
+// The paper's detector, exactly as printed (see paper_detector.hpp and docs/audio.md).
+#include "earshot/audio/paper_detector.hpp"
+
 #include <cmath>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/config_check.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::audio {
@@ -24,8 +26,7 @@ PaperDetector::PaperDetector(const DetectorConfig& config)
     config_.periodOn = finiteOr(config.periodOn, defaults.periodOn, valid_);
     config_.periodOff = finiteOr(config.periodOff, defaults.periodOff, valid_);
     const int floorValues =
-        clampCount(timing_.hops(finiteOr(config.floorWindowS, defaults.floorWindowS, valid_) * 1000.0f),
-                   1, kMaxFloorValues, valid_);
+        configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues);
     const int periodValues =
         clampCount(timing_.hops(finiteOr(config.periodWindowS, defaults.periodWindowS, valid_) * 1000.0f),
                    8, kMaxPeriodFrames, valid_);
@@ -40,10 +41,6 @@ PaperDetector::PaperDetector(const DetectorConfig& config)
     }
     floor_.setWindow(floorValues);
     period_.configure(periodValues, lagMax_);
-    gate_.configure(timing_.hops(finiteOr(config.onDelayMs, defaults.onDelayMs, valid_)),
-                    timing_.hops(finiteOr(config.offDelayMs, defaults.offDelayMs, valid_)));
-    failSafe_.configure(timing_.hops(finiteOr(config.faultTimeoutMs, defaults.faultTimeoutMs, valid_)),
-                        timing_.hops(finiteOr(config.faultRecoverMs, defaults.faultRecoverMs, valid_)));
     reset();
 }
 

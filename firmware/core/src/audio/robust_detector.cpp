@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The robust jackhammer detector (the product default). Math: docs/audio.md.
+#include "earshot/audio/robust_detector.hpp"
+
 #include <cmath>
 
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/config_check.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::audio {
@@ -61,10 +63,7 @@ RobustDetector::RobustDetector(const RobustConfig& config)
         config_.floorDecimation = 1;
         valid_ = false;
     }
-    const int floorValues = clampCount(
-        timing_.hops(config_.floorWindowS * 1000.0f / static_cast<float>(config_.floorDecimation)), 1, 1024,
-        valid_);
-    floor_.setWindow(floorValues);
+    floor_.setWindow(configureTimes(DetectorTimes::of(config_), DetectorTimes::of(d), config_.floorDecimation, 1024));
     freezeMaxHops_ = timing_.hops(config_.floorFreezeMaxS * 1000.0f, 0);
 
     detrendAlpha_ = alphaFor(config_.detrendMs, hopMs);
@@ -72,12 +71,9 @@ RobustDetector::RobustDetector(const RobustConfig& config)
     lagMin_ = clampCount(timing_.hops(config_.lagMinMs), 2, kMaxLagHops - 1, valid_);
     lagMax_ = clampCount(timing_.hops(config_.lagMaxMs), lagMin_, kMaxLagHops - 1, valid_);
 
-    crestHops_ = clampCount(timing_.hops(config_.crestWindowMs), 1, static_cast<int>(crestPeak_.size()), valid_);
+    crest_.setWindow(clampCount(timing_.hops(config_.crestWindowMs), 1, crest_.capacity(), valid_));
     crestAlpha_ = alphaFor(config_.crestTauMs, hopMs);
     shapeAlpha_ = alphaFor(config_.shapeTauMs, hopMs);
-
-    gate_.configure(timing_.hops(config_.onDelayMs), timing_.hops(config_.offDelayMs));
-    failSafe_.configure(timing_.hops(config_.faultTimeoutMs), timing_.hops(config_.faultRecoverMs));
     reset();
 }
 
@@ -88,14 +84,9 @@ void RobustDetector::reset() {
     frozenHops_ = 0;
     envMean_ = 0.0f;
     envMeanInit_ = false;
-    history_.fill(0.0f);
-    historyHead_ = 0;
-    historyCount_ = 0;
+    history_.clear();
     corr_.fill(0.0f);
-    crestPeak_.fill(0.0f);
-    crestEnergy_.fill(0.0f);
-    crestHead_ = 0;
-    crestCount_ = 0;
+    crest_.clear();
     crestDbSmooth_ = 0.0f;
     shapeSmooth_ = 0.0f;
 }
@@ -114,17 +105,13 @@ void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop
     corr_[0] = keep * corr_[0] + corrAlpha_ * detrended * detrended;
     for (int tau = 1; tau <= lags; ++tau) {
         float past = 0.0f;
-        if (tau <= historyCount_) {
-            int idx = historyHead_ - tau;
-            idx = idx < 0 ? idx + kMaxLagHops + 1 : idx;
-            past = history_[static_cast<std::size_t>(idx)];
+        if (tau <= history_.size()) {
+            past = history_.fromNewest(tau - 1);
         }
         corr_[static_cast<std::size_t>(tau)] =
             keep * corr_[static_cast<std::size_t>(tau)] + corrAlpha_ * detrended * past;
     }
-    history_[static_cast<std::size_t>(historyHead_)] = detrended;
-    historyHead_ = historyHead_ + 1 == kMaxLagHops + 1 ? 0 : historyHead_ + 1;
-    historyCount_ = historyCount_ < kMaxLagHops ? historyCount_ + 1 : kMaxLagHops;
+    history_.push(detrended);
 
     float periodicity = 0.0f;
     float shape = 0.0f;
@@ -155,27 +142,26 @@ void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop
     }
 
     // --- Impulsiveness: crest of the 1 ms envelope (max / mean sub-block power) over a window.
-    crestPeak_[static_cast<std::size_t>(crestHead_)] = hop.peakSub;
-    crestEnergy_[static_cast<std::size_t>(crestHead_)] = hop.energy;
-    crestHead_ = crestHead_ + 1 == crestHops_ ? 0 : crestHead_ + 1;
-    crestCount_ = crestCount_ < crestHops_ ? crestCount_ + 1 : crestHops_;
+    crest_.push(hop);
+    const int crestCount = crest_.size();
     float peak = 0.0f;
     float energy = 0.0f;
-    for (int i = 0; i < crestCount_; ++i) {
-        peak = crestPeak_[static_cast<std::size_t>(i)] > peak ? crestPeak_[static_cast<std::size_t>(i)] : peak;
-        energy += crestEnergy_[static_cast<std::size_t>(i)];
+    for (int i = 0; i < crestCount; ++i) {  // storage order: a fixed float summation order
+        const HighPassHopEnergy::Hop& h = crest_.slot(i);
+        peak = h.peakSub > peak ? h.peakSub : peak;
+        energy += h.energy;
     }
     float crestDb = 0.0f;
     if (energy > kTinyPower) {
         const float peakPower = peak / static_cast<float>(front_.subSamples);
-        const float meanPower = energy / static_cast<float>(crestCount_ * timing_.hopSamples);
+        const float meanPower = energy / static_cast<float>(crestCount * timing_.hopSamples);
         crestDb = 10.0f * std::log10(peakPower / meanPower + kTinyPower);
     }
     crestDbSmooth_ += crestAlpha_ * (crestDb - crestDbSmooth_);
 
     // --- Level: power dB of the high-passed signal over the crest window (about one blow
     // period or more, so single blows do not make it flicker) over a low-percentile floor.
-    const float windowPower = energy / static_cast<float>((crestCount_ > 0 ? crestCount_ : 1) * timing_.hopSamples);
+    const float windowPower = energy / static_cast<float>((crestCount > 0 ? crestCount : 1) * timing_.hopSamples);
     const float levelDb = 10.0f * std::log10(windowPower + kTinyPower);
     const bool silent = levelDb < config_.silenceDbfs;
     const float levelForFloor = silent ? config_.silenceDbfs : levelDb;

@@ -16,7 +16,7 @@
 #include "board/trial_clock.hpp"
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "hal/audio_source.hpp"
 #include "hal/clock.hpp"
 #include "hal/telemetry.hpp"

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The detectors' time base.
+
+namespace earshot::audio {
+
+/// Time base derived from a config: hop and frame lengths in samples, durations in hops.
+struct HopTiming {
+    int sampleRateHz = 16000;
+    int hopSamples = 64;
+    int frameHops = 4;
+    bool valid = true;
+    /// Hops closest to a duration (at least minHops).
+    [[nodiscard]] int hops(float ms, int minHops = 1) const;
+    static HopTiming make(int sampleRateHz, float hopMs, float frameMs);
+};
+
+}  // namespace earshot::audio
