@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Audio: detector building blocks and detectors (firmware language subset), host audio input,
 # the detect command line and a small seeded corpus run through the evaluation.
-earshot_add_doctest(NAME audio_core SOURCES test_features.cpp test_detectors.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME audio_core SOURCES test_features.cpp test_detectors.cpp test_ring.cpp test_fail_safe.cpp LIBS earshot_core EMBEDDED)
 # Long double-precision reference loops: optimise them even in Debug so ctest stays quick.
 set_source_files_properties(test_features.cpp test_detectors.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 

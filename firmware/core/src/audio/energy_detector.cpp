@@ -13,16 +13,15 @@ constexpr float kTinyPower = 1.0e-18f;
 constexpr float kSnrLimitDb = 120.0f;
 }  // namespace
 
-EnergyDetector::EnergyDetector(const EnergyConfig& config)
-    : HopDetector(config.sampleRateHz, config.hopMs, config.frameMs), config_(config) {
+EnergyDetector::EnergyDetector(const EnergyConfig& config) : HopDetector(config), config_(atTimingRate(config)) {
     const EnergyConfig defaults;
-    config_.sampleRateHz = timing_.sampleRateHz;
     if (!math::isFinite(config.onDb) || !math::isFinite(config.offDb)) {
         config_.onDb = defaults.onDb;
         config_.offDb = defaults.offDb;
         valid_ = false;
     }
-    floor_.setWindow(configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues));
+    floor_.setWindow(
+        configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues));
     reset();
 }
 

@@ -14,13 +14,10 @@ constexpr float kTinyRms = 1.0e-9f;  // below this an RMS counts as exactly zero
 constexpr float kSnrLimitDb = 60.0f;
 }  // namespace
 
-using detail::clampCount;
-using detail::finiteOr;
-
-PaperDetector::PaperDetector(const DetectorConfig& config)
-    : HopDetector(config.sampleRateHz, config.hopMs, config.frameMs), config_(config) {
+PaperDetector::PaperDetector(const DetectorConfig& config) : HopDetector(config), config_(atTimingRate(config)) {
+    using detail::clampCount;
+    using detail::finiteOr;
     const DetectorConfig defaults;
-    config_.sampleRateHz = timing_.sampleRateHz;
     config_.snrOnDb = finiteOr(config.snrOnDb, defaults.snrOnDb, valid_);
     config_.snrOffDb = finiteOr(config.snrOffDb, defaults.snrOffDb, valid_);
     config_.periodOn = finiteOr(config.periodOn, defaults.periodOn, valid_);

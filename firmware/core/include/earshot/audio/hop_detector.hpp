@@ -62,7 +62,9 @@ public:
     }
 
 protected:
-    HopDetector(int sampleRateHz, float hopMs, float frameMs) : HopFramer(sampleRateHz, hopMs, frameMs) {}
+    /// The time base of a detector config (its sampleRateHz, hopMs and frameMs).
+    template <class Config>
+    explicit HopDetector(const Config& config) : HopFramer(config.sampleRateHz, config.hopMs, config.frameMs) {}
     void resetStream() {
         front_.reset();
         resetFraming();

@@ -34,6 +34,12 @@ protected:
         : timing_(HopTiming::make(sampleRateHz, hopMs, frameMs)), valid_(timing_.valid) {
         hopEnergy_.setWindow(timing_.frameHops);
     }
+    /// The config with the sample rate of the time base (clamped to the supported range).
+    template <class Config>
+    [[nodiscard]] Config atTimingRate(Config config) const {
+        config.sampleRateHz = timing_.sampleRateHz;
+        return config;
+    }
     /// The validation every config shares: non-finite times fall back to the defaults (and clear
     /// valid_); configures the gate and the fail-safe. Returns the floor window in values, one
     /// value per floorDecimation hops, clamped to [1, floorCapacity] (clears valid_ if clamped).
