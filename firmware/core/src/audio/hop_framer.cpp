@@ -1,23 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Per-hop bookkeeping every detector shares: fault hops, fail-safe, frames, the report, and the
-// validation of the times every config has.
+// Per-hop bookkeeping every detector shares: fault hops, fail-safe, frames, the report.
 #include "earshot/audio/hop_framer.hpp"
 
-#include "earshot/audio/config_check.hpp"
-
 namespace earshot::audio {
-
-int HopFramer::configureTimes(const DetectorTimes& times, const DetectorTimes& defaults, int floorDecimation,
-                              int floorCapacity) {
-    using detail::clampCount;
-    using detail::finiteOr;
-    gate_.configure(timing_.hops(finiteOr(times.onDelayMs, defaults.onDelayMs, valid_)),
-                    timing_.hops(finiteOr(times.offDelayMs, defaults.offDelayMs, valid_)));
-    failSafe_.configure(timing_.hops(finiteOr(times.faultTimeoutMs, defaults.faultTimeoutMs, valid_)),
-                        timing_.hops(finiteOr(times.faultRecoverMs, defaults.faultRecoverMs, valid_)));
-    const float floorMs = finiteOr(times.floorWindowS, defaults.floorWindowS, valid_) * 1000.0f;
-    return clampCount(timing_.hops(floorMs / static_cast<float>(floorDecimation)), 1, floorCapacity, valid_);
-}
 
 HopFramer::HopStatus HopFramer::endHop(float hopEnergy) {
     samples_ += static_cast<std::uint64_t>(hopFill_);

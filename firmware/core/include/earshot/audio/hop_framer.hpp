@@ -3,6 +3,7 @@
 // Per-hop bookkeeping every detector shares: fault hops, fail-safe, frames, the report.
 #include <cstdint>
 
+#include "earshot/audio/config_check.hpp"
 #include "earshot/audio/delayed_hysteresis.hpp"
 #include "earshot/audio/detector_times.hpp"
 #include "earshot/audio/fail_safe.hpp"
@@ -43,8 +44,19 @@ protected:
     /// The validation every config shares: non-finite times fall back to the defaults (and clear
     /// valid_); configures the gate and the fail-safe. Returns the floor window in values, one
     /// value per floorDecimation hops, clamped to [1, floorCapacity] (clears valid_ if clamped).
-    int configureTimes(const DetectorTimes& times, const DetectorTimes& defaults, int floorDecimation,
-                       int floorCapacity);
+    /// Always inlined: the Robust constructor is the firmware's deepest stack path, and an
+    /// out-of-line call adds its frame to it.
+    [[gnu::always_inline]] int configureTimes(const DetectorTimes& times, const DetectorTimes& defaults,
+                                              int floorDecimation, int floorCapacity) {
+        using detail::clampCount;
+        using detail::finiteOr;
+        gate_.configure(timing_.hops(finiteOr(times.onDelayMs, defaults.onDelayMs, valid_)),
+                        timing_.hops(finiteOr(times.offDelayMs, defaults.offDelayMs, valid_)));
+        failSafe_.configure(timing_.hops(finiteOr(times.faultTimeoutMs, defaults.faultTimeoutMs, valid_)),
+                            timing_.hops(finiteOr(times.faultRecoverMs, defaults.faultRecoverMs, valid_)));
+        const float floorMs = finiteOr(times.floorWindowS, defaults.floorWindowS, valid_) * 1000.0f;
+        return clampCount(timing_.hops(floorMs / static_cast<float>(floorDecimation)), 1, floorCapacity, valid_);
+    }
     /// Ends the hop whose sum of squares is hopEnergy (the fail-safe steps before the analysis).
     HopStatus endHop(float hopEnergy);
     /// The report of the hop just ended: the last cues, the gate's state unless the fail-safe
