@@ -9,8 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "earshot/audio/detector.hpp"
 #include "hal_host/atomic_file.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/limits.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "hal/host/audio_input.hpp"
 #include "sim/command_line.hpp"
 #include "sim/commands.hpp"

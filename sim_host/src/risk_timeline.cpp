@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "earshot/timing/control_period.hpp"
-
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "sim/recording.hpp"
 #include "sim/jackhammer_synth.hpp"
 

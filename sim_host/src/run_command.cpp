@@ -7,9 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "earshot/audio/detector.hpp"
 #include "hal_host/atomic_file.hpp"
 #include "sim/command_line.hpp"
+#include "earshot/audio/detector_config.hpp"
+#include "earshot/audio/robust_config.hpp"
 #include "sim/commands.hpp"
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"

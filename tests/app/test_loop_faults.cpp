@@ -11,12 +11,12 @@
 
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
-#include "earshot/audio/detector.hpp"
 #include "fakes/fake_actuator.hpp"
 #include "fakes/fake_clock.hpp"
 #include "fakes/scripted_audio.hpp"
 #include "fakes/scripted_odometry.hpp"
 #include "unicycle_reference.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace app = earshot::app;
 namespace safety = earshot::safety;

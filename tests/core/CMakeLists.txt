@@ -3,7 +3,8 @@
 earshot_add_doctest(NAME core_math SOURCES math/test_math.cpp LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_cbf SOURCES cbf/test_barrier.cpp LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_qp SOURCES qp/test_qp.cpp LIBS earshot_core EMBEDDED)
-earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_detectors.cpp LIBS earshot_core
+earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_detectors.cpp audio/test_ring.cpp
+                    audio/test_fail_safe.cpp LIBS earshot_core
                     EMBEDDED)
 set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_relaxation.cpp safety/test_recovery.cpp
     safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp)

@@ -9,8 +9,9 @@
 #include <vector>
 
 #include "earshot/app/audio_risk.hpp"
-#include "earshot/audio/detector.hpp"
 #include "fakes/timeline_audio_source.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "hal_host/clocks.hpp"
 #include "sil_support.hpp"
 

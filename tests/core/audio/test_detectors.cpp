@@ -13,7 +13,9 @@
 
 #include "alloc_counter.hpp"
 #include "audio_reference.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace audio = earshot::audio;
 using reference::medianOf;

@@ -8,7 +8,10 @@
 #include <vector>
 
 #include "audio_reference.hpp"
-#include "earshot/audio/features.hpp"
+#include "earshot/audio/biquad.hpp"
+#include "earshot/audio/delayed_hysteresis.hpp"
+#include "earshot/audio/sliding_autocorr.hpp"
+#include "earshot/audio/sliding_quantile.hpp"
 
 namespace audio = earshot::audio;
 using reference::medianOf;
