@@ -100,10 +100,4 @@ namespace detail {
 [[nodiscard]] Result solveWide(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
 }  // namespace detail
 
-/// Cost (u - target)^T W (u - target), for tests and reports.
-[[nodiscard]] inline float cost(const ProblemView& problem, const Vec2f& u) {
-    const Vec2f e = u - problem.target;
-    return problem.weight.x() * e.x() * e.x() + problem.weight.y() * e.y() * e.y();
-}
-
 }  // namespace earshot::qp
