@@ -1,21 +1,22 @@
 # SPDX-License-Identifier: MIT
 # The mps2 board (QEMU an386 / an500 / an505): startup, linker scripts, semihosting console and
-# exit code, SysTick instruction counter, clip-fed audio DMA ring, on-target plant, board mains.
+# exit code, SysTick instruction counter, clip-fed audio DMA ring, board mains. The mains link the
+# portable test bed (firmware/testbed): the on-target plant, the obstacle fields, the PIL trial.
 # Every firmware ELF is run under QEMU by ctest (CMAKE_CROSSCOMPILING_EMULATOR) and checked by
 # the symbol, footprint and stack gates in tools/fw/.
 find_program(EARSHOT_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set(EARSHOT_FW_TOOLS ${PROJECT_SOURCE_DIR}/tools/fw)
 set(EARSHOT_LD_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ld)
 
-# Gate limits (issue 5). Bytes.
+# Gate limits, in bytes.
 set(EARSHOT_FLASH_LIMIT 65536 CACHE STRING "Flash budget: text + data, excluding .audio_clip")
 set(EARSHOT_RAM_LIMIT 16384 CACHE STRING "Static RAM budget: data + bss")
 set(EARSHOT_STACK_LIMIT 4096 CACHE STRING "Worst-case main stack along the call graph")
 
-add_library(earshot_board_mps2 OBJECT src/startup.c src/runtime.cpp src/plant.cpp)
+add_library(earshot_board_mps2 OBJECT src/startup.c src/runtime.cpp)
 target_include_directories(earshot_board_mps2 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(earshot_board_mps2 PUBLIC EARSHOT_CPU_HZ=${EARSHOT_CPU_HZ}u)
-target_link_libraries(earshot_board_mps2 PUBLIC earshot_hal_api earshot_core
+target_link_libraries(earshot_board_mps2 PUBLIC earshot_testbed earshot_hal_api earshot_core
                       PRIVATE earshot_warnings earshot_embedded)
 
 # The top level calls enable_testing() only after hal/ is added, so tests defined here would be
@@ -64,7 +65,7 @@ function(earshot_add_firmware)
   if(FW_NO_GATES)
     return()
   endif()
-  _earshot_object_dirs(objdirs ${name} earshot_board_mps2 earshot_core earshot_app ${FW_LIBS})
+  _earshot_object_dirs(objdirs ${name} earshot_board_mps2 earshot_testbed earshot_core earshot_app ${FW_LIBS})
   list(JOIN objdirs "," objdirs_arg)
   set(elf $<TARGET_FILE:${name}>)
   # A negative control runs each gate through expect_gate_failure.py: it passes only when the
@@ -91,9 +92,8 @@ earshot_add_firmware(NAME fw_hello SOURCES src/main_hello.cpp RUN)
 # obstacles (SysTick, -icount shift=0).
 earshot_add_firmware(NAME fw_bench_filter SOURCES src/main_bench_filter.cpp LIBS earshot_app RUN LABELS bench)
 # Instructions per control step and per control tick for m = 1, 2, 4, 8, 16 obstacles over the
-# host loop benchmark's obstacle fields (tools/bench/loop; issue 6). Prints figures only.
+# host loop benchmark's obstacle fields (firmware/testbed). Prints figures only.
 earshot_add_firmware(NAME fw_bench_loop SOURCES src/main_bench_loop.cpp LIBS earshot_app RUN LABELS bench)
-target_include_directories(fw_bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/tools/bench/loop)
 # Negative control for the gates: links malloc/new, a 20 KiB bss array, 70 KiB of code-side
 # constants and a 5 KiB stack frame, so every gate must report a violation on it.
 earshot_add_firmware(NAME fw_gate_canary SOURCES src/main_gate_canary.cpp WILL_FAIL_GATES)
@@ -133,18 +133,11 @@ ExternalProject_Add(pil_host
   BUILD_BYPRODUCTS ${EARSHOT_PIL_GEN_DIR}/trial_data.hpp ${EARSHOT_PIL_GEN_DIR}/trial_clip.S
                    ${EARSHOT_PIL_GEN_DIR}/trial_clip.raw ${EARSHOT_PIL_HOST_TRIAL})
 
-set_source_files_properties(${EARSHOT_PIL_GEN_DIR}/trial_clip.S PROPERTIES GENERATED TRUE
-                            COMPILE_OPTIONS "-Wa,-I${EARSHOT_PIL_GEN_DIR}"
-                            OBJECT_DEPENDS ${EARSHOT_PIL_GEN_DIR}/trial_clip.raw)
-set_source_files_properties(src/pil_trial.cpp PROPERTIES OBJECT_DEPENDS ${EARSHOT_PIL_GEN_DIR}/trial_data.hpp)
 enable_language(ASM)
 
-# The trial data and clip, shared by the trial firmware and the audio benchmark.
-add_library(earshot_trial_mps2 OBJECT src/pil_trial.cpp ${EARSHOT_PIL_GEN_DIR}/trial_clip.S)
-target_include_directories(earshot_trial_mps2 PUBLIC ${EARSHOT_PIL_GEN_DIR})
-target_link_libraries(earshot_trial_mps2 PUBLIC earshot_board_mps2 earshot_app earshot_hal_api earshot_core
-                      PRIVATE earshot_warnings earshot_embedded)
-add_dependencies(earshot_trial_mps2 pil_host)
+# The trial runner, data and clip (firmware/testbed), shared by the trial firmware and the audio
+# benchmark.
+earshot_add_trial_library(NAME earshot_trial_mps2 GEN_DIR ${EARSHOT_PIL_GEN_DIR} DEPENDS pil_host)
 
 # The paper-s2 trial under QEMU (pass = goal reached, never inside an obstacle, no faults).
 earshot_add_firmware(NAME fw_trial SOURCES src/main_trial.cpp LIBS earshot_trial_mps2 earshot_app RUN)

@@ -8,9 +8,9 @@
 
 #include "board/console.hpp"
 #include "board/measure.hpp"
-#include "board/pil_trial.hpp"
 #include "board/systick.hpp"
 #include "earshot/audio/detector.hpp"
+#include "earshot/testbed/pil_trial.hpp"
 
 namespace {
 
@@ -26,41 +26,37 @@ volatile std::uint32_t gOnHops = 0;
 }  // namespace
 
 int main() {
-    InstructionCounter counter;
-    if (!earshot::mps2::calibrateInstructionCounter(counter)) {
-        return 2;
-    }
-    const std::int16_t* clip = earshot::mps2::trialClip();
-    const std::uint32_t rate = static_cast<std::uint32_t>(earshot::mps2::trialSampleRateHz());
-    const std::uint32_t seconds = earshot::mps2::trialClipSamples() / rate;
-    std::uint32_t worst = 0;
-    std::uint32_t worstSecond = 0;
-    std::uint64_t total = 0;
-    std::uint32_t hops = 0;
-    for (std::uint32_t s = 0; s < seconds; ++s) {
-        const std::int16_t* second = clip + static_cast<std::uint64_t>(s) * rate;
-        counter.start();
-        const std::uint32_t before = counter.now();
-        for (std::uint32_t i = 0; i + kBlock <= rate; i += kBlock) {
-            gDetector.process(second + i, kBlock, [&hops](const earshot::audio::HopReport& hop) {
-                ++hops;
-                gOnHops = gOnHops + hop.state;
+    return earshot::mps2::runBenchmark([](InstructionCounter& counter) {
+        const std::int16_t* clip = earshot::testbed::trialClip();
+        const std::uint32_t rate = static_cast<std::uint32_t>(earshot::testbed::trialSampleRateHz());
+        const std::uint32_t seconds = earshot::testbed::trialClipSamples() / rate;
+        std::uint32_t worst = 0;
+        std::uint32_t worstSecond = 0;
+        std::uint64_t total = 0;
+        std::uint32_t hops = 0;
+        for (std::uint32_t s = 0; s < seconds; ++s) {
+            const std::int16_t* second = clip + static_cast<std::uint64_t>(s) * rate;
+            const std::uint32_t insns = earshot::mps2::countInstructions(counter, [&] {
+                for (std::uint32_t i = 0; i + kBlock <= rate; i += kBlock) {
+                    gDetector.process(second + i, kBlock, [&hops](const earshot::audio::HopReport& hop) {
+                        ++hops;
+                        gOnHops = gOnHops + hop.state;
+                    });
+                }
             });
+            total += insns;
+            if (insns > worst) {
+                worst = insns;
+                worstSecond = s;
+            }
         }
-        const std::uint32_t after = counter.now();
-        const std::uint32_t insns = InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after));
-        total += insns;
-        if (insns > worst) {
-            worst = insns;
-            worstSecond = s;
-        }
-    }
-    const bool ok = seconds > 0 && worst <= kTargetPerSecond;
-    Line line;
-    line.text("audio-robust seconds=").u32(seconds).text(" hops=").u32(hops).text(" on_hops=").u32(gOnHops)
-        .text(" max_insns_per_s=").u32(worst).text(" (second ").u32(worstSecond).text(") mean_insns_per_s=")
-        .u32(seconds > 0 ? static_cast<std::uint32_t>(total / seconds) : 0u).text(" target=").u32(kTargetPerSecond)
-        .text(ok ? " ok" : " OVER").text(" detector_bytes=").u32(sizeof gDetector).text(" (instructions, not cycles)");
-    line.flush();
-    return ok ? 0 : 1;
+        const bool ok = seconds > 0 && worst <= kTargetPerSecond;
+        Line line;
+        line.text("audio-robust seconds=").u32(seconds).text(" hops=").u32(hops).text(" on_hops=").u32(gOnHops)
+            .text(" max_insns_per_s=").u32(worst).text(" (second ").u32(worstSecond).text(") mean_insns_per_s=")
+            .u32(seconds > 0 ? static_cast<std::uint32_t>(total / seconds) : 0u).text(" target=").u32(kTargetPerSecond)
+            .text(ok ? " ok" : " OVER").text(" detector_bytes=").u32(sizeof gDetector).text(" (instructions, not cycles)");
+        line.flush();
+        return ok ? 0 : 1;
+    });
 }

@@ -10,15 +10,15 @@
 // Exit status: 0 when they hold, 1 when one is exceeded, 2 when the counter is not counting
 // instructions. Instructions are not cycles (see docs/firmware.md).
 #include <cstdint>
-#include <new>
 
+#include "board/bench_episode.hpp"
 #include "board/console.hpp"
 #include "board/measure.hpp"
-#include "board/plant.hpp"
 #include "board/systick.hpp"
-#include "board/trial_clock.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "earshot/testbed/trial_clock.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 
 namespace {
 
@@ -56,6 +56,16 @@ void placeObstacles(safety::FilterInputs& in, int count) {
 
 safety::FilterInputs gInputs;
 
+earshot::mps2::LoopSlot gLoop;
+
+/// One tick's instructions into the figures.
+void record(Figures& fig, std::uint64_t& total, std::uint32_t insns, bool active, safety::FilterStatus status) {
+    total += insns;
+    fig.maxInsns = insns > fig.maxInsns ? insns : fig.maxInsns;
+    fig.activeTicks += active ? 1u : 0u;
+    fig.infeasibleTicks += status == safety::FilterStatus::Infeasible ? 1u : 0u;
+}
+
 // The whole control tick: ControlLoop over the same obstacle field and plant, no telemetry.
 // noinline (here and below): each measurement's frame stays out of main's, so the deepest stack
 // path is main + one measurement, not the sum of all of them.
@@ -70,34 +80,19 @@ __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionC
     config.mode = safety::BarrierMode::Elliptical;
     config.waypoints[0] = Vec2f(12.0f, 0.0f);
     config.waypointCount = 1;
-    earshot::mps2::TrialClock clock;
-    earshot::mps2::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
-    // One loop at a time in static storage (2 KB: too big for the 4 KiB stack budget), rebuilt
-    // for each obstacle count. ControlLoop has a trivial destructor, so reusing storage is fine.
-    alignas(earshot::app::ControlLoop) static unsigned char storage[sizeof(earshot::app::ControlLoop)];
-    earshot::app::ControlLoop* loop =
-        new (storage) earshot::app::ControlLoop(config, clock, clock, plant, plant, nullptr);
+    earshot::testbed::TrialClock clock;
+    earshot::testbed::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
+    earshot::app::ControlLoop& loop = gLoop.emplace(config, clock, plant);
 
     Figures fig;
     std::uint64_t total = 0;
-    for (int tick = 0; tick < kTicks; ++tick) {
-        clock.set(static_cast<std::uint64_t>(tick) * 100000u);
-        counter.start();
-        const std::uint32_t before = counter.now();
-        const earshot::app::TickOutcome outcome = loop->tick(1.0f);
-        const std::uint32_t after = counter.now();
-        const std::uint32_t insns = InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after));
-        total += insns;
-        fig.maxInsns = insns > fig.maxInsns ? insns : fig.maxInsns;
-        const safety::FilterOutputs& out = loop->lastOutputs();
-        if (outcome == earshot::app::TickOutcome::Filtered && (out.u.x() != out.uNom.x() || out.u.y() != out.uNom.y())) {
-            ++fig.activeTicks;
-        }
-        if (out.status == safety::FilterStatus::Infeasible) {
-            ++fig.infeasibleTicks;
-        }
-        plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
-    }
+    earshot::mps2::runTickEpisode(
+        loop, clock, plant, kTicks, counter, [](int) { return 1.0f; },
+        [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs& out) {
+            const bool active = outcome == earshot::app::TickOutcome::Filtered && earshot::mps2::filterActive(out.u, out.uNom);
+            record(fig, total, insns, active, out.status);
+            return true;
+        });
     fig.meanInsns = static_cast<std::uint32_t>(total / kTicks);
     return fig;
 }
@@ -109,7 +104,7 @@ __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& cou
     gInputs.goal = Vec2f(12.0f, 0.0f);
     gInputs.mode = safety::BarrierMode::Elliptical;
     gInputs.risk = 1.0f;
-    earshot::mps2::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
+    earshot::testbed::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
 
     Figures fig;
     std::uint64_t total = 0;
@@ -117,34 +112,20 @@ __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& cou
         hal::OdomSample odom;
         (void)plant.read(odom);
         gInputs.state = odom.state;
-        counter.start();
-        const std::uint32_t before = counter.now();
         Vec2f u = Vec2f::Zero();
         Vec2f uNom = Vec2f::Zero();
         safety::FilterStatus status = safety::FilterStatus::Ok;
-        for (std::uint32_t r = 0; r < kRepeats; ++r) {
-            // Direct initialisation: the result is built in place (no 608-byte copy counted).
-            const safety::FilterOutputs out = filter.step(gInputs);
-            u = out.u;
-            uNom = out.uNom;
-            status = out.status;
-        }
-        const std::uint32_t after = counter.now();
-        const std::uint32_t insns =
-            InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after)) / kRepeats;
-        total += insns;
-        fig.maxInsns = insns > fig.maxInsns ? insns : fig.maxInsns;
-        if (u.x() != uNom.x() || u.y() != uNom.y()) {
-            ++fig.activeTicks;
-        }
-        if (status == safety::FilterStatus::Infeasible) {
-            ++fig.infeasibleTicks;
-        }
-        hal::ActuatorCommand cmd;
-        cmd.accelMps2 = u.x();
-        cmd.omegaRadps = u.y();
-        (void)plant.write(cmd);
-        plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
+        const std::uint32_t insns = earshot::mps2::countInstructions(counter, [&] {
+            for (std::uint32_t r = 0; r < kRepeats; ++r) {
+                // Direct initialisation: the result is built in place (no 608-byte copy counted).
+                const safety::FilterOutputs out = filter.step(gInputs);
+                u = out.u;
+                uNom = out.uNom;
+                status = out.status;
+            }
+        }) / kRepeats;
+        record(fig, total, insns, earshot::mps2::filterActive(u, uNom), status);
+        earshot::mps2::drivePlant(plant, u, 0.0f, tick);
     }
     fig.meanInsns = static_cast<std::uint32_t>(total / kTicks);
     return fig;
@@ -166,21 +147,19 @@ __attribute__((noinline)) void report(const char* what, int obstacles, const Fig
 }  // namespace
 
 int main() {
-    InstructionCounter counter;
-    if (!earshot::mps2::calibrateInstructionCounter(counter)) {
-        return 2;
-    }
-    int failures = 0;
-    constexpr int kCounts[] = {2, 4, 8, 16};
-    for (const int n : kCounts) {
-        report("filter-step", n, measure(n, counter), 0u, false);
-    }
-    for (const int n : kCounts) {
-        const Figures fig = measureControlTick(n, counter);
-        const std::uint32_t target = n == 2 ? 5000u : (n == 16 ? 25000u : 0u);
-        const bool over = target != 0u && fig.maxInsns > target;
-        failures += over ? 1 : 0;
-        report("control-tick(+-40)", n, fig, target, over);
-    }
-    return failures == 0 ? 0 : 1;
+    return earshot::mps2::runBenchmark([](InstructionCounter& counter) {
+        int failures = 0;
+        constexpr int kCounts[] = {2, 4, 8, 16};
+        for (const int n : kCounts) {
+            report("filter-step", n, measure(n, counter), 0u, false);
+        }
+        for (const int n : kCounts) {
+            const Figures fig = measureControlTick(n, counter);
+            const std::uint32_t target = n == 2 ? 5000u : (n == 16 ? 25000u : 0u);
+            const bool over = target != 0u && fig.maxInsns > target;
+            failures += over ? 1 : 0;
+            report("control-tick(+-40)", n, fig, target, over);
+        }
+        return failures == 0 ? 0 : 1;
+    });
 }

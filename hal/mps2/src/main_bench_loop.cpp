@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Loop-latency benchmark on the target (issue 6): instructions per control step for m = 1, 2, 4,
-// 8 and 16 obstacles over the same random obstacle fields as the host loop_bench
-// (tools/bench/loop/obstacle_field.hpp), counted with SysTick under QEMU -icount shift=0.
+// Loop-latency benchmark on the target: instructions per control step for m = 1, 2, 4, 8 and 16
+// obstacles over the same random obstacle fields as the host loop_bench
+// (earshot/testbed/obstacle_field.hpp), counted with SysTick under QEMU -icount shift=0.
 // For each m, closed-loop episodes of the on-target plant (elliptical and circular barriers
 // alternating, as on the host; the paper-s2 jackhammer window as the risk) are run and every tick
 // is counted two ways:
@@ -12,17 +12,17 @@
 // when the counter is not counting instructions. Instructions are not cycles.
 #include <algorithm>
 #include <cstdint>
-#include <new>
 
+#include "board/bench_episode.hpp"
 #include "board/console.hpp"
 #include "board/measure.hpp"
-#include "board/plant.hpp"
 #include "board/systick.hpp"
-#include "board/trial_clock.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/control/nominal.hpp"
 #include "earshot/safety/safety_filter.hpp"
-#include "obstacle_field.hpp"
+#include "earshot/testbed/obstacle_field.hpp"
+#include "earshot/testbed/trial_clock.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 
 namespace {
 
@@ -58,6 +58,7 @@ field::Field gField;
 safety::FilterInputs gInputs;
 safety::FilterOutputs gOutputs;
 earshot::app::LoopConfig gConfig;
+earshot::mps2::LoopSlot gLoop;
 
 void store(std::uint32_t index, std::uint32_t instructions) {
     gSamples[index] = static_cast<std::uint16_t>(instructions < kSampleMax ? instructions : kSampleMax);
@@ -101,7 +102,7 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
         gInputs.obstacles = gField.obstacles;
         gInputs.obstacleCount = gField.obstacleCount;
         gInputs.mode = modeOf(e);
-        earshot::mps2::UnicyclePlant plant(gField.start, 0.1f);
+        earshot::testbed::UnicyclePlant plant(gField.start, 0.1f);
         for (int tick = 0; tick < kMaxTicks && n < static_cast<std::uint32_t>(kMaxSamples); ++tick) {
             hal::OdomSample odom;
             (void)plant.read(odom);
@@ -112,22 +113,13 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
             gInputs.state = odom.state;
             gInputs.goal = tracker.current();
             gInputs.risk = field::fieldRisk(tick);
-            counter.start();
-            const std::uint32_t before = counter.now();
-            for (std::uint32_t r = 0; r < kRepeats; ++r) {
-                filter.step(gInputs, gOutputs);
-            }
-            const std::uint32_t after = counter.now();
-            store(n++, InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after)) / kRepeats);
-            if (gOutputs.u.x() != gOutputs.uNom.x() || gOutputs.u.y() != gOutputs.uNom.y()) {
-                ++s.active;
-            }
-            hal::ActuatorCommand cmd;
-            cmd.accelMps2 = gOutputs.u.x();
-            cmd.omegaRadps = gOutputs.u.y();
-            cmd.velocityMps = gOutputs.vCommandMps;
-            (void)plant.write(cmd);
-            plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
+            store(n++, earshot::mps2::countInstructions(counter, [&] {
+                for (std::uint32_t r = 0; r < kRepeats; ++r) {
+                    filter.step(gInputs, gOutputs);
+                }
+            }) / kRepeats);
+            s.active += earshot::mps2::filterActive(gOutputs.u, gOutputs.uNom) ? 1u : 0u;
+            earshot::mps2::drivePlant(plant, gOutputs.u, gOutputs.vCommandMps, tick);
         }
     }
     summarise(n, s);
@@ -137,9 +129,6 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
 __attribute__((noinline)) Stats measureTick(int m, InstructionCounter& counter) {
     Stats s;
     std::uint32_t n = 0;
-    // One loop at a time in static storage (too big for the stack budget), rebuilt per episode.
-    // ControlLoop has a trivial destructor, so reusing the storage is fine.
-    alignas(earshot::app::ControlLoop) static unsigned char storage[sizeof(earshot::app::ControlLoop)];
     for (int e = 0; e < kEpisodes; ++e) {
         field::makeField(m, static_cast<std::uint32_t>(e), gField);
         gConfig.obstacles = gField.obstacles;
@@ -147,27 +136,21 @@ __attribute__((noinline)) Stats measureTick(int m, InstructionCounter& counter) 
         gConfig.mode = modeOf(e);
         gConfig.waypoints[0] = gField.goal;
         gConfig.waypointCount = 1;
-        earshot::mps2::TrialClock clock;
-        earshot::mps2::UnicyclePlant plant(gField.start, 0.1f);
-        earshot::app::ControlLoop* loop =
-            new (storage) earshot::app::ControlLoop(gConfig, clock, clock, plant, plant, nullptr);
-        for (int tick = 0; tick < kMaxTicks && n < static_cast<std::uint32_t>(kMaxSamples); ++tick) {
-            clock.set(static_cast<std::uint64_t>(tick) * 100000u);
-            counter.start();
-            const std::uint32_t before = counter.now();
-            const earshot::app::TickOutcome outcome = loop->tick(field::fieldRisk(tick));
-            const std::uint32_t after = counter.now();
-            if (outcome == earshot::app::TickOutcome::GoalReached) {
-                ++s.goals;
-                break;
-            }
-            store(n++, InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after)));
-            const safety::FilterOutputs& out = loop->lastOutputs();
-            if (out.u.x() != out.uNom.x() || out.u.y() != out.uNom.y()) {
-                ++s.active;
-            }
-            plant.advance(static_cast<std::uint64_t>(tick + 1) * 100000u);
-        }
+        earshot::testbed::TrialClock clock;
+        earshot::testbed::UnicyclePlant plant(gField.start, 0.1f);
+        earshot::app::ControlLoop& loop = gLoop.emplace(gConfig, clock, plant);
+        // kEpisodes * kMaxTicks samples fit: an episode ends at the goal or after kMaxTicks.
+        earshot::mps2::runTickEpisode(
+            loop, clock, plant, kMaxTicks, counter, [](int tick) { return field::fieldRisk(tick); },
+            [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs& out) {
+                if (outcome == earshot::app::TickOutcome::GoalReached) {
+                    ++s.goals;
+                    return false;
+                }
+                store(n++, insns);
+                s.active += earshot::mps2::filterActive(out.u, out.uNom) ? 1u : 0u;
+                return true;
+            });
     }
     summarise(n, s);
     return s;
@@ -185,16 +168,14 @@ __attribute__((noinline)) void report(const char* what, int m, const Stats& s) {
 }  // namespace
 
 int main() {
-    InstructionCounter counter;
-    if (!earshot::mps2::calibrateInstructionCounter(counter)) {
-        return 2;
-    }
-    constexpr int kCounts[] = {1, 2, 4, 8, 16};
-    for (const int m : kCounts) {
-        report("loop-step", m, measureStep(m, counter));
-    }
-    for (const int m : kCounts) {
-        report("loop-tick(+-40)", m, measureTick(m, counter));
-    }
-    return 0;
+    return earshot::mps2::runBenchmark([](InstructionCounter& counter) {
+        constexpr int kCounts[] = {1, 2, 4, 8, 16};
+        for (const int m : kCounts) {
+            report("loop-step", m, measureStep(m, counter));
+        }
+        for (const int m : kCounts) {
+            report("loop-tick(+-40)", m, measureTick(m, counter));
+        }
+        return 0;
+    });
 }

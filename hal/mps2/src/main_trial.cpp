@@ -8,15 +8,16 @@
 
 #include "board/audio_dma.hpp"
 #include "board/console.hpp"
-#include "board/pil_trial.hpp"
-#include "board/plant.hpp"
 #include "board/semihost_telemetry.hpp"
 #include "board/systick.hpp"
 #include "board/systick_clock.hpp"
+#include "earshot/testbed/pil_trial.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 
 namespace {
 
 using namespace earshot::mps2;
+using namespace earshot::testbed;
 
 constexpr std::uint32_t kDmaPeriodUs = 1000;
 

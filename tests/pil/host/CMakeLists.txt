@@ -21,6 +21,7 @@ add_library(earshot_hal_api INTERFACE)
 target_include_directories(earshot_hal_api INTERFACE ${EARSHOT_SOURCE_DIR}/hal/include)
 target_link_libraries(earshot_hal_api INTERFACE earshot_core)
 add_subdirectory(${EARSHOT_SOURCE_DIR}/firmware/app app)
+add_subdirectory(${EARSHOT_SOURCE_DIR}/firmware/testbed testbed)
 
 add_executable(pil-render-audio render_audio.cpp ${EARSHOT_SOURCE_DIR}/sim_host/src/jackhammer_synth.cpp)
 target_include_directories(pil-render-audio PRIVATE ${EARSHOT_SOURCE_DIR}/sim_host/include)
@@ -36,11 +37,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(pil-trial-data ALL DEPENDS ${gen}/trial_data.hpp ${gen}/trial_clip.S ${gen}/trial_clip.raw)
 
-add_executable(pil-host-trial host_trial.cpp ${EARSHOT_SOURCE_DIR}/hal/mps2/src/plant.cpp
-               ${EARSHOT_SOURCE_DIR}/hal/mps2/src/pil_trial.cpp ${gen}/trial_clip.S)
-set_source_files_properties(${gen}/trial_clip.S PROPERTIES COMPILE_OPTIONS "-Wa,-I${gen}"
-                            OBJECT_DEPENDS ${gen}/trial_clip.raw)
-target_include_directories(pil-host-trial PRIVATE ${gen} ${EARSHOT_SOURCE_DIR}/hal/mps2/include)
-target_link_libraries(pil-host-trial PRIVATE earshot_app earshot_core earshot_hal_api earshot_warnings
-                      earshot_embedded)
-add_dependencies(pil-host-trial pil-trial-data)
+earshot_add_trial_library(NAME pil-trial GEN_DIR ${gen} DEPENDS pil-trial-data)
+add_executable(pil-host-trial host_trial.cpp)
+target_link_libraries(pil-host-trial PRIVATE pil-trial earshot_testbed earshot_app earshot_core earshot_hal_api
+                      earshot_warnings earshot_embedded)

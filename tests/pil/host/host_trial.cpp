@@ -6,15 +6,15 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "board/line.hpp"
-#include "board/pil_trial.hpp"
-#include "board/plant.hpp"
+#include "earshot/testbed/line_buffer.hpp"
+#include "earshot/testbed/pil_trial.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 #include "hal/audio_source.hpp"
 #include "hal/telemetry.hpp"
 
 namespace {
 
-using namespace earshot::mps2;
+using namespace earshot::testbed;
 
 /// The clip, released up to a horizon (as the firmware's DMA source).
 class ClipAudioSource final : public hal::AudioSource {

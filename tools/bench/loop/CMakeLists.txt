@@ -9,7 +9,7 @@ endif()
 find_package(CLI11 REQUIRED)
 add_executable(loop_bench loop_bench.cpp)
 target_include_directories(loop_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../common)
-target_link_libraries(loop_bench PRIVATE earshot_sim earshot_app earshot_hal_host earshot_core CLI11::CLI11
+target_link_libraries(loop_bench PRIVATE earshot_sim earshot_app earshot_hal_host earshot_testbed earshot_core CLI11::CLI11
                       earshot_warnings)
 target_compile_options(loop_bench PRIVATE -Wno-double-promotion)
 target_compile_definitions(loop_bench PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")

@@ -31,7 +31,7 @@
 #include "earshot/safety/safety_filter.hpp"
 #include "hal_host/clocks.hpp"
 #include "hal_host/simulated_plant.hpp"
-#include "obstacle_field.hpp"
+#include "earshot/testbed/obstacle_field.hpp"
 #include "sim/monte_carlo.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/scenario.hpp"

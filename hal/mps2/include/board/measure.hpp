@@ -26,4 +26,25 @@ inline bool calibrateInstructionCounter(InstructionCounter& counter) {
     return ok;
 }
 
+/// Instructions `work()` takes, on a freshly started counter (+-kInstructionsPerTick).
+template <class Work>
+[[gnu::always_inline]] inline std::uint32_t countInstructions(InstructionCounter& counter, Work&& work) {
+    counter.start();
+    const std::uint32_t before = counter.now();
+    work();
+    const std::uint32_t after = counter.now();
+    return InstructionCounter::toInstructions(InstructionCounter::elapsedTicks(before, after));
+}
+
+/// A benchmark firmware's main: 2 when the counter is not counting instructions, else
+/// body(counter)'s exit status.
+template <class Body>
+[[gnu::always_inline]] inline int runBenchmark(Body&& body) {
+    InstructionCounter counter;
+    if (!calibrateInstructionCounter(counter)) {
+        return 2;
+    }
+    return body(counter);
+}
+
 }  // namespace earshot::mps2

@@ -2,7 +2,7 @@
 #pragma once
 // hal::Telemetry over the semihosting console: one formatted line per control tick.
 #include "board/console.hpp"
-#include "board/pil_trial.hpp"
+#include "earshot/testbed/pil_trial.hpp"
 #include "hal/telemetry.hpp"
 
 namespace earshot::mps2 {
@@ -13,7 +13,7 @@ public:
     ~SemihostTelemetry() = default;
     hal::Status publish(const hal::TelemetryRecord& record) override {
         Line line;
-        formatTelemetry(record, line);
+        testbed::formatTelemetry(record, line);
         line.flush();
         return hal::Status::Ok;
     }

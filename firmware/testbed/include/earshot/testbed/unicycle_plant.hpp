@@ -10,7 +10,7 @@
 #include "hal/actuator_sink.hpp"
 #include "hal/odometry_source.hpp"
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 class UnicyclePlant final : public hal::OdometrySource, public hal::ActuatorSink {
 public:
@@ -35,4 +35,4 @@ private:
     std::uint32_t commands_ = 0;
 };
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-#include "board/plant.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 
 #include "earshot/math/scalar.hpp"
 #include "earshot/math/trig.hpp"
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 hal::Status UnicyclePlant::read(hal::OdomSample& out) {
     out.state = state_;
@@ -29,4 +29,4 @@ void UnicyclePlant::advance(std::uint64_t nowUs) {
     stampUs_ = nowUs;
 }
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 class LineBuffer {
 public:
@@ -96,4 +96,4 @@ private:
     std::size_t length_ = 0;
 };
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

@@ -6,7 +6,7 @@
 
 #include "hal/clock.hpp"
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 /// Loop time of the trial: tick k happens at k * period (the audio sample clock).
 class TrialClock final : public hal::Clock {
@@ -20,4 +20,4 @@ private:
     std::uint64_t nowUs_ = 0;
 };
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

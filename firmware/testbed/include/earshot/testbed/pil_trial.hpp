@@ -11,17 +11,17 @@
 #include <cstdint>
 #include <cstring>
 
-#include "board/line.hpp"
-#include "board/plant.hpp"
-#include "board/trial_clock.hpp"
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
 #include "earshot/audio/detector.hpp"
+#include "earshot/testbed/line_buffer.hpp"
+#include "earshot/testbed/trial_clock.hpp"
+#include "earshot/testbed/unicycle_plant.hpp"
 #include "hal/audio_source.hpp"
 #include "hal/clock.hpp"
 #include "hal/telemetry.hpp"
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 /// RobustDetector plus an FNV-1a hash of every hop report's cues (IEEE bits), so the PIL test
 /// can tell whether the detector's float maths (which calls libm: log10f, expf, powf, cosf) came
@@ -144,4 +144,4 @@ void formatTelemetry(const hal::TelemetryRecord& record, LineBuffer& line);
 /// The summary line ("TRIAL ...") both sides print.
 void formatSummary(const TrialSummary& summary, LineBuffer& line);
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include "board/pil_trial.hpp"
+#include "earshot/testbed/pil_trial.hpp"
 
 #include <cmath>
 
 #include "trial_data.hpp"
 
-namespace earshot::mps2 {
+namespace earshot::testbed {
 
 UnicycleState trialStartState() {
     return UnicycleState{trial::kStartX, trial::kStartY, trial::kStartVMps, trial::kStartThetaRad};
@@ -137,4 +137,4 @@ void formatSummary(const TrialSummary& s, LineBuffer& line) {
         .text(" pass=").u32(s.passed() ? 1u : 0u);
 }
 
-}  // namespace earshot::mps2
+}  // namespace earshot::testbed

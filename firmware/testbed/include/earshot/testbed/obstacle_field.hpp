@@ -2,7 +2,7 @@
 #pragma once
 // Deterministic random obstacle fields with m obstacles in the paper's 10 m x 5.5 m arena, shared
 // by the host loop benchmark (tools/bench/loop) and the Cortex-M loop benchmark
-// (hal/mps2/src/main_bench_loop.cpp) so both sides drive the filter through the same fields.
+// (hal/mps2/src/main_bench_loop.cpp), so both drive the filter through the same fields.
 // Pure and allocation-free: integer LCG, float +, *, compares only (bit-identical on both sides).
 #include <array>
 #include <cstdint>
