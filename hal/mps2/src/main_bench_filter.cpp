@@ -89,7 +89,8 @@ __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionC
     earshot::mps2::runTickEpisode(
         loop, clock, plant, kTicks, counter, [](int) { return 1.0f; },
         [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs& out) {
-            const bool active = outcome == earshot::app::TickOutcome::Filtered && earshot::mps2::filterActive(out.u, out.uNom);
+            const bool active = outcome == earshot::app::TickOutcome::Filtered &&
+                                earshot::mps2::filterActive(out.u, out.uNom);
             record(fig, total, insns, active, out.status);
             return true;
         });
