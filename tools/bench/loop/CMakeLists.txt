@@ -9,7 +9,7 @@ endif()
 # The smoke run uses tiny sizes: it checks the recorded-input replay and the JSON output, never
 # the timing.
 earshot_add_bench(loop_bench SOURCES loop_bench.cpp
-                  LIBS earshot_sim earshot_app earshot_hal_host earshot_core CLI11::CLI11 nlohmann_json::nlohmann_json
+                  LIBS earshot_sim earshot_app earshot_hal_host earshot_testbed earshot_core CLI11::CLI11 nlohmann_json::nlohmann_json
                   SMOKE bench_loop_smoke --ticks 2000 --warmup 100 --field-episodes 2 --paper-trials 1
                         --qp-instances 100 --qp-passes 1 --audio-passes 1 --audio-seconds 2 --sim-trials 1
                         --min-repeats 1 --cold-ticks 10 --evict-kib 64 --json ${CMAKE_CURRENT_BINARY_DIR}/loop_smoke.json)
