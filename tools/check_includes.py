@@ -29,17 +29,13 @@ import sys
 
 # Known violations being fixed, as (file, included path). Each is reported as allowed; an entry
 # that no longer matches any include fails the check, so the list cannot go stale.
-KNOWN_VIOLATIONS = [
-    # TODO lead: the telemetry port must not depend on the core's filter.
-    ("hal/include/hal/telemetry.hpp", "earshot/safety/safety_filter.hpp"),
-    # TODO lead: the board must not include the benchmark tool's obstacle field.
-    ("hal/mps2/src/main_bench_loop.cpp", "obstacle_field.hpp"),
-]
+KNOWN_VIOLATIONS = []
 
 # Source folders and their layers (longest prefix first).
 LAYERS = [
     ("firmware/core/", "core"),
     ("firmware/app/", "app"),
+    ("firmware/testbed/", "testbed"),
     ("hal/include/", "port"),
     ("hal/host/", "hal_host"),
     ("hal/mps2/", "board"),
@@ -47,7 +43,7 @@ LAYERS = [
     ("tools/", "tools"),
     ("tests/", "tests"),
 ]
-CHECKED = ("core", "app", "port", "hal_host", "board", "sim")
+CHECKED = ("core", "app", "testbed", "port", "hal_host", "board", "sim")
 SOURCE_SUFFIXES = (".hpp", ".h", ".cpp", ".cc", ".c", ".inc", ".ipp", ".S")
 
 # The freestanding (no heap, no I/O, no threads) part of the standard library, and the
@@ -62,9 +58,11 @@ FREESTANDING = {
 
 # (layer of the including file) -> (layers it may not include, rule text)
 FORBIDDEN = {
-    "app": ({"hal_host", "board", "sim", "tools"},
+    "app": ({"testbed", "hal_host", "board", "sim", "tools"},
             "firmware/app includes only firmware/core, firmware/app, the port headers (hal/include) "
             "and the freestanding standard library"),
+    "testbed": ({"hal_host", "board", "sim", "tools"},
+                "firmware/testbed includes only firmware/core, firmware/app, the port headers and itself"),
     "hal_host": ({"sim", "board"}, "hal/host never includes sim_host/ or hal/mps2 (board/)"),
     "board": ({"hal_host", "sim", "tools"}, "hal/mps2 never includes hal/host (hal_host), sim_host/ or tools/"),
     "sim": ({"board"}, "sim_host never includes hal/mps2 (board/)"),

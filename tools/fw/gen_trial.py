@@ -237,7 +237,6 @@ def generate(args, scratch):
               f"inline constexpr std::uint32_t kPeriodUs = {period_us}u;",
               f"inline constexpr float kC1 = {f32(c['c1'], 'c1')};",
               f"inline constexpr float kC2 = {f32(c['c2'], 'c2')};",
-              f"inline constexpr float kDtS = {f32(c['dt_s'], 'dt_s')};",
               f"inline constexpr float kVDesMps = {f32(c['v_des_mps'], 'v_des')};",
               f"inline constexpr float kK1 = {f32(c['k1'], 'k1')};",
               f"inline constexpr float kK2 = {f32(c['k2'], 'k2')};",

@@ -11,10 +11,10 @@ UnicycleState trialStartState() {
     return UnicycleState{trial::kStartX, trial::kStartY, trial::kStartVMps, trial::kStartThetaRad};
 }
 
-float trialDtS() { return trial::kDtS; }
+float trialDtS() { return ControlPeriod(trial::kPeriodUs).seconds(); }
 std::uint32_t trialSamplesPerTick() {
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(trial::kPeriodUs) *
-                                      static_cast<std::uint64_t>(trial::kSampleRateHz) / 1000000u);
+    return static_cast<std::uint32_t>(
+        samplesArrivedBy(trial::kPeriodUs, static_cast<std::uint32_t>(trial::kSampleRateHz)));
 }
 const std::int16_t* trialClip() { return earshot_trial_clip; }
 std::uint32_t trialClipSamples() { return static_cast<std::uint32_t>(trial::kClipSamples); }
@@ -23,32 +23,26 @@ const char* trialName() { return trial::kScenarioName; }
 
 app::LoopConfig trialLoopConfig() {
     app::LoopConfig config;
+    config.period = ControlPeriod(trial::kPeriodUs);
     safety::FilterParams& p = config.filter;
+    p.mode = safety::BarrierMode::Elliptical;
     p.c1 = trial::kC1;
     p.c2 = trial::kC2;
-    p.dtS = trial::kDtS;
     p.aspect = trial::kAspect;
     p.nominal.k1 = trial::kK1;
     p.nominal.k2 = trial::kK2;
     p.nominal.vDesMps = trial::kVDesMps;
     p.nominal.aMax = trial::kAMax;
     p.nominal.omegaMax = trial::kOmegaMax;
-    config.mode = safety::BarrierMode::Elliptical;
-    config.obstacleCount = trial::kObstacleCount;
     for (int i = 0; i < trial::kObstacleCount; ++i) {
         const trial::ObstacleData& o = trial::kObstacles[i];
-        safety::Obstacle& dst = config.obstacles[static_cast<unsigned>(i)];
-        dst.center = Vec2f(o.x, o.y);
-        dst.radiusM = o.radiusM;
-        dst.dBaseM = o.dBaseM;
+        (void)config.obstacles.push(safety::Obstacle{Vec2f(o.x, o.y), o.radiusM, o.dBaseM});
     }
-    config.waypointCount = trial::kWaypointCount;
     for (int i = 0; i < trial::kWaypointCount; ++i) {
-        config.waypoints[static_cast<unsigned>(i)] = Vec2f(trial::kWaypoints[i].x, trial::kWaypoints[i].y);
+        (void)config.waypoints.push(Vec2f(trial::kWaypoints[i].x, trial::kWaypoints[i].y));
     }
     config.reachToleranceM = trial::kReachToleranceM;
-    config.periodUs = trial::kPeriodUs;
-    config.odomMaxAgeUs = 2u * trial::kPeriodUs;
+    config.odometry.maxAgeUs = 2u * trial::kPeriodUs;
     return config;
 }
 
@@ -85,7 +79,7 @@ bool PilTrial::tick() {
         const float clearance = std::sqrt(dx * dx + dy * dy) - o.radiusM;
         minClearanceM_ = clearance < minClearanceM_ ? clearance : minClearanceM_;
     }
-    riskOnTicks_ += risk_ > 0.0f ? 1u : 0u;
+    riskOnTicks_ += risk_.z > 0.0f ? 1u : 0u;
     const app::TickOutcome outcome = loop_.tick(risk_);
     plant_.advance(nowUs + periodUs_);
     ++ticks_;
@@ -104,8 +98,9 @@ TrialSummary PilTrial::summary() const {
     out.goalReached = goalReached_;
     out.minClearanceM = minClearanceM_;
     out.riskOnTicks = riskOnTicks_;
-    out.infeasibleTicks = loop_.faults().filterInfeasible;
-    out.filterInvalid = loop_.faults().filterInvalid;
+    const app::LoopFaults faults = loop_.faults();
+    out.infeasibleTicks = faults.filter.infeasible;
+    out.filterInvalid = faults.filter.invalid;
     out.audioOverruns = audioRisk_.faults().overruns;
     out.detectorFaults = detector_.faultCount();
     out.detectorHops = audioRisk_.hops();
@@ -118,12 +113,7 @@ TrialSummary PilTrial::summary() const {
 void formatTelemetry(const hal::TelemetryRecord& record, LineBuffer& line) {
     line.text("T ").u32(record.tick).text(" ").bits(record.state.x).text(" ").bits(record.state.y).text(" ")
         .bits(record.state.v).text(" ").bits(record.state.theta).text(" ").bits(record.risk).text(" ");
-    if (record.filter != nullptr) {
-        line.bits(record.filter->u.x()).text(" ").bits(record.filter->u.y()).text(" ")
-            .u32(static_cast<std::uint32_t>(record.filter->status));
-    } else {
-        line.text("- - -");
-    }
+    line.bits(record.u.x()).text(" ").bits(record.u.y()).text(" ").u32(record.filterStatus);
     line.text(" ").i32(record.waypointIndex).text(" x=").fixed(record.state.x, 4).text(" y=")
         .fixed(record.state.y, 4);
 }

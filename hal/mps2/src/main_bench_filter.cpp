@@ -39,22 +39,24 @@ struct Figures {
 
 // Deterministic obstacle field along the path (0,0) -> (12,0): centres spread over x in
 // [1.5, 10.5] and alternating sides, so several barriers are near the robot at every tick.
-void placeObstacles(safety::FilterInputs& in, int count) {
+void placeObstacles(safety::World& world, int count) {
+    world.obstacles.resize(count);
     std::uint32_t lcg = 12345u;
     for (int i = 0; i < count; ++i) {
         lcg = lcg * 1664525u + 1013904223u;
         const float jitter = static_cast<float>(lcg >> 8) / 16777216.0f;  // [0, 1)
         const float x = 1.5f + 9.0f * static_cast<float>(i) / static_cast<float>(count > 1 ? count - 1 : 1);
         const float side = (i % 2 == 0) ? 1.0f : -1.0f;
-        safety::Obstacle& o = in.obstacles[static_cast<unsigned>(i)];
+        safety::Obstacle& o = world.obstacles[i];
         o.center = Vec2f(x, side * (0.35f + 0.5f * jitter));
         o.radiusM = 0.3f;
         o.dBaseM = 0.2f;
     }
-    in.obstacleCount = count;
 }
 
+safety::World gWorld;
 safety::FilterInputs gInputs;
+safety::FilterOutputs gOutputs;
 
 earshot::mps2::LoopSlot gLoop;
 
@@ -72,14 +74,16 @@ void record(Figures& fig, std::uint64_t& total, std::uint32_t insns, bool active
 __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionCounter& counter) {
     // Static, and filled field by field: assigning a temporary (x = T{}) would put a 0.3-0.6 KB
     // copy on the stack under the measured call chain.
-    static safety::FilterInputs field;
+    static safety::World field;
     placeObstacles(field, obstacles);
     static earshot::app::LoopConfig config;
-    config.obstacles = field.obstacles;
-    config.obstacleCount = obstacles;
-    config.mode = safety::BarrierMode::Elliptical;
-    config.waypoints[0] = Vec2f(12.0f, 0.0f);
-    config.waypointCount = 1;
+    config.obstacles.clear();
+    for (const safety::Obstacle& o : field.obstacles) {
+        (void)config.obstacles.push(o);
+    }
+    config.filter.mode = safety::BarrierMode::Elliptical;
+    config.waypoints.clear();
+    (void)config.waypoints.push(Vec2f(12.0f, 0.0f));
     earshot::testbed::TrialClock clock;
     earshot::testbed::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
     earshot::app::ControlLoop& loop = gLoop.emplace(config, clock, plant);
@@ -99,11 +103,11 @@ __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionC
 }
 
 __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& counter) {
-    safety::SafetyFilter filter{safety::FilterParams{}};
-    // Field by field (gInputs = FilterInputs{} would put a 0.3 KB temporary on the stack).
-    placeObstacles(gInputs, obstacles);
+    safety::FilterParams params;
+    params.mode = safety::BarrierMode::Elliptical;
+    safety::SafetyFilter filter{params};
+    placeObstacles(gWorld, obstacles);
     gInputs.goal = Vec2f(12.0f, 0.0f);
-    gInputs.mode = safety::BarrierMode::Elliptical;
     gInputs.risk = 1.0f;
     earshot::testbed::UnicyclePlant plant(earshot::UnicycleState{0.0f, 0.0f, 0.0f, 0.0f}, 0.1f);
 
@@ -118,11 +122,10 @@ __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& cou
         safety::FilterStatus status = safety::FilterStatus::Ok;
         const std::uint32_t insns = earshot::mps2::countInstructions(counter, [&] {
             for (std::uint32_t r = 0; r < kRepeats; ++r) {
-                // Direct initialisation: the result is built in place (no 608-byte copy counted).
-                const safety::FilterOutputs out = filter.step(gInputs);
-                u = out.u;
-                uNom = out.uNom;
-                status = out.status;
+                filter.step(gWorld, gInputs, gOutputs);
+                u = gOutputs.u;
+                uNom = gOutputs.uNom;
+                status = gOutputs.status;
             }
         }) / kRepeats;
         record(fig, total, insns, earshot::mps2::filterActive(u, uNom), status);

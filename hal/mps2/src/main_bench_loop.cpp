@@ -18,7 +18,7 @@
 #include "board/measure.hpp"
 #include "board/systick.hpp"
 #include "earshot/app/control_loop.hpp"
-#include "earshot/control/nominal.hpp"
+#include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/safety/safety_filter.hpp"
 #include "earshot/testbed/obstacle_field.hpp"
 #include "earshot/testbed/trial_clock.hpp"
@@ -55,6 +55,7 @@ constexpr std::uint32_t kSampleMax = 0xFFFFu;
 std::uint16_t gSamples[kMaxSamples];
 // Static, filled field by field: temporaries of these would land on the 4 KiB stack.
 field::Field gField;
+safety::World gWorld;
 safety::FilterInputs gInputs;
 safety::FilterOutputs gOutputs;
 earshot::app::LoopConfig gConfig;
@@ -96,12 +97,12 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
     std::uint32_t n = 0;
     for (int e = 0; e < kEpisodes; ++e) {
         field::makeField(m, static_cast<std::uint32_t>(e), gField);
-        safety::SafetyFilter filter{safety::FilterParams{}};
+        safety::FilterParams params;
+        params.mode = modeOf(e);
+        safety::SafetyFilter filter{params};
         earshot::control::WaypointTracker tracker;
         (void)tracker.load(&gField.goal, 1, 0.25f);
-        gInputs.obstacles = gField.obstacles;
-        gInputs.obstacleCount = gField.obstacleCount;
-        gInputs.mode = modeOf(e);
+        gWorld.obstacles = gField.obstacles;
         earshot::testbed::UnicyclePlant plant(gField.start, 0.1f);
         for (int tick = 0; tick < kMaxTicks && n < static_cast<std::uint32_t>(kMaxSamples); ++tick) {
             hal::OdomSample odom;
@@ -115,7 +116,7 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
             gInputs.risk = field::fieldRisk(tick);
             store(n++, earshot::mps2::countInstructions(counter, [&] {
                 for (std::uint32_t r = 0; r < kRepeats; ++r) {
-                    filter.step(gInputs, gOutputs);
+                    filter.step(gWorld, gInputs, gOutputs);
                 }
             }) / kRepeats);
             s.active += earshot::mps2::filterActive(gOutputs.u, gOutputs.uNom) ? 1u : 0u;
@@ -131,11 +132,13 @@ __attribute__((noinline)) Stats measureTick(int m, InstructionCounter& counter) 
     std::uint32_t n = 0;
     for (int e = 0; e < kEpisodes; ++e) {
         field::makeField(m, static_cast<std::uint32_t>(e), gField);
-        gConfig.obstacles = gField.obstacles;
-        gConfig.obstacleCount = gField.obstacleCount;
-        gConfig.mode = modeOf(e);
-        gConfig.waypoints[0] = gField.goal;
-        gConfig.waypointCount = 1;
+        gConfig.obstacles.clear();
+        for (const safety::Obstacle& o : gField.obstacles) {
+            (void)gConfig.obstacles.push(o);
+        }
+        gConfig.filter.mode = modeOf(e);
+        gConfig.waypoints.clear();
+        (void)gConfig.waypoints.push(gField.goal);
         earshot::testbed::TrialClock clock;
         earshot::testbed::UnicyclePlant plant(gField.start, 0.1f);
         earshot::app::ControlLoop& loop = gLoop.emplace(gConfig, clock, plant);

@@ -8,7 +8,10 @@
 #include <vector>
 
 #include "bench_clock.hpp"
-#include "earshot/audio/detector.hpp"
+#include "earshot/audio/energy_detector.hpp"
+#include "earshot/audio/hop_report.hpp"
+#include "earshot/audio/paper_detector.hpp"
+#include "earshot/audio/robust_detector.hpp"
 
 namespace bench {
 

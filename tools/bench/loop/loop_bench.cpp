@@ -38,6 +38,7 @@
 #include "qp_timing.hpp"
 #include "earshot/testbed/obstacle_field.hpp"
 #include "sim/monte_carlo.hpp"
+#include "sim/loop_config.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trial.hpp"
@@ -60,7 +61,7 @@ public:
     ~RecordingTelemetry() = default;
     hal::Status publish(const hal::TelemetryRecord& record) override {
         record_ = record;
-        u_ = record.filter != nullptr ? record.filter->u : Vec2f::Zero();
+        u_ = record.u;
         return hal::Status::Ok;
     }
     [[nodiscard]] const hal::TelemetryRecord& record() const { return record_; }
@@ -71,29 +72,41 @@ private:
     Vec2f u_ = Vec2f::Zero();
 };
 
+/// One filtered tick as the loop's filter saw it.
+struct RecordedTick {
+    safety::World world;
+    safety::FilterInputs in;
+    safety::BarrierMode mode = safety::BarrierMode::Elliptical;
+};
+
 /// Every filtered tick of a set of episodes, with the command the loop produced for it.
 struct Corpus {
     int m = 0;
-    std::vector<safety::FilterInputs> inputs;
+    std::vector<RecordedTick> inputs;
     std::vector<Vec2f> recordedU;
     int episodes = 0;
     int goalsReached = 0;
     std::string sources;
 };
 
-safety::FilterParams filterParams(const sim::ControllerParams& c) {
-    safety::FilterParams p;
-    p.c1 = static_cast<float>(c.c1);
-    p.c2 = static_cast<float>(c.c2);
-    p.dtS = static_cast<float>(c.dtS);
-    p.aspect = static_cast<float>(c.aspect);
-    p.nominal.k1 = static_cast<float>(c.k1);
-    p.nominal.k2 = static_cast<float>(c.k2);
-    p.nominal.vDesMps = static_cast<float>(c.vDesMps);
-    p.nominal.aMax = static_cast<float>(c.aMax);
-    p.nominal.omegaMax = static_cast<float>(c.omegaMax);
-    return p;
-}
+/// One filter per barrier mode (the episodes alternate elliptical and circular), all with the
+/// same parameters otherwise.
+class Filters {
+public:
+    explicit Filters(const safety::FilterParams& params) : elliptical_(withMode(params, safety::BarrierMode::Elliptical)),
+                                                          circular_(withMode(params, safety::BarrierMode::Circular)) {}
+    safety::SafetyFilter& operator()(safety::BarrierMode mode) {
+        return mode == safety::BarrierMode::Circular ? circular_ : elliptical_;
+    }
+
+private:
+    static safety::FilterParams withMode(safety::FilterParams p, safety::BarrierMode mode) {
+        p.mode = mode;
+        return p;
+    }
+    safety::SafetyFilter elliptical_;
+    safety::SafetyFilter circular_;
+};
 
 /// One closed-loop episode: ControlLoop + exact plant (the composition of sim::runTrial, without
 /// its metrics), appending each filtered tick's FilterInputs to the corpus.
@@ -104,44 +117,43 @@ void recordEpisode(const app::LoopConfig& config, const hal::host::PlantState& s
     hal::host::SimulatedPlant plant(start, clock, 1, hal::host::Integrator::Exact);
     RecordingTelemetry telemetry;
     app::ControlLoop loop(config, clock, wall, plant, plant, &telemetry);
-    const double dtS = static_cast<double>(config.periodUs) * 1e-6;
+    const double dtS = static_cast<double>(config.period.us()) * 1e-6;
     bool reached = false;
     for (int k = 0; k <= ticks; ++k) {
         const float risk = static_cast<std::size_t>(k) < z.size() ? z[static_cast<std::size_t>(k)] : 0.0f;
-        const app::TickOutcome outcome = loop.tick(risk);
+        const app::TickOutcome outcome = loop.tick(app::RiskSample{risk, false});
         if (outcome == app::TickOutcome::GoalReached) {
             reached = true;
             break;
         }
         if (outcome == app::TickOutcome::Filtered) {
             const hal::TelemetryRecord& r = telemetry.record();
-            safety::FilterInputs in;
-            in.state = r.state;
-            const int wp = std::min(r.waypointIndex, config.waypointCount - 1);
-            in.goal = config.waypoints[static_cast<unsigned>(wp)];
-            in.obstacles = config.obstacles;
-            in.obstacleCount = config.obstacleCount;
-            in.mode = config.mode;
-            in.risk = r.risk;
-            corpus.inputs.push_back(in);
+            RecordedTick tick;
+            tick.world = loop.filterStage().world();
+            tick.in.state = r.state;
+            const int wp = std::min(r.waypointIndex, config.waypoints.size() - 1);
+            tick.in.goal = config.waypoints[wp];
+            tick.in.risk = r.risk;
+            tick.mode = config.filter.mode;
+            corpus.inputs.push_back(tick);
             corpus.recordedU.push_back(telemetry.u());
         }
         plant.advance(dtS, [](double, const hal::host::PlantState&, double) {});
-        clock.advance(config.periodUs);
+        clock.advance(config.period.us());
     }
     ++corpus.episodes;
     corpus.goalsReached += reached ? 1 : 0;
 }
 
-/// One filter configuration for every episode (paper-s2's controller, the paper's table 1), so
-/// the replay can check every recorded command against a single filter.
-app::LoopConfig baseConfig(const sim::Scenario& sc, const safety::FilterParams& params, safety::BarrierMode mode) {
-    app::LoopConfig config;
+/// The loop configuration of an episode: the simulator's mapping for the paper's controller of
+/// this barrier mode, with one filter configuration for every episode (paper-s2's controller, the
+/// paper's table 1), so the replay can check every recorded command against one filter per mode.
+app::LoopConfig episodeConfig(const sim::Scenario& sc, const std::vector<sim::ObstacleSpec>& obstacles,
+                              const safety::FilterParams& params, safety::BarrierMode mode) {
+    const int controller = sim::findController(mode == safety::BarrierMode::Circular ? "circular" : "elliptical");
+    app::LoopConfig config = sim::loopConfig(sc, obstacles, sim::kControllers[static_cast<std::size_t>(controller)]);
     config.filter = params;
-    config.mode = mode;
-    config.reachToleranceM = static_cast<float>(sc.reachToleranceM);
-    config.periodUs = sim::periodUs(sc);
-    config.odomMaxAgeUs = 2 * config.periodUs;
+    config.filter.mode = mode;
     return config;
 }
 
@@ -150,19 +162,8 @@ void recordScenarioTrials(const sim::Scenario& sc, const safety::FilterParams& p
                           const std::vector<float>& z, Corpus& corpus) {
     for (int t = 0; t < trials; ++t) {
         const auto mode = (t % 2 == 0) ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
-        app::LoopConfig config = baseConfig(sc, params, mode);
         const auto obstacles = sim::perturbObstacles(sc, 1000u + static_cast<std::uint64_t>(t));
-        config.obstacleCount = static_cast<int>(obstacles.size());
-        for (std::size_t i = 0; i < obstacles.size(); ++i) {
-            config.obstacles[i].center =
-                Vec2f(static_cast<float>(obstacles[i].center.x), static_cast<float>(obstacles[i].center.y));
-            config.obstacles[i].radiusM = static_cast<float>(obstacles[i].radiusM);
-            config.obstacles[i].dBaseM = static_cast<float>(obstacles[i].dBaseM);
-        }
-        config.waypointCount = static_cast<int>(sc.waypoints.size());
-        for (std::size_t i = 0; i < sc.waypoints.size(); ++i) {
-            config.waypoints[i] = Vec2f(static_cast<float>(sc.waypoints[i].x), static_cast<float>(sc.waypoints[i].y));
-        }
+        const app::LoopConfig config = episodeConfig(sc, obstacles, params, mode);
         hal::host::PlantState start;
         start.x = sc.startX;
         start.y = sc.startY;
@@ -177,13 +178,14 @@ void recordFields(const sim::Scenario& sc, const safety::FilterParams& params, i
                   const std::vector<float>& z, Corpus& corpus) {
     for (int e = 0; e < episodes; ++e) {
         const auto mode = (e % 2 == 0) ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
-        app::LoopConfig config = baseConfig(sc, params, mode);
+        app::LoopConfig config = episodeConfig(sc, {}, params, mode);
         earshot::benchfield::Field field;
         earshot::benchfield::makeField(m, static_cast<std::uint32_t>(e), field);
-        config.obstacles = field.obstacles;
-        config.obstacleCount = field.obstacleCount;
-        config.waypoints[0] = field.goal;
-        config.waypointCount = 1;
+        for (const safety::Obstacle& o : field.obstacles) {
+            (void)config.obstacles.push(o);
+        }
+        config.waypoints.clear();
+        (void)config.waypoints.push(field.goal);
         hal::host::PlantState start;
         start.x = static_cast<double>(field.start.x);
         start.y = static_cast<double>(field.start.y);
@@ -195,13 +197,14 @@ void recordFields(const sim::Scenario& sc, const safety::FilterParams& params, i
 /// Replays every recorded input once and counts commands that differ (bitwise) from the loop's.
 std::size_t replayMismatches(const Corpus& corpus, const safety::FilterParams& params, int& activeTicks,
                              int& infeasibleTicks) {
-    safety::SafetyFilter filter(params);
+    Filters filter(params);
     safety::FilterOutputs out;
     std::size_t bad = 0;
     activeTicks = 0;
     infeasibleTicks = 0;
     for (std::size_t i = 0; i < corpus.inputs.size(); ++i) {
-        filter.step(corpus.inputs[i], out);
+        const RecordedTick& tick = corpus.inputs[i];
+        filter(tick.mode).step(tick.world, tick.in, out);
         if (std::memcmp(&out.u, &corpus.recordedU[i], sizeof(Vec2f)) != 0) {
             ++bad;
         }
@@ -235,23 +238,30 @@ struct StepRow {
 /// SafetyFilter::step(in, out).
 bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks, long warmup,
                          const bench::TscTimer& tc, volatile float& sink) {
-    safety::SafetyFilter filter(params);
+    Filters filters(params);
+    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     const std::size_t n = corpus.inputs.size();
     std::size_t j = 0;
     for (long i = 0; i < warmup; ++i) {
-        in = corpus.inputs[j];
+        const RecordedTick& tick = corpus.inputs[j];
+        world = tick.world;
+        in = tick.in;
+        safety::SafetyFilter& filter = filters(tick.mode);
         j = j + 1 == n ? 0 : j + 1;
-        filter.step(in, out);
+        filter.step(world, in, out);
         sink = sink + out.u.x();
     }
     std::vector<double> samples(static_cast<std::size_t>(ticks));
     for (long i = 0; i < ticks; ++i) {
-        in = corpus.inputs[j];
+        const RecordedTick& tick = corpus.inputs[j];
+        world = tick.world;
+        in = tick.in;
+        safety::SafetyFilter& filter = filters(tick.mode);
         j = j + 1 == n ? 0 : j + 1;
         const auto t0 = bench::ticksBegin();
-        filter.step(in, out);
+        filter.step(world, in, out);
         const auto t1 = bench::ticksEnd();
         sink = sink + out.u.x();
         samples[static_cast<std::size_t>(i)] = tc.ns(t0, t1);
@@ -269,15 +279,19 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
     // What-if only: FTZ|DAZ changes results for subnormal operands (the firmware does not set it).
     const unsigned savedCsr = _mm_getcsr();
     if (flushSubnormals) _mm_setcsr(savedCsr | 0x8040u);
-    safety::SafetyFilter filter(params);
+    Filters filters(params);
+    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     std::vector<double> best(corpus.inputs.size(), 1e300);
     for (int r = 0; r < repeats; ++r) {
         for (std::size_t j = 0; j < corpus.inputs.size(); ++j) {
-            in = corpus.inputs[j];
+            const RecordedTick& tick = corpus.inputs[j];
+            world = tick.world;
+            in = tick.in;
+            safety::SafetyFilter& filter = filters(tick.mode);
             const auto t0 = bench::ticksBegin();
-            filter.step(in, out);
+            filter.step(world, in, out);
             const auto t1 = bench::ticksEnd();
             sink = sink + out.u.x();
             best[j] = std::min(best[j], tc.ns(t0, t1));
@@ -293,7 +307,8 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
 /// the next input (the loop has just written it, so it is hot) and times the step.
 bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks,
                              std::size_t evictBytes, const bench::TscTimer& tc, volatile float& sink) {
-    safety::SafetyFilter filter(params);
+    Filters filters(params);
+    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     std::vector<unsigned char> evict(evictBytes, 1);
@@ -303,10 +318,13 @@ bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& p
     std::vector<double> samples(static_cast<std::size_t>(ticks));
     for (long i = 0; i < ticks; ++i) {
         for (std::size_t k = 0; k < evict.size(); k += 64) evict[k] = static_cast<unsigned char>(evict[k] + 1);
-        in = corpus.inputs[j];
+        const RecordedTick& tick = corpus.inputs[j];
+        world = tick.world;
+        in = tick.in;
+        safety::SafetyFilter& filter = filters(tick.mode);
         j = (j + stride) % n;
         const auto t0 = bench::ticksBegin();
-        filter.step(in, out);
+        filter.step(world, in, out);
         const auto t1 = bench::ticksEnd();
         sink = sink + out.u.x();
         samples[static_cast<std::size_t>(i)] = tc.ns(t0, t1);
@@ -319,8 +337,9 @@ bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& p
 /// subnormal range): on x86 every arithmetic operation on them takes a microcode assist.
 std::size_t subnormalInputs(const Corpus& corpus) {
     std::size_t n = 0;
-    for (const auto& in : corpus.inputs) {
-        const float f[4] = {in.state.x, in.state.y, in.state.v, in.state.theta};
+    for (const auto& tick : corpus.inputs) {
+        const earshot::UnicycleState& st = tick.in.state;
+        const float f[4] = {st.x, st.y, st.v, st.theta};
         bool any = false;
         for (float x : f) any = any || std::fpclassify(x) == FP_SUBNORMAL;
         n += any ? 1 : 0;
@@ -532,7 +551,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "loop_bench: %s: %s\n", s2.path.c_str(), error.c_str());
         return 2;
     }
-    const safety::FilterParams params = filterParams(s2.controller);
+    const safety::FilterParams params = sim::filterParams(s2, safety::BarrierMode::Elliptical);
 
     volatile float sink = 0.0f;
     bool replayOk = true;

@@ -8,7 +8,7 @@
 #include "board/measure.hpp"
 #include "board/systick.hpp"
 #include "earshot/app/control_loop.hpp"
-#include "earshot/safety/safety_filter.hpp"
+#include "earshot/safety/filter_outputs.hpp"
 #include "earshot/testbed/trial_clock.hpp"
 #include "earshot/testbed/unicycle_plant.hpp"
 
@@ -54,7 +54,7 @@ void runTickEpisode(app::ControlLoop& loop, testbed::TrialClock& clock, testbed:
     for (int tick = 0; tick < ticks; ++tick) {
         clock.set(static_cast<std::uint64_t>(tick) * kBenchPeriodUs);
         app::TickOutcome outcome = app::TickOutcome::Filtered;
-        const std::uint32_t insns = countInstructions(counter, [&] { outcome = loop.tick(risk(tick)); });
+        const std::uint32_t insns = countInstructions(counter, [&] { outcome = loop.tick(app::RiskSample{risk(tick), false}); });
         if (!onTick(insns, outcome, loop.lastOutputs())) {
             return;
         }

@@ -4,11 +4,11 @@
 // by the host loop benchmark (tools/bench/loop) and the Cortex-M loop benchmark
 // (hal/mps2/src/main_bench_loop.cpp), so both drive the filter through the same fields.
 // Pure and allocation-free: integer LCG, float +, *, compares only (bit-identical on both sides).
-#include <array>
 #include <cstdint>
 
 #include "earshot/math/types.hpp"
-#include "earshot/safety/safety_filter.hpp"
+#include "earshot/container/vector.hpp"
+#include "earshot/safety/world.hpp"
 
 namespace earshot::benchfield {
 
@@ -23,8 +23,7 @@ inline constexpr int kMaxAttempts = 400;    ///< rejection-sampling attempts per
 struct Field {
     UnicycleState start{};
     Vec2f goal = Vec2f::Zero();
-    std::array<safety::Obstacle, safety::kMaxObstacles> obstacles{};
-    int obstacleCount = 0;
+    Vector<safety::Obstacle, safety::kMaxObstacles> obstacles;
 };
 
 class Lcg {
@@ -56,6 +55,7 @@ inline void makeField(int count, std::uint32_t episode, Field& out) {
     out.start = UnicycleState{kStartX, 1.0f + 3.5f * rng.next01(), 0.0f, 0.0f};
     out.goal = Vec2f(kGoalX, 1.0f + 3.5f * rng.next01());
     const Vec2f start(out.start.x, out.start.y);
+    out.obstacles.resize(m);
     for (int i = 0; i < m; ++i) {
         safety::Obstacle o;
         o.dBaseM = kDBaseM;
@@ -66,7 +66,7 @@ inline void makeField(int count, std::uint32_t episode, Field& out) {
             bool ok = squaredDistance(o.center, start) >= keepOut * keepOut &&
                       squaredDistance(o.center, out.goal) >= keepOut * keepOut;
             for (int j = 0; ok && j < i; ++j) {
-                const safety::Obstacle& p = out.obstacles[static_cast<unsigned>(j)];
+                const safety::Obstacle& p = out.obstacles[j];
                 const float gap = o.radiusM + p.radiusM + 0.15f;
                 ok = squaredDistance(o.center, p.center) >= gap * gap;
             }
@@ -74,9 +74,8 @@ inline void makeField(int count, std::uint32_t episode, Field& out) {
                 break;
             }
         }
-        out.obstacles[static_cast<unsigned>(i)] = o;
+        out.obstacles[i] = o;
     }
-    out.obstacleCount = m;
 }
 
 /// The audio risk of the field episodes on the target (no audio there): the paper-s2 jackhammer

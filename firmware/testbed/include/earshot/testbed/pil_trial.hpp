@@ -131,7 +131,7 @@ private:
     std::uint32_t periodUs_;
     std::uint32_t maxTicks_;
     std::uint32_t ticks_ = 0;
-    float risk_ = 0.0f;
+    app::RiskSample risk_{};
     bool done_ = false;
     bool goalReached_ = false;
     float minClearanceM_ = 1e9f;
