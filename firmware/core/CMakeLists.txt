@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The pure safety core: no HAL, no I/O, no clock, no heap, no exceptions, single precision.
-file(GLOB EARSHOT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/audio/*.cpp)
+# src/<area>/ mirrors include/earshot/<area>/; src/qp/ also holds the solver's private kernels.
+file(GLOB_RECURSE EARSHOT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(earshot_core STATIC ${EARSHOT_CORE_SOURCES})
 target_include_directories(earshot_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(earshot_core PUBLIC Eigen3::Eigen PRIVATE earshot_warnings earshot_embedded)

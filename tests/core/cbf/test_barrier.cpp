@@ -6,7 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "earshot/cbf/barrier.hpp"
+#include "earshot/cbf/backstepping.hpp"
+#include "earshot/cbf/quadratic_barrier.hpp"
+#include "earshot/cbf/segment_barrier.hpp"
 #include "earshot/math/scalar.hpp"
 
 using earshot::UnicycleState;

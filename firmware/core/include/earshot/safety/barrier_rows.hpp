@@ -5,7 +5,9 @@
 #include <array>
 #include <cstdint>
 
-#include "earshot/cbf/barrier.hpp"
+#include "earshot/cbf/backstepping.hpp"
+#include "earshot/cbf/quadratic_barrier.hpp"
+#include "earshot/cbf/segment_barrier.hpp"
 #include "earshot/qp/qp2.hpp"
 #include "earshot/safety/filter_inputs.hpp"
 #include "earshot/safety/filter_outputs.hpp"

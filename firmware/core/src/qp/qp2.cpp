@@ -10,10 +10,10 @@
 #include <cstdint>
 
 #include "earshot/math/scalar.hpp"
-#include "qp/exact_arithmetic.hpp"
-#include "qp/portable_rows.hpp"
-#include "qp/row_kernel.hpp"
-#include "qp/sse_rows.hpp"
+#include "exact_arithmetic.hpp"
+#include "portable_rows.hpp"
+#include "row_kernel.hpp"
+#include "sse_rows.hpp"
 
 namespace earshot::qp {
 namespace {

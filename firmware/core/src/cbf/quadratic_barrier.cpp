@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/cbf/quadratic_barrier.hpp"
+
+#include "earshot/math/trig.hpp"
+
+namespace earshot::cbf {
+namespace {
+
+/// h1, gradient and Hessian of (d^T Q d - 1) at the offset d = (dx, dy); no time terms.
+BarrierGeometry staticGeometry(const Mat2f& q, float dx, float dy) {
+    const float qdx = q(0, 0) * dx + q(0, 1) * dy;
+    const float qdy = q(0, 1) * dx + q(1, 1) * dy;
+    BarrierGeometry g;
+    g.h1 = dx * qdx + dy * qdy - 1.0f;
+    g.grad = Vec2f(2.0f * qdx, 2.0f * qdy);
+    g.hxx = 2.0f * q(0, 0);
+    g.hxy = 2.0f * q(0, 1);
+    g.hyy = 2.0f * q(1, 1);
+    return g;
+}
+
+}  // namespace
+
+QuadraticBarrier makeCircle(const Vec2f& center, float radius) {
+    QuadraticBarrier b;
+    b.center = center;
+    const float inv = 1.0f / (radius * radius);
+    b.q << inv, 0.0f, 0.0f, inv;
+    return b;
+}
+
+QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor, float phi) {
+    const math::SinCos r = math::sinCos(phi);
+    const float ia = 1.0f / (semiMajor * semiMajor);
+    const float ib = 1.0f / (semiMinor * semiMinor);
+    // R diag(ia, ib) R^T written out, so Q is exactly symmetric.
+    const float cc = r.cos * r.cos;
+    const float ss = r.sin * r.sin;
+    const float cs = r.cos * r.sin;
+    QuadraticBarrier b;
+    b.center = center;
+    const float off = cs * (ia - ib);
+    b.q << cc * ia + ss * ib, off, off, ss * ia + cc * ib;
+    return b;
+}
+
+BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position, const Mat2f& qRate,
+                           const Mat2f& qRateRate) {
+    const float dx = position.x() - barrier.center.x();
+    const float dy = position.y() - barrier.center.y();
+    BarrierGeometry g = staticGeometry(barrier.q, dx, dy);
+    const float rdx = qRate(0, 0) * dx + qRate(0, 1) * dy;
+    const float rdy = qRate(0, 1) * dx + qRate(1, 1) * dy;
+    g.h1Rate = dx * rdx + dy * rdy;
+    g.gradRate = Vec2f(2.0f * rdx, 2.0f * rdy);
+    g.h1RateRate = dx * (qRateRate(0, 0) * dx + qRateRate(0, 1) * dy) + dy * (qRateRate(0, 1) * dx + qRateRate(1, 1) * dy);
+    return g;
+}
+
+BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position) {
+    return staticGeometry(barrier.q, position.x() - barrier.center.x(), position.y() - barrier.center.y());
+}
+
+void ellipseInflationDerivatives(float semiMajor, float semiMinor, float phi, Mat2f* dQ, Mat2f* d2Q) {
+    // d/dA (1/A^2) = -2/A^3 and d2/dA2 (1/A^2) = 6/A^4, both semi-axes moving with delta.
+    const math::SinCos r = math::sinCos(phi);
+    const float cc = r.cos * r.cos;
+    const float ss = r.sin * r.sin;
+    const float cs = r.cos * r.sin;
+    auto rotated = [&](float along, float across, Mat2f* out) {
+        const float off = cs * (along - across);
+        *out << cc * along + ss * across, off, off, ss * along + cc * across;
+    };
+    const float a3 = semiMajor * semiMajor * semiMajor;
+    const float b3 = semiMinor * semiMinor * semiMinor;
+    rotated(-2.0f / a3, -2.0f / b3, dQ);
+    rotated(6.0f / (a3 * semiMajor), 6.0f / (b3 * semiMinor), d2Q);
+}
+
+}  // namespace earshot::cbf
