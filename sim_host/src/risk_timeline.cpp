@@ -62,6 +62,22 @@ void analyse(Detector& detector, const std::vector<std::int16_t>& samples, RiskT
     out.detectorFaults = detector.faultCount();
 }
 
+/// Runs a Detector made from `config` at the signal's rate over it; false if it cannot take the rate.
+template <class Detector, class Config>
+bool analyseWith(const char* name, Config config, RiskTimeline& out, std::vector<std::uint8_t>& states, int& hopSamples,
+                 std::string& error) {
+    config.sampleRateHz = out.sampleRateHz;
+    Detector detector(config);
+    if (!detector.valid()) {
+        error = std::string(name) + " detector: unsupported sample rate " + std::to_string(out.sampleRateHz) +
+                " Hz";
+        return false;
+    }
+    analyse(detector, out.samples, out, states);
+    hopSamples = detector.hopSamples();
+    return true;
+}
+
 }  // namespace
 
 bool buildRiskTimeline(const Scenario& scenario, DetectorKind detectorKind, int ticks, std::uint32_t periodUs,
@@ -112,26 +128,13 @@ bool buildRiskTimeline(const Scenario& scenario, DetectorKind detectorKind, int 
     out.description += std::string(", ") + detectorName(detectorKind) + " detector";
     std::vector<std::uint8_t> states;
     int hopSamples = 0;
-    if (detectorKind == DetectorKind::Paper) {
-        earshot::audio::DetectorConfig config;
-        config.sampleRateHz = out.sampleRateHz;
-        earshot::audio::PaperDetector detector(config);
-        if (!detector.valid()) {
-            error = "paper detector: unsupported sample rate " + std::to_string(out.sampleRateHz) + " Hz";
-            return false;
-        }
-        analyse(detector, out.samples, out, states);
-        hopSamples = detector.hopSamples();
-    } else {
-        earshot::audio::RobustConfig config;
-        config.sampleRateHz = out.sampleRateHz;
-        earshot::audio::RobustDetector detector(config);
-        if (!detector.valid()) {
-            error = "robust detector: unsupported sample rate " + std::to_string(out.sampleRateHz) + " Hz";
-            return false;
-        }
-        analyse(detector, out.samples, out, states);
-        hopSamples = detector.hopSamples();
+    const bool analysed = detectorKind == DetectorKind::Paper
+                              ? analyseWith<earshot::audio::PaperDetector>("paper", earshot::audio::DetectorConfig{}, out,
+                                                                           states, hopSamples, error)
+                              : analyseWith<earshot::audio::RobustDetector>("robust", earshot::audio::RobustConfig{}, out,
+                                                                            states, hopSamples, error);
+    if (!analysed) {
+        return false;
     }
     out.zAtTick = zPerTick(states, hopSamples, out.sampleRateHz, ticks, periodUs);
     // The detector's fail-safe (fault code 2: invalid or missing samples for its fault timeout)

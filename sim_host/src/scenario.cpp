@@ -4,6 +4,7 @@
 #include "sim/scenario.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -80,26 +81,25 @@ public:
         return n == nullptr ? fallback : number(*n, prefix + std::string(key));
     }
 
-    long long integer(const toml::table& t, std::string_view key, long long fallback, const std::string& prefix) const {
+    /// The value of key `key` of TOML type T (std::int64_t or bool), or fallback when the key is absent.
+    template <class T>
+    T scalar(const toml::table& t, std::string_view key, T fallback, const std::string& prefix, const char* what) const {
         const toml::node* n = t.get(key);
         if (n == nullptr) {
             return fallback;
         }
-        if (const auto* i = n->as_integer()) {
-            return i->get();
+        if (const auto* v = n->as<T>()) {
+            return v->get();
         }
-        fail(n, "'" + prefix + std::string(key) + "' must be an integer, not " + typeName(*n));
+        fail(n, "'" + prefix + std::string(key) + "' must be " + what + ", not " + typeName(*n));
+    }
+
+    long long integer(const toml::table& t, std::string_view key, long long fallback, const std::string& prefix) const {
+        return scalar<std::int64_t>(t, key, fallback, prefix, "an integer");
     }
 
     bool boolean(const toml::table& t, std::string_view key, bool fallback, const std::string& prefix) const {
-        const toml::node* n = t.get(key);
-        if (n == nullptr) {
-            return fallback;
-        }
-        if (const auto* b = n->as_boolean()) {
-            return b->get();
-        }
-        fail(n, "'" + prefix + std::string(key) + "' must be true or false, not " + typeName(*n));
+        return scalar<bool>(t, key, fallback, prefix, "true or false");
     }
 
     const toml::node* optionalString(const toml::table& t, std::string_view key, std::string& out,
