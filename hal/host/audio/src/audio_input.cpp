@@ -17,6 +17,16 @@ namespace {
 constexpr int kMaxChannels = 64;              // for files as for raw PCM: a microphone array, not a fuzzed header
 constexpr std::size_t kChunkFrames = 4096;    // frames read per library call: bounds every buffer here
 
+/// libsndfile's own name of a (masked) format code, asked with `command`, or `fallback`.
+std::string formatInfoName(int masked, int command, const std::string& fallback) {
+    SF_FORMAT_INFO fi{};
+    fi.format = masked;
+    if (sf_command(nullptr, command, &fi, sizeof fi) == 0 && fi.name != nullptr) {
+        return fi.name;
+    }
+    return fallback;
+}
+
 std::string subtypeName(int format) {
     switch (format & SF_FORMAT_SUBMASK) {
         case SF_FORMAT_PCM_S8: return "PCM 8-bit signed";
@@ -26,14 +36,8 @@ std::string subtypeName(int format) {
         case SF_FORMAT_PCM_32: return "PCM 32-bit";
         case SF_FORMAT_FLOAT: return "float32";
         case SF_FORMAT_DOUBLE: return "float64";
-        default: {
-            SF_FORMAT_INFO fi{};
-            fi.format = format & SF_FORMAT_SUBMASK;
-            if (sf_command(nullptr, SFC_GET_FORMAT_INFO, &fi, sizeof fi) == 0 && fi.name != nullptr) {
-                return fi.name;
-            }
-            return "subtype 0x" + std::to_string(format & SF_FORMAT_SUBMASK);
-        }
+        default: return formatInfoName(format & SF_FORMAT_SUBMASK, SFC_GET_FORMAT_INFO,
+                                       "subtype 0x" + std::to_string(format & SF_FORMAT_SUBMASK));
     }
 }
 
@@ -44,14 +48,7 @@ std::string majorName(int format) {
         case SF_FORMAT_RF64: return "RF64";
         case SF_FORMAT_AIFF: return "AIFF";
         case SF_FORMAT_FLAC: return "FLAC";
-        default: {
-            SF_FORMAT_INFO fi{};
-            fi.format = format & SF_FORMAT_TYPEMASK;
-            if (sf_command(nullptr, SFC_GET_FORMAT_MAJOR, &fi, sizeof fi) == 0 && fi.name != nullptr) {
-                return fi.name;
-            }
-            return "format";
-        }
+        default: return formatInfoName(format & SF_FORMAT_TYPEMASK, SFC_GET_FORMAT_MAJOR, "format");
     }
 }
 
