@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/testbed/unicycle_plant.hpp"
 
+#include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
 #include "earshot/math/trig.hpp"
 
@@ -15,7 +16,7 @@ hal::Status UnicyclePlant::read(hal::OdomSample& out) {
 
 hal::Status UnicyclePlant::write(const hal::ActuatorCommand& command) {
     command_ = command;
-    ++commands_;
+    math::saturatingAdd(commands_);
     return hal::Status::Ok;
 }
 

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "earshot/math/saturate.hpp"
+
 namespace hal::host {
 
 Status SimulatedPlant::read(OdomSample& out) {
@@ -18,7 +20,7 @@ Status SimulatedPlant::read(OdomSample& out) {
 
 Status SimulatedPlant::write(const ActuatorCommand& command) {
     if (!std::isfinite(command.accelMps2) || !std::isfinite(command.omegaRadps)) {
-        ++faults_.rejectedCommands;
+        earshot::math::saturatingAdd(faults_.rejectedCommands);
         a_ = 0.0;
         omega_ = 0.0;
         return Status::Invalid;

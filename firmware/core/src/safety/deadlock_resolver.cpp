@@ -6,6 +6,7 @@
 #include "earshot/cbf/backstepping.hpp"
 #include "earshot/cbf/quadratic_barrier.hpp"
 #include "earshot/cbf/segment_barrier.hpp"
+#include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::safety {
@@ -140,7 +141,7 @@ Vec2f DeadlockResolver::update(const World& world, const FilterInputs& in, const
     blocker_ = blocker;
     escaping_ = true;
     escapeS_ = 0.0f;
-    ++escapes_;
+    math::saturatingAdd(escapes_);
     return subGoal_;
 }
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "earshot/audio/delayed_hysteresis.hpp"
+#include "earshot/math/saturate.hpp"
 
 namespace earshot::audio {
 
@@ -23,7 +24,7 @@ public:
     /// One hop; returns true while the fail-safe forces the output ON.
     bool step(bool faultHop) {
         if (faultHop) {
-            ++faults_;
+            math::saturatingAdd(faults_);
         }
         return latch_.step(faultHop, !faultHop) != 0;
     }
