@@ -22,13 +22,9 @@ using fakes::FakeOdometry;
 
 earshot::app::LoopConfig makeConfig() {
     earshot::app::LoopConfig c;
-    c.mode = earshot::safety::BarrierMode::Circular;
-    c.obstacleCount = 1;
-    c.obstacles[0].center = earshot::Vec2f(3.0f, 0.0f);
-    c.obstacles[0].radiusM = 0.4f;
-    c.obstacles[0].dBaseM = 0.2f;
-    c.waypointCount = 1;
-    c.waypoints[0] = earshot::Vec2f(8.0f, 0.0f);
+    c.filter.mode = earshot::safety::BarrierMode::Circular;
+    (void)c.obstacles.push({earshot::Vec2f(3.0f, 0.0f), 0.4f, 0.2f});
+    (void)c.waypoints.push(earshot::Vec2f(8.0f, 0.0f));
     return c;
 }
 
@@ -54,39 +50,39 @@ TEST_CASE("odometry faults brake without steering and are counted by kind") {
     auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.v = 0.5f;
     odom.sample.state.theta = 0.3f;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Filtered);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Filtered);
     CHECK(act.last.omegaRadps != 0.0f);  // steering towards the goal
 
     clock.nowUs_ = 100000;
     odom.status = hal::Status::NotReady;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
     // Brake on the last good speed: a = -v/dt clamped to a_max, no steering, speed command 0.
     CHECK(static_cast<double>(act.last.accelMps2) == doctest::Approx(-2.5));
     CHECK(act.last.omegaRadps == 0.0f);
     CHECK(act.last.velocityMps == 0.0f);
-    CHECK(loop.faults().odomNotReady == 1);
+    CHECK(loop.faults().odometry.notReady == 1);
 
     clock.nowUs_ = 200000;
     odom.status = hal::Status::Ok;
-    odom.sample.timestampUs = 0;  // 200 ms old: stale only beyond odomMaxAgeUs = 200 ms
+    odom.sample.timestampUs = 0;  // 200 ms old: stale only beyond odometry.maxAgeUs = 200 ms
     // A good sample, but the NotReady fault is held until 3 good ones in a row (docs/reliability.md).
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
-    CHECK(loop.faults().odomHoldTicks == 1);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odometry.holdTicks == 1);
     clock.nowUs_ = 300000;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
-    CHECK(loop.faults().odomStale == 1);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odometry.stale == 1);
 
     odom.sample.timestampUs = 300000;
     odom.sample.state.x = NAN;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
-    CHECK(loop.faults().odomInvalid == 1);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odometry.invalid == 1);
     odom.sample.state.x = 0.0f;
     odom.sample.valid = false;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
-    CHECK(loop.faults().odomInvalid == 2);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odometry.invalid == 2);
     odom.status = hal::Status::Error;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::Braked);
-    CHECK(loop.faults().odomError == 1);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::Braked);
+    CHECK(loop.faults().odometry.error == 1);
     CHECK(act.writes == 7);
 }
 
@@ -94,17 +90,20 @@ TEST_CASE("invalid risk means full margin; the inflated barrier is what the filt
     Rig rig(true);
     auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.x = 1.0f;
-    (void)loop.tick(NAN);
-    CHECK(loop.faults().riskInvalid == 1);
+    (void)loop.tick({NAN});
+    CHECK(loop.faults().risk.riskInvalid == 1);
     CHECK(loop.lastRisk() == 1.0f);
     CHECK(tel.lastRisk == 1.0f);
-    CHECK(tel.hadFilter);
+    // The record carries the filter's barrier terms (plain data, no pointer into the loop).
+    CHECK(tel.lastBarrierCount == 1);
+    CHECK(tel.lastFirstH1 == loop.lastOutputs().barriers[0].h1);
+    CHECK(tel.lastFilterStatus == static_cast<unsigned>(loop.lastOutputs().status));
     // h1 of the circle of radius r + d = 0.6 at distance 2: (2/0.6)^2 - 1.
     CHECK(static_cast<double>(loop.lastOutputs().barriers[0].h1) == doctest::Approx(4.0 / 0.36 - 1.0).epsilon(1e-5));
-    (void)loop.tick(2.0f);
-    CHECK(loop.faults().riskInvalid == 2);
-    (void)loop.tick(0.0f);
-    CHECK(loop.faults().riskInvalid == 2);
+    (void)loop.tick({2.0f});
+    CHECK(loop.faults().risk.riskInvalid == 2);
+    (void)loop.tick({0.0f});
+    CHECK(loop.faults().risk.riskInvalid == 2);
     CHECK(static_cast<double>(loop.lastOutputs().barriers[0].h1) == doctest::Approx(4.0 / 0.16 - 1.0).epsilon(1e-5));
     CHECK(tel.records == 3);
 }
@@ -115,7 +114,7 @@ TEST_CASE("reaching the last waypoint brakes and reports GoalReached; actuator e
     odom.sample.state.x = 7.9f;
     odom.sample.state.v = 0.1f;
     act.status = hal::Status::Error;
-    CHECK(loop.tick(0.0f) == earshot::app::TickOutcome::GoalReached);
+    CHECK(loop.tick({0.0f}) == earshot::app::TickOutcome::GoalReached);
     CHECK(static_cast<double>(act.last.accelMps2) == doctest::Approx(-1.0));
     CHECK(loop.faults().actuatorError == 1);
 }
@@ -146,11 +145,11 @@ TEST_CASE("loop statistics: Welford mean and variance match a two-pass double co
 TEST_CASE("overruns and slips are counted from the clocks") {
     Rig rig(false, true);
     auto& [clock, exec, odom, act, tel, loop] = rig;
-    (void)loop.tick(0.0f);
+    (void)loop.tick({0.0f});
     clock.nowUs_ = 100000;
-    (void)loop.tick(0.0f);
+    (void)loop.tick({0.0f});
     clock.nowUs_ = 260000;  // 160 ms after the previous start: a slip
-    (void)loop.tick(0.0f);
+    (void)loop.tick({0.0f});
     CHECK(loop.stats().slips == 1);
     CHECK(loop.stats().period.count() == 2);
     CHECK(loop.stats().period.maxUs() == 160000u);
@@ -166,7 +165,7 @@ TEST_CASE("a control tick allocates nothing") {
         clock.nowUs_ += 100000;
         odom.sample.timestampUs = clock.nowUs_;
         odom.sample.state.x += 0.04f;
-        (void)loop.tick(i % 2 == 0 ? 0.0f : 1.0f);
+        (void)loop.tick({i % 2 == 0 ? 0.0f : 1.0f});
     }
     CHECK(scope.counts().total() == 0u);
 }

@@ -42,10 +42,9 @@ void advance(reference::State& s, const hal::ActuatorCommand& c) {
 
 app::LoopConfig baseConfig() {
     app::LoopConfig c;
-    c.mode = safety::BarrierMode::Circular;
-    c.waypointCount = 1;
-    c.waypoints[0] = Vec2f(20.0f, 0.0f);
-    c.odomMaxAgeUs = 2 * kPeriodUs;
+    c.filter.mode = safety::BarrierMode::Circular;
+    (void)c.waypoints.push(Vec2f(20.0f, 0.0f));
+    c.odometry.maxAgeUs = 2 * kPeriodUs;
     return c;
 }
 
@@ -63,8 +62,8 @@ struct Rig {
 
 /// Runs one tick and the plant; returns the outcome.
 app::TickOutcome step(app::ControlLoop& loop, FakeClock& clock, ScriptedOdometry& odom, FakeActuator& act,
-                      float risk = 0.0f, bool audioFault = false) {
-    const app::TickOutcome out = loop.tick(risk, audioFault);
+                      const app::RiskSample& risk = {}) {
+    const app::TickOutcome out = loop.tick(risk);
     advance(odom.s, act.last);
     clock.nowUs_ += kPeriodUs;
     return out;
@@ -73,14 +72,18 @@ app::TickOutcome step(app::ControlLoop& loop, FakeClock& clock, ScriptedOdometry
 double brakeAccel(double v) { return std::clamp(-v / kDt, -2.5, 2.5); }
 
 /// One tick with audio: `samples` new samples arrive (and `missing` are reported lost), the
-/// stage's z and fault flag go to the loop, the plant advances. Returns z.
-auto audioTicker(Rig& rig, ScriptedAudio& source, app::AudioRisk<earshot::audio::RobustDetector>& stage) {
-    return [&rig, &source, &stage](int samples, int missing) {
+/// stage's sample (z and fault flag, as AudioRisk::update() returns it) goes to the loop as is,
+/// the plant advances. Returns z; `faultedTicks` counts the samples that came flagged.
+auto audioTicker(Rig& rig, ScriptedAudio& source, app::AudioRisk<earshot::audio::RobustDetector>& stage,
+                 std::uint32_t& faultedTicks) {
+    return [&rig, &source, &stage, &faultedTicks](int samples, int missing) {
         source.pending += samples;
         source.pendingMissing = missing;
-        const float z = stage.update();
-        (void)step(rig.loop, rig.clock, rig.odom, rig.act, z, stage.faulted());
-        return z;
+        const app::RiskSample sample = stage.update();
+        CHECK(sample.faulted == stage.faulted());
+        faultedTicks += sample.faulted ? 1u : 0u;
+        (void)step(rig.loop, rig.clock, rig.odom, rig.act, sample);
+        return sample.z;
     };
 }
 
@@ -97,7 +100,7 @@ TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 
         odom.poisonValue = bad;
         const double v0 = odom.s.v;  // the last good speed is the one the loop saw a tick ago
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
-        CHECK(loop.faults().odomInvalid == 1);
+        CHECK(loop.faults().odometry.invalid == 1);
         CHECK(act.last.omegaRadps == 0.0f);
         CHECK(act.last.velocityMps == 0.0f);
         CHECK(std::fabs(act.last.accelMps2) <= 2.5f);
@@ -113,7 +116,7 @@ TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
         CHECK_FALSE(loop.odomFaulted());
-        CHECK(loop.faults().odomHoldTicks == 2);
+        CHECK(loop.faults().odometry.holdTicks == 2);
         // A fault in the middle of the hold restarts it.
         odom.poison = true;
         (void)step(loop, clock, odom, act);
@@ -125,7 +128,7 @@ TEST_CASE("NaN and Inf odometry: brake within the bounds, no steering, held for 
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
-        CHECK(loop.faults().odomInvalid == 3);
+        CHECK(loop.faults().odometry.invalid == 3);
     }
 }
 
@@ -148,7 +151,7 @@ TEST_CASE("lost odometry: the braking estimate follows the commands, so the robo
     CHECK(minV >= -1e-6);                           // never backwards
     CHECK(std::fabs(odom.s.v) <= 1e-6);             // stopped
     CHECK(act.last.accelMps2 == 0.0f);              // and holds still
-    CHECK(loop.faults().odomNotReady == 31);
+    CHECK(loop.faults().odometry.notReady == 31);
 }
 
 TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and counted; real motion never is") {
@@ -159,7 +162,7 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
         std::uniform_real_distribution<double> ua(-2.5, 2.5), uw(-1.0, 1.0);
         odom.s = {0, 0, 0.3, 0};
         for (int k = 0; k < 2000; ++k) {
-            (void)loop.tick(0.0f);
+            (void)loop.tick({0.0f});
             // Bang-bang commands at the bounds (harder than the loop's own), speed kept in +-2 m/s.
             double a = (k / 7) % 2 == 0 ? 2.5 : -2.5;
             if (std::fabs(odom.s.v) > 2.0) a = -std::copysign(2.5, odom.s.v);
@@ -169,8 +172,8 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
             advance(odom.s, c);
             clock.nowUs_ += kPeriodUs;
         }
-        CHECK(loop.faults().odomImplausible == 0);
-        CHECK(loop.faults().odomStale == 0);
+        CHECK(loop.faults().odometry.implausible == 0);
+        CHECK(loop.faults().odometry.stale == 0);
     }
     SUBCASE("position, speed and heading jumps") {
         struct Jump {
@@ -188,13 +191,13 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
             odom.dv = j.dv;
             odom.dth = j.dth;
             CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
-            CHECK(loop.faults().odomImplausible == 1);
+            CHECK(loop.faults().odometry.implausible == 1);
             CHECK(act.last.omegaRadps == 0.0f);
             // The offset persists (a re-localisation): the new track is accepted after 3 good samples.
             CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
             CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
             CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
-            CHECK(loop.faults().odomImplausible == 1);
+            CHECK(loop.faults().odometry.implausible == 1);
         }
     }
     SUBCASE("a one-sample spike costs two rejected samples and the hold") {
@@ -207,7 +210,7 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         odom.dx = 0.0f;
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);  // back: a jump again
-        CHECK(loop.faults().odomImplausible == 2);
+        CHECK(loop.faults().odometry.implausible == 2);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
         CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
@@ -216,7 +219,7 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
 
 TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear it after the hold") {
     app::LoopConfig cfg = baseConfig();
-    cfg.odomMaxAgeUs = 10 * kPeriodUs;  // the age test alone would not fire: the tick count must
+    cfg.odometry.maxAgeUs = 10 * kPeriodUs;  // the age test alone would not fire: the tick count must
     Rig rig(cfg, {0, 0, 0.3, 0});
     auto& [clock, act, odom, loop] = rig;
     REQUIRE(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
@@ -224,16 +227,16 @@ TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);  // 1 tick without an update
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);  // 2
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);    // 3: stale
-    CHECK(loop.faults().odomStale == 1);
+    CHECK(loop.faults().odometry.stale == 1);
     CHECK(act.last.omegaRadps == 0.0f);
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
-    CHECK(loop.faults().odomStale == 2);
+    CHECK(loop.faults().odometry.stale == 2);
     odom.freeze = false;
     // The robot moved while braking blind (the plant kept integrating): still plausible.
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Braked);
     CHECK(step(loop, clock, odom, act) == app::TickOutcome::Filtered);
-    CHECK(loop.faults().odomImplausible == 0);
+    CHECK(loop.faults().odometry.implausible == 0);
 }
 
 TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the loop; it recovers") {
@@ -241,11 +244,11 @@ TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the
     earshot::audio::RobustDetector detector;
     app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
     app::LoopConfig cfg = baseConfig();
-    cfg.obstacleCount = 1;
-    cfg.obstacles[0] = {Vec2f(3.0f, 0.0f), 0.4f, 0.3f};
+    REQUIRE(cfg.obstacles.push({Vec2f(3.0f, 0.0f), 0.4f, 0.3f}));
     Rig rig(cfg, {0, 0, 0.0, 0});
     auto& [clock, act, odom, loop] = rig;
-    auto tickWithAudio = audioTicker(rig, source, stage);
+    std::uint32_t faultedTicks = 0;
+    auto tickWithAudio = audioTicker(rig, source, stage, faultedTicks);
     for (int k = 0; k < 20; ++k) {
         CHECK(tickWithAudio(1600, 0) == 0.0f);  // quiet noise: no jackhammer
     }
@@ -254,17 +257,19 @@ TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the
     CHECK(tickWithAudio(0, 0) == 0.0f);  // 2
     CHECK(tickWithAudio(0, 0) == 1.0f);  // 3: the audio has stopped: assume risk
     CHECK(stage.stalled());
-    CHECK(loop.faults().audioFault == 1);
+    CHECK(loop.faults().risk.audioFault == 1);
     CHECK(loop.lastRisk() == 1.0f);
     CHECK(static_cast<double>(loop.lastOutputs().barriers[0].semiMinorM) == doctest::Approx(0.7));
     for (int k = 0; k < 5; ++k) {
         CHECK(tickWithAudio(0, 0) == 1.0f);
     }
-    CHECK(loop.faults().audioFault == 6);
+    CHECK(loop.faults().risk.audioFault == 6);
     CHECK(stage.faults().stallTicks == 6);
     CHECK(tickWithAudio(1600, 0) == 0.0f);  // samples again
     CHECK_FALSE(stage.faulted());
-    CHECK(loop.faults().audioFault == 6);
+    CHECK(loop.faults().risk.audioFault == 6);
+    CHECK(faultedTicks == 6);  // every stalled tick reached the loop flagged, no other did
+    CHECK(loop.faults().risk.riskInvalid == 0);
 }
 
 TEST_CASE("audio that loses samples beyond the fault timeout: the detector's fail-safe holds z = 1, surfaced") {
@@ -273,14 +278,17 @@ TEST_CASE("audio that loses samples beyond the fault timeout: the detector's fai
     app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);
     Rig rig(baseConfig());
     auto& [clock, act, odom, loop] = rig;
-    auto tickWithAudio = audioTicker(rig, source, stage);
+    std::uint32_t faultedTicks = 0;
+    auto tickWithAudio = audioTicker(rig, source, stage, faultedTicks);
     for (int k = 0; k < 10; ++k) {
         (void)tickWithAudio(1600, 0);
     }
+    CHECK(loop.faults().risk.audioFault == 0);
     CHECK(tickWithAudio(0, 1600) == 1.0f);  // 100 ms lost: the fail-safe latches
     CHECK(stage.faulted());
     CHECK_FALSE(stage.stalled());
-    CHECK(loop.faults().audioFault == 1);
+    CHECK(loop.faults().risk.audioFault == 1);
+    CHECK(loop.lastRisk() == 1.0f);
     CHECK(detector.faultCount() > 0u);
     int cleared = -1;
     for (int k = 0; k < 10; ++k) {
@@ -292,6 +300,10 @@ TEST_CASE("audio that loses samples beyond the fault timeout: the detector's fai
     CHECK(cleared >= 4);  // not before the 500 ms recovery time
     CHECK(cleared <= 6);
     CHECK_FALSE(stage.faulted());
+    // The loop counted exactly the ticks the fail-safe held, through AudioRisk::update().
+    CHECK(faultedTicks >= 1u);
+    CHECK(loop.faults().risk.audioFault == faultedTicks);
+    CHECK(stage.faults().failSafeTicks == faultedTicks);
 }
 
 TEST_CASE("overrun ticks are counted from the execution clock") {
@@ -316,23 +328,22 @@ TEST_CASE("overrun ticks are counted from the execution clock") {
 
 TEST_CASE("an infeasible QP at loop level: documented fallback (least-critical rows dropped), counted") {
     app::LoopConfig cfg = baseConfig();
-    cfg.obstacleCount = 1;
-    cfg.obstacles[0] = {Vec2f(1.0f, 0.0f), 0.4f, 0.5f};
+    REQUIRE(cfg.obstacles.push({Vec2f(1.0f, 0.0f), 0.4f, 0.5f}));
     // Closing, then the margin jumps to 0.9 m: robot inside it.
     Rig rig(cfg, {0.35, 0.0, 0.5, 0.0});
     auto& [clock, act, odom, loop] = rig;
-    (void)loop.tick(1.0f);
+    (void)loop.tick({1.0f});
     CHECK(loop.lastOutputs().status == safety::FilterStatus::Infeasible);
-    CHECK(loop.faults().filterInfeasible == 1);
+    CHECK(loop.faults().filter.infeasible == 1);
     CHECK(std::isfinite(act.last.accelMps2));
     CHECK(std::fabs(act.last.accelMps2) <= 2.5f);
     CHECK(std::fabs(act.last.omegaRadps) <= 1.0f);
     // With the relaxation chain the same tick is feasible (inflation scaled back), not counted.
     cfg.filter.relax = true;
     app::ControlLoop relaxed(cfg, clock, clock, odom, act, nullptr);
-    (void)relaxed.tick(1.0f);
+    (void)relaxed.tick({1.0f});
     CHECK(relaxed.lastOutputs().status == safety::FilterStatus::Ok);
-    CHECK(relaxed.faults().filterInfeasible == 0);
+    CHECK(relaxed.faults().filter.infeasible == 0);
 }
 
 TEST_CASE("more obstacles than capacity: the most critical by barrier value are kept, the rest counted") {
@@ -340,50 +351,48 @@ TEST_CASE("more obstacles than capacity: the most critical by barrier value are 
     std::uniform_real_distribution<float> ux(1.0f, 19.0f), uy(-3.0f, 3.0f), ur(0.1f, 0.3f);
     app::LoopConfig cfg = baseConfig();
     cfg.filter.relax = true;
-    cfg.worldCount = 48;
-    for (int i = 0; i < cfg.worldCount; ++i) {
+    for (int i = 0; i < 48; ++i) {
         float y = uy(rng);
         if (std::fabs(y) < 0.6f) y = y < 0 ? y - 0.6f : y + 0.6f;  // leave a lane along y = 0
-        cfg.world[static_cast<std::size_t>(i)] = {Vec2f(ux(rng), y), ur(rng), 0.1f};
+        REQUIRE(cfg.obstacles.push({Vec2f(ux(rng), y), ur(rng), 0.1f}));
     }
+    const int worldCount = cfg.obstacles.size();
     Rig rig(cfg, {0, 0, 0, 0});
     auto& [clock, act, odom, loop] = rig;
     double minClearance = 1e9;
     int checkedTicks = 0;
     for (int k = 0; k < 600 && loop.tracker().index() < 1; ++k) {
         const float z = (k / 20) % 2 == 0 ? 0.0f : 1.0f;
-        const auto outcome = loop.tick(z);
+        const auto outcome = loop.tick({z});
         if (outcome == app::TickOutcome::GoalReached) break;
         const auto& out = loop.lastOutputs();
         // Brute force in double: h1 of every world obstacle at the state the loop saw.
         std::vector<double> h1;
-        for (int i = 0; i < cfg.worldCount; ++i) {
-            const auto& o = cfg.world[static_cast<std::size_t>(i)];
+        for (const safety::Obstacle& o : cfg.obstacles) {
             const double rr = o.radiusM + o.dBaseM * z;
             const double dx = odom.sample.state.x - o.center.x(), dy = odom.sample.state.y - o.center.y();
             h1.push_back((dx * dx + dy * dy) / (rr * rr) - 1.0);
         }
         std::sort(h1.begin(), h1.end());
-        REQUIRE(out.barrierCount == safety::kMaxObstacles);
+        REQUIRE(out.barriers.size() == safety::kMaxObstacles);
         std::vector<double> kept;
-        for (int b = 0; b < out.barrierCount; ++b) kept.push_back(out.barriers[static_cast<std::size_t>(b)].h1);
+        for (const auto& b : out.barriers) kept.push_back(b.h1);
         std::sort(kept.begin(), kept.end());
         for (int b = 0; b < safety::kMaxObstacles; ++b) {
             CHECK(kept[static_cast<std::size_t>(b)] == doctest::Approx(h1[static_cast<std::size_t>(b)]).epsilon(1e-4));
         }
-        CHECK(loop.droppedObstacles() == cfg.worldCount - safety::kMaxObstacles);
+        CHECK(loop.filterStage().droppedObstacles() == worldCount - safety::kMaxObstacles);
         ++checkedTicks;
         for (int j = 0; j < 100; ++j) {
             odom.s = reference::rk4Step(odom.s, act.last.accelMps2, act.last.omegaRadps, kDt / 100);
-            for (int i = 0; i < cfg.worldCount; ++i) {
-                const auto& o = cfg.world[static_cast<std::size_t>(i)];
+            for (const safety::Obstacle& o : cfg.obstacles) {
                 minClearance = std::min(minClearance, std::hypot(odom.s.x - o.center.x(), odom.s.y - o.center.y()) - o.radiusM);
             }
         }
         clock.nowUs_ += kPeriodUs;
     }
     MESSAGE("ticks " << checkedTicks << ", closest approach to a physical radius " << minClearance << " m");
-    CHECK(loop.faults().obstaclesDropped == static_cast<std::uint32_t>(checkedTicks));
+    CHECK(loop.faults().filter.obstaclesDropped == static_cast<std::uint32_t>(checkedTicks));
     CHECK(checkedTicks > 50);
     CHECK(minClearance > 0.0);
 }
@@ -392,10 +401,9 @@ TEST_CASE("start inside an inflated margin (loop level): the robot moves away, n
     for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
         for (const double startAngle : {0.3, 2.0, -2.6}) {
             app::LoopConfig cfg = baseConfig();
-            cfg.mode = mode;
+            cfg.filter.mode = mode;
             cfg.filter.relax = true;
-            cfg.obstacleCount = 1;
-            cfg.obstacles[0] = {Vec2f(5.0f, 0.0f), 0.4f, 0.4f};
+            REQUIRE(cfg.obstacles.push({Vec2f(5.0f, 0.0f), 0.4f, 0.4f}));
             // 0.6 m from the centre: outside r = 0.4, inside r + d = 0.8; heading at the obstacle.
             Rig rig(cfg, {5.0 + 0.6 * std::cos(startAngle), 0.6 * std::sin(startAngle), 0.0, startAngle + M_PI});
             auto& [clock, act, odom, loop] = rig;
@@ -404,7 +412,7 @@ TEST_CASE("start inside an inflated margin (loop level): the robot moves away, n
             double maxApproach = 0.0;
             bool inside = true;
             for (int k = 0; k < 100; ++k) {
-                (void)loop.tick(1.0f);
+                (void)loop.tick({1.0f});
                 CHECK(loop.lastOutputs().status != safety::FilterStatus::InvalidInput);
                 for (int j = 0; j < 100; ++j) {
                     odom.s = reference::rk4Step(odom.s, act.last.accelMps2, act.last.omegaRadps, kDt / 100);

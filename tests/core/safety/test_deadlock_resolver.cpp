@@ -9,6 +9,7 @@
 
 #include "earshot/safety/deadlock_resolver.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "filter_calls.hpp"
 #include "unicycle_reference.hpp"
 
 using earshot::UnicycleState;
@@ -27,12 +28,13 @@ struct DeadlockRun {
 
 // Obstacle dead on the line start -> goal: the classic CBF-QP equilibrium.
 DeadlockRun runHeadOn(safety::BarrierMode mode, bool resolve, double lateral) {
-    safety::SafetyFilter filter;
+    safety::FilterParams params;
+    params.mode = mode;
+    safety::SafetyFilter filter(params);
     safety::DeadlockResolver resolver;
+    safety::World world;
+    REQUIRE(world.obstacles.push({Vec2f(3.0f, float(lateral)), 0.5f, 0.0f}));
     safety::FilterInputs in;
-    in.mode = mode;
-    in.obstacleCount = 1;
-    in.obstacles[0] = {Vec2f(3.0f, float(lateral)), 0.5f, 0.0f};
     const Vec2f waypoint(6.0f, 0.0f);
     reference::State s{0.0, 0.0, 0.0, 0.0};
     safety::FilterOutputs previous;
@@ -41,10 +43,10 @@ DeadlockRun runHeadOn(safety::BarrierMode mode, bool resolve, double lateral) {
         in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
         in.goal = waypoint;
         if (resolve) {
-            in.steerTarget = resolver.update(in, previous, 0.25f);
+            in.steerTarget = resolver.update(world, in, previous, 0.25f);
             in.steerOverride = resolver.escaping();
         }
-        const auto out = filter.step(in);
+        const auto out = support::step(filter, world, in);
         // Telemetry for the resolver refers to the real waypoint's barrier geometry.
         previous = out;
         for (int j = 0; j < 100; ++j) {

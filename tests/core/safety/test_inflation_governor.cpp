@@ -10,9 +10,12 @@
 
 #include "earshot/safety/inflation_governor.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "earshot/timing/control_period.hpp"
+#include "filter_calls.hpp"
 #include "ellipse_reference.hpp"
 #include "unicycle_reference.hpp"
 
+using earshot::ControlPeriod;
 using earshot::UnicycleState;
 using earshot::Vec2f;
 namespace safety = earshot::safety;
@@ -37,16 +40,18 @@ void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st)
     safety::FilterParams params;
     params.nominal.vDesMps = 1.0f;
     params.relax = true;
+    params.mode = mode;
+    const ControlPeriod period(100000);
+    safety::FilterOutputs scratch;
     for (int trial = 0; trial < 40; ++trial) {
-        safety::SafetyFilter filter(params);
-        safety::InflationGovernor governor(safety::GovernorParams{4.0f, params.dtS});
+        safety::SafetyFilter filter(params, period);
+        safety::InflationGovernor governor(safety::GovernorParams{4.0f}, period);
+        safety::World world;
         safety::FilterInputs in;
-        in.mode = mode;
         in.goal = Vec2f(10, 0);
-        in.obstacleCount = 3;
         for (int i = 0; i < 3; ++i) {
-            in.obstacles[static_cast<unsigned>(i)] = {Vec2f(float(2.5 + 2.5 * i), float((u01(rng) - 0.5) * 1.2)),
-                                                      float(0.3 + 0.2 * u01(rng)), 0.3f};
+            REQUIRE(world.obstacles.push({Vec2f(float(2.5 + 2.5 * i), float((u01(rng) - 0.5) * 1.2)),
+                                          float(0.3 + 0.2 * u01(rng)), 0.3f}));
         }
         reference::State s{0.0, (u01(rng) - 0.5) * 0.5, 0.0, 0.0};
         float z = 0.0f;
@@ -54,18 +59,18 @@ void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st)
             in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
             in.risk = 0.0f;
             in.riskRate = 0.0f;
-            const auto probe = filter.evaluate(in);
+            const auto probe = support::evaluate(filter, world, in);
             double nearest = 1e9;
-            for (int i = 0; i < 3; ++i) nearest = std::min(nearest, double(probe.barriers[static_cast<unsigned>(i)].h1));
+            for (int i = 0; i < 3; ++i) nearest = std::min(nearest, double(probe.barriers[i].h1));
             const float detector = (nearest < 1.0 || u01(rng) < 0.2) ? 1.0f : 0.0f;
             if (governed) {
-                const auto cmd = governor.update(detector, in, filter);
+                const auto cmd = governor.update(detector, world, in, filter, scratch);
                 in.risk = cmd.risk;
                 in.riskRate = cmd.riskRate;
             } else {
                 in.risk = detector;  // the paper: r + d_base z, switched instantly
             }
-            const auto out = filter.step(in);
+            const auto out = support::step(filter, world, in);
             ++st.steps;
             if (out.status != safety::FilterStatus::Ok) ++st.infeasible;
             if (out.relaxation != safety::Relaxation::None) ++st.relaxed;
@@ -73,8 +78,8 @@ void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st)
                 s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
                 const double zNow = in.risk + in.riskRate * 0.001 * (j + 1);
                 for (int i = 0; i < 3; ++i) {
-                    const auto& o = in.obstacles[static_cast<unsigned>(i)];
-                    const auto& b = out.barriers[static_cast<unsigned>(i)];
+                    const auto& o = world.obstacles[i];
+                    const auto& b = out.barriers[i];
                     const double delta = o.dBaseM * zNow;
                     const double major = mode == safety::BarrierMode::Elliptical ? 1.8 * o.radiusM : o.radiusM;
                     st.minPhysicalH1 = std::min(st.minPhysicalH1, ellipseH1(o.center, major, o.radiusM, b.phiRad, s.x, s.y));
@@ -114,17 +119,19 @@ TEST_CASE("governed inflation under adversarial switching: never infeasible, nev
 
 TEST_CASE("governor: NaN target assumes risk, shrinking is immediate-rate, growth bounded") {
     safety::SafetyFilter filter;
-    safety::InflationGovernor governor(safety::GovernorParams{2.0f, 0.1f});
+    safety::InflationGovernor governor(safety::GovernorParams{2.0f}, ControlPeriod(100000));
+    const safety::World world;  // no obstacles: growth always safe
     safety::FilterInputs in;
-    in.goal = Vec2f(5, 0);  // no obstacles: growth always safe
-    auto cmd = governor.update(1.0f, in, filter);
+    in.goal = Vec2f(5, 0);
+    safety::FilterOutputs scratch;
+    auto cmd = governor.update(1.0f, world, in, filter, scratch);
     CHECK(cmd.risk == 0.0f);
     CHECK(cmd.riskRate == doctest::Approx(2.0));
-    cmd = governor.update(NAN, in, filter);
+    cmd = governor.update(NAN, world, in, filter, scratch);
     CHECK(cmd.risk == doctest::Approx(0.2));
-    for (int k = 0; k < 10; ++k) cmd = governor.update(1.0f, in, filter);
+    for (int k = 0; k < 10; ++k) cmd = governor.update(1.0f, world, in, filter, scratch);
     CHECK(governor.risk() == doctest::Approx(1.0));
-    cmd = governor.update(0.0f, in, filter);
+    cmd = governor.update(0.0f, world, in, filter, scratch);
     CHECK(cmd.riskRate == doctest::Approx(-2.0));
     CHECK(governor.risk() == doctest::Approx(0.8));
 }

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "earshot/control/nominal.hpp"
+#include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/safety/safety_filter.hpp"
 
 using earshot::UnicycleState;
@@ -16,13 +16,22 @@ using earshot::Vec2f;
 namespace safety = earshot::safety;
 
 TEST_CASE("10,000 filter steps with 16 obstacles allocate nothing") {
-    safety::SafetyFilter filter;
+    // One filter per barrier mode (the mode is a parameter), cycled through tick by tick.
+    auto paramsFor = [](safety::BarrierMode mode) {
+        safety::FilterParams params;
+        params.mode = mode;
+        return params;
+    };
+    safety::SafetyFilter filters[3] = {safety::SafetyFilter(paramsFor(safety::BarrierMode::Nominal)),
+                                       safety::SafetyFilter(paramsFor(safety::BarrierMode::Circular)),
+                                       safety::SafetyFilter(paramsFor(safety::BarrierMode::Elliptical))};
+    safety::World world;
     safety::FilterInputs in;
     in.goal = Vec2f(9, 5);
-    in.obstacleCount = safety::kMaxObstacles;
-    for (int i = 0; i < in.obstacleCount; ++i) {
-        in.obstacles[static_cast<unsigned>(i)] = {Vec2f(1.0f + 0.5f * float(i), 2.0f + 0.3f * float(i % 5)), 0.3f, 0.1f};
+    for (int i = 0; i < safety::kMaxObstacles; ++i) {
+        REQUIRE(world.obstacles.push({Vec2f(1.0f + 0.5f * float(i), 2.0f + 0.3f * float(i % 5)), 0.3f, 0.1f}));
     }
+    safety::FilterOutputs out;
     earshot::control::WaypointTracker tracker;
     const Vec2f waypoints[] = {Vec2f(4, 1), Vec2f(9, 5)};
     (void)tracker.load(waypoints, 2, 0.25f);
@@ -32,11 +41,10 @@ TEST_CASE("10,000 filter steps with 16 obstacles allocate nothing") {
         alloc_count::Scope scope;
         for (int k = 0; k < 10000; ++k) {
             in.state = UnicycleState{0.001f * float(k), 1.0f + 0.0003f * float(k), 0.4f, 0.01f * float(k % 300)};
-            in.mode = static_cast<safety::BarrierMode>(k % 3);
             in.risk = (k / 50) % 2 ? 1.0f : 0.0f;
             (void)tracker.update(in.state.position());
             in.goal = tracker.current();
-            const safety::FilterOutputs out = filter.step(in);
+            filters[k % 3].step(world, in, out);
             checksum += out.u.x() + out.u.y();
         }
         counts = scope.counts();

@@ -10,6 +10,7 @@
 
 #include "earshot/safety/obstacle_selection.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "filter_calls.hpp"
 
 using earshot::UnicycleState;
 using earshot::Vec2f;
@@ -26,10 +27,10 @@ TEST_CASE("more obstacles than capacity: the most critical are kept, the rest co
         }
         const UnicycleState s{float(10 * u01(rng)), float(10 * u01(rng)), 0.3f, 0.0f};
         const float risk = trial % 2 ? 1.0f : 0.0f;
-        safety::FilterInputs in;
-        const int left = safety::selectMostCritical(all.data(), n, s, risk, in);
+        safety::World world;
+        const int left = safety::selectMostCritical(all.data(), n, s.position(), risk, world.obstacles);
         CHECK(left == std::max(0, n - safety::kMaxObstacles));
-        CHECK(in.obstacleCount == std::min(n, safety::kMaxObstacles));
+        CHECK(world.obstacles.size() == std::min(n, safety::kMaxObstacles));
         // Oracle: sort all by h1 in double and compare the kept set's worst with the dropped best.
         std::vector<double> h;
         for (const auto& o : all) {
@@ -38,19 +39,18 @@ TEST_CASE("more obstacles than capacity: the most critical are kept, the rest co
         }
         std::sort(h.begin(), h.end());
         double keptWorst = -1e9;
-        for (int i = 0; i < in.obstacleCount; ++i) {
-            const auto& o = in.obstacles[static_cast<unsigned>(i)];
+        for (const safety::Obstacle& o : world.obstacles) {
             const double r = o.radiusM + o.dBaseM * risk;
             keptWorst = std::max(keptWorst, (std::pow(s.x - o.center.x(), 2) + std::pow(s.y - o.center.y(), 2)) / (r * r) - 1);
         }
-        CHECK(keptWorst == doctest::Approx(h[static_cast<std::size_t>(in.obstacleCount - 1)]).epsilon(1e-4));
+        CHECK(keptWorst == doctest::Approx(h[static_cast<std::size_t>(world.obstacles.size() - 1)]).epsilon(1e-4));
     }
     // A bad obstacle is never the one left out (the filter must see it and brake).
     std::vector<safety::Obstacle> all(20, safety::Obstacle{Vec2f(5, 5), 0.3f, 0.0f});
     all[19].radiusM = NAN;
-    safety::FilterInputs in;
-    (void)safety::selectMostCritical(all.data(), 20, UnicycleState{0, 0, 0, 0}, 0.0f, in);
-    CHECK(std::isnan(in.obstacles[0].radiusM));
+    safety::World world;
+    (void)safety::selectMostCritical(all.data(), 20, UnicycleState{0, 0, 0, 0}.position(), 0.0f, world.obstacles);
+    CHECK(std::isnan(world.obstacles[0].radiusM));
     safety::SafetyFilter filter;
-    CHECK(filter.step(in).status == safety::FilterStatus::InvalidInput);
+    CHECK(support::step(filter, world, safety::FilterInputs{}).status == safety::FilterStatus::InvalidInput);
 }

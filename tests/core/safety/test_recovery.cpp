@@ -7,6 +7,7 @@
 #include <random>
 
 #include "earshot/safety/safety_filter.hpp"
+#include "filter_calls.hpp"
 #include "ellipse_reference.hpp"
 #include "unicycle_reference.hpp"
 
@@ -26,13 +27,13 @@ TEST_CASE("a robot that starts inside an inflated margin moves away from it, nev
     int exited = 0;
     const int trials = 200;
     for (int trial = 0; trial < trials; ++trial) {
-        safety::SafetyFilter filter(params);
-        safety::FilterInputs in;
         const bool ellipse = trial % 2 != 0;
-        in.mode = ellipse ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
-        in.obstacleCount = 1;
+        params.mode = ellipse ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular;
+        safety::SafetyFilter filter(params);
+        safety::World world;
+        safety::FilterInputs in;
         const float r = 0.4f, d = 0.3f;
-        in.obstacles[0] = {Vec2f(0, 0), r, d};
+        REQUIRE(world.obstacles.push({Vec2f(0, 0), r, d}));
         in.risk = 1.0f;
         const double a2 = 2 * M_PI * u01(rng);
         in.goal = Vec2f(float(4 * std::cos(a2)), float(4 * std::sin(a2)));
@@ -51,7 +52,7 @@ TEST_CASE("a robot that starts inside an inflated margin moves away from it, nev
         double minH1 = startH1, minPhysical = 1e9;
         for (int k = 0; k < 150; ++k) {
             in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
-            const auto out = filter.step(in);
+            const auto out = support::step(filter, world, in);
             REQUIRE(out.status != safety::FilterStatus::InvalidInput);
             for (int j = 0; j < 100; ++j) {
                 s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);

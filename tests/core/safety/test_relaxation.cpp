@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "earshot/safety/safety_filter.hpp"
+#include "filter_calls.hpp"
 
 using earshot::UnicycleState;
 using earshot::Vec2f;
@@ -11,21 +12,21 @@ namespace safety = earshot::safety;
 
 TEST_CASE("relaxation chain: an abrupt inflation is scaled back instead of failing") {
     safety::FilterParams params;
+    params.mode = safety::BarrierMode::Circular;
+    safety::World world;
+    REQUIRE(world.obstacles.push({Vec2f(1.0f, 0.0f), 0.4f, 0.5f}));
     safety::FilterInputs in;
-    in.mode = safety::BarrierMode::Circular;
     in.goal = Vec2f(5, 0);
-    in.obstacleCount = 1;
-    in.obstacles[0] = {Vec2f(1.0f, 0.0f), 0.4f, 0.5f};
     in.state = UnicycleState{0.35f, 0.0f, 0.5f, 0.0f};  // 0.25 m outside the physical radius, closing
     in.risk = 1.0f;                                      // margin suddenly 0.5 m: robot inside it
 
     safety::SafetyFilter paperFilter(params);
-    const auto paper = paperFilter.step(in);
+    const auto paper = support::step(paperFilter, world, in);
     CHECK(paper.status == safety::FilterStatus::Infeasible);
 
     params.relax = true;
     safety::SafetyFilter relaxed(params);
-    const auto out = relaxed.step(in);
+    const auto out = support::step(relaxed, world, in);
     CHECK(out.status == safety::FilterStatus::Ok);
     CHECK(out.relaxation == safety::Relaxation::InflationScaled);
     CHECK(out.inflationScale >= 0.0f);
@@ -34,7 +35,7 @@ TEST_CASE("relaxation chain: an abrupt inflation is scaled back instead of faili
     // The command satisfies the physical-radius barrier (recomputed without inflation).
     auto physicalIn = in;
     physicalIn.risk = 0.0f;
-    const auto phys = relaxed.evaluate(physicalIn);
+    const auto phys = support::evaluate(relaxed, world, physicalIn);
     const auto& row = phys.barriers[0];
     CHECK(row.lgH2.dot(out.u) >= row.rhs - 1e-4f);
     // ... and the scaled margin reported is the one enforced.
@@ -44,16 +45,16 @@ TEST_CASE("relaxation chain: an abrupt inflation is scaled back instead of faili
 TEST_CASE("relaxation chain, last level: physically infeasible rows are dropped, least critical first") {
     safety::FilterParams params;
     params.relax = true;
+    params.mode = safety::BarrierMode::Circular;
     safety::SafetyFilter filter(params);
+    safety::World world;
+    REQUIRE(world.obstacles.push({Vec2f(-0.3f, 0.0f), 0.5f, 0.1f}));
+    REQUIRE(world.obstacles.push({Vec2f(0.25f, 0.0f), 0.5f, 0.1f}));
     safety::FilterInputs in;
-    in.mode = safety::BarrierMode::Circular;
     in.state = UnicycleState{0, 0, 0.0f, 0};
     in.goal = Vec2f(5, 0);
-    in.obstacleCount = 2;
-    in.obstacles[0] = {Vec2f(-0.3f, 0.0f), 0.5f, 0.1f};
-    in.obstacles[1] = {Vec2f(0.25f, 0.0f), 0.5f, 0.1f};
     in.risk = 1.0f;
-    const auto out = filter.step(in);
+    const auto out = support::step(filter, world, in);
     CHECK(out.status == safety::FilterStatus::Infeasible);
     CHECK(out.relaxation == safety::Relaxation::RowsDropped);
     CHECK(out.inflationScale == 0.0f);

@@ -3,14 +3,18 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <string>
 
 #include "earshot/math/scalar.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "earshot/timing/control_period.hpp"
+#include "filter_calls.hpp"
 #include "unicycle_reference.hpp"
 
+using earshot::ControlPeriod;
 using earshot::UnicycleState;
 using earshot::Vec2f;
 namespace safety = earshot::safety;
@@ -40,19 +44,19 @@ struct InvarianceStats {
 
 // Closed loop: the filter at the control period, the plant by RK4 at 1 ms under a zero-order
 // hold, h1 of every barrier checked at every 1 ms substep.
-void runClosedLoop(safety::BarrierMode mode, float dtS, int trials, InvarianceStats& st) {
+void runClosedLoop(safety::BarrierMode mode, ControlPeriod period, int trials, InvarianceStats& st) {
     std::mt19937_64 rng(mode == safety::BarrierMode::Circular ? 101 : 202);
     std::uniform_real_distribution<double> u01(0, 1);
     safety::FilterParams params;
-    params.dtS = dtS;
+    params.mode = mode;
+    const float dtS = period.seconds();
     for (int trial = 0; trial < trials; ++trial) {
-        safety::SafetyFilter filter(params);
+        safety::SafetyFilter filter(params, period);
+        safety::World world;
         safety::FilterInputs in;
-        in.mode = mode;
         in.goal = Vec2f(8.0f, float(2.0 + 1.5 * u01(rng)));
-        in.obstacleCount = 1 + trial % 4;
-        for (int i = 0; i < in.obstacleCount; ++i) {
-            auto& o = in.obstacles[static_cast<unsigned>(i)];
+        world.obstacles.resize(1 + trial % 4);
+        for (safety::Obstacle& o : world.obstacles) {
             o.radiusM = float(0.25 + 0.3 * u01(rng));
             o.center = Vec2f(float(2.5 + 4.0 * u01(rng)), float(1.0 + 3.5 * u01(rng)));
         }
@@ -62,15 +66,15 @@ void runClosedLoop(safety::BarrierMode mode, float dtS, int trials, InvarianceSt
         const int sub = int(std::lround(dtS / 0.001));
         for (int k = 0; k < ticks; ++k) {
             in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
-            const safety::FilterOutputs out = filter.step(in);
+            const safety::FilterOutputs out = support::step(filter, world, in);
             REQUIRE(out.status != safety::FilterStatus::InvalidInput);
             if (out.status == safety::FilterStatus::Infeasible) ++st.infeasible;
             ++st.steps;
             for (int j = 0; j < sub; ++j) {
                 s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
-                for (int i = 0; i < in.obstacleCount; ++i) {
-                    const auto& o = in.obstacles[static_cast<unsigned>(i)];
-                    const auto& rep = out.barriers[static_cast<unsigned>(i)];
+                for (int i = 0; i < world.obstacles.size(); ++i) {
+                    const auto& o = world.obstacles[i];
+                    const auto& rep = out.barriers[i];
                     const double h = mode == safety::BarrierMode::Circular
                         ? h1Circle(o, s.x, s.y, o.radiusM)
                         : h1Ellipse(o, s.x, s.y, rep.semiMajorM, rep.semiMinorM, rep.phiRad);
@@ -91,9 +95,11 @@ TEST_CASE("closed loop from safe starts never enters a barrier (RK4 at 1 ms, ZOH
     // Tolerance: h1 >= -1e-3 (about 0.2 mm at r = 0.4 m): the CBF guarantee is for continuous
     // time; the zero-order hold at dt adds an O(dt^2) excursion, measured below.
     for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
-        for (const float dt : {0.1f, 0.02f}) {
+        for (const std::uint32_t us : {100000u, 20000u}) {
+            const ControlPeriod period(us);
+            const float dt = period.seconds();
             InvarianceStats st;
-            runClosedLoop(mode, dt, 60, st);
+            runClosedLoop(mode, period, 60, st);
             const char* name = mode == safety::BarrierMode::Circular ? "circular" : "elliptical";
             MESSAGE(std::string(name) << " dt=" << dt << ": min h1 = " << st.minH1 << ", reached " << st.reached
                     << "/60, infeasible steps " << st.infeasible << "/" << st.steps);
@@ -105,27 +111,34 @@ TEST_CASE("closed loop from safe starts never enters a barrier (RK4 at 1 ms, ZOH
 
 TEST_CASE("the unfiltered nominal command does collide (the test above can fail)") {
     InvarianceStats st;
-    runClosedLoop(safety::BarrierMode::Nominal, 0.1f, 60, st);
+    runClosedLoop(safety::BarrierMode::Nominal, ControlPeriod(100000), 60, st);
     CHECK(st.minH1 < -0.1);
 }
 
 TEST_CASE("bad input: braking command, no steering, counted") {
     safety::SafetyFilter filter;
+    safety::World goodWorld;
+    REQUIRE(goodWorld.obstacles.push({Vec2f(2, 0), 0.4f, 0.2f}));
     safety::FilterInputs good;
     good.state = UnicycleState{0, 0, 0.4f, 0};
     good.goal = Vec2f(5, 0);
-    good.obstacleCount = 1;
-    good.obstacles[0] = {Vec2f(2, 0), 0.4f, 0.2f};
-    REQUIRE(filter.step(good).status == safety::FilterStatus::Ok);
+    REQUIRE(support::step(filter, goodWorld, good).status == safety::FilterStatus::Ok);
 
-    auto expectBrake = [&](const safety::FilterInputs& in, float expectedA) {
-        const auto before = filter.faults().invalidInput;
-        const auto out = filter.step(in);
+    auto expectBrakeOf = [&](safety::SafetyFilter& f, const safety::World& world, const safety::FilterInputs& in,
+                             float expectedA) {
+        const auto before = f.faults().invalidInput;
+        const auto out = support::step(f, world, in);
         CHECK(out.status == safety::FilterStatus::InvalidInput);
         CHECK(out.u.x() == doctest::Approx(expectedA));
         CHECK(out.u.y() == 0.0f);
         CHECK(out.vCommandMps == 0.0f);
-        CHECK(filter.faults().invalidInput == before + 1);
+        CHECK(f.faults().invalidInput == before + 1);
+    };
+    auto expectBrake = [&](const safety::FilterInputs& in, float expectedA) {
+        expectBrakeOf(filter, goodWorld, in, expectedA);
+    };
+    auto expectBrakeInWorld = [&](const safety::World& world, float expectedA) {
+        expectBrakeOf(filter, world, good, expectedA);
     };
     auto in = good;
     in.state.x = NAN;
@@ -137,36 +150,53 @@ TEST_CASE("bad input: braking command, no steering, counted") {
     in.state.v = 0.1f;
     in.goal.y() = NAN;
     expectBrake(in, -1.0f);  // -v/dt
-    in = good;
-    in.obstacles[0].radiusM = 0.0f;
-    expectBrake(in, -2.5f);
-    in = good;
-    in.obstacles[0].dBaseM = -0.1f;
-    expectBrake(in, -2.5f);
+    safety::World world = goodWorld;
+    world.obstacles[0].radiusM = 0.0f;
+    expectBrakeInWorld(world, -2.5f);
+    world = goodWorld;
+    world.obstacles[0].dBaseM = -0.1f;
+    expectBrakeInWorld(world, -2.5f);
     in = good;
     in.risk = NAN;
     expectBrake(in, -2.5f);
     in = good;
     in.risk = 1.5f;
     expectBrake(in, -2.5f);
-    in = good;
-    in.obstacleCount = safety::kMaxObstacles + 1;
-    expectBrake(in, -2.5f);
-    in = good;
-    in.obstacleCount = -1;
-    expectBrake(in, -2.5f);
+    // An unknown barrier mode (a corrupted parameter) is invalid input too.
+    safety::FilterParams badMode;
+    badMode.mode = static_cast<safety::BarrierMode>(3);
+    safety::SafetyFilter badModeFilter(badMode);
+    expectBrakeOf(badModeFilter, goodWorld, good, -2.5f);
+    // An obstacle count out of range cannot reach the filter: the World's obstacles are a
+    // fixed-capacity Vector, which refuses a push when full and clamps resize to [0, capacity].
+    world = goodWorld;
+    world.obstacles.resize(safety::kMaxObstacles + 1);
+    CHECK(world.obstacles.size() == safety::kMaxObstacles);
+    CHECK_FALSE(world.obstacles.push({Vec2f(2, 0), 0.4f, 0.2f}));
+    CHECK(world.obstacles.size() == safety::kMaxObstacles);
+    world.obstacles.resize(-1);
+    CHECK(world.obstacles.size() == 0);
+    CHECK(support::step(filter, world, good).status == safety::FilterStatus::Ok);
+    CHECK(support::step(filter, world, good).barriers.size() == 0);
+    world.walls.resize(safety::kMaxWalls + 1);
+    CHECK(world.walls.size() == safety::kMaxWalls);
+    CHECK_FALSE(world.walls.push({Vec2f(0, 0), Vec2f(1, 0), 0.1f}));
+    world.walls.resize(-1);
+    CHECK(world.walls.size() == 0);
 }
 
 TEST_CASE("nominal command matches the paper's law (double reference)") {
-    safety::SafetyFilter filter;
+    safety::FilterParams params;
+    params.mode = safety::BarrierMode::Nominal;
+    safety::SafetyFilter filter(params);
+    const safety::World world;
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> d(-1, 1);
     for (int k = 0; k < 2000; ++k) {
         safety::FilterInputs in;
-        in.mode = safety::BarrierMode::Nominal;
         in.state = UnicycleState{float(5 * d(rng)), float(5 * d(rng)), float(2 * d(rng)), float(4 * d(rng))};
         in.goal = Vec2f(float(5 * d(rng)), float(5 * d(rng)));
-        const auto out = filter.step(in);
+        const auto out = support::step(filter, world, in);
         const double thDes = std::atan2(double(in.goal.y()) - in.state.y, double(in.goal.x()) - in.state.x);
         const double err = std::remainder(double(in.state.theta) - thDes, 2 * M_PI);
         const double a = std::clamp(-1.0 * (double(in.state.v) - 0.5), -2.5, 2.5);
@@ -181,21 +211,23 @@ TEST_CASE("nominal command matches the paper's law (double reference)") {
 }
 
 TEST_CASE("risk inflates both semi-axes; the ellipse points at the goal") {
-    safety::SafetyFilter filter;
+    safety::FilterParams params;
+    params.mode = safety::BarrierMode::Elliptical;
+    safety::SafetyFilter elliptical(params);
+    params.mode = safety::BarrierMode::Circular;
+    safety::SafetyFilter circular(params);
+    safety::World world;
+    REQUIRE(world.obstacles.push({Vec2f(1, 0), 0.4f, 0.2f}));
     safety::FilterInputs in;
     in.state = UnicycleState{0, 0, 0.3f, 0};
     in.goal = Vec2f(4, 3);
-    in.obstacleCount = 1;
-    in.obstacles[0] = {Vec2f(1, 0), 0.4f, 0.2f};
-    in.mode = safety::BarrierMode::Elliptical;
     in.risk = 1.0f;
-    auto out = filter.step(in);
+    auto out = support::step(elliptical, world, in);
     CHECK(out.barriers[0].semiMinorM == doctest::Approx(0.6));
     CHECK(out.barriers[0].semiMajorM == doctest::Approx(1.8 * 0.4 + 0.2));
     CHECK(out.barriers[0].phiRad == doctest::Approx(std::atan2(3.0, 3.0)));
-    in.mode = safety::BarrierMode::Circular;
     in.risk = 0.0f;
-    out = filter.step(in);
+    out = support::step(circular, world, in);
     CHECK(out.barriers[0].semiMinorM == doctest::Approx(0.4));
     CHECK(out.barriers[0].semiMajorM == doctest::Approx(0.4));
     // h1 of the circle at the robot: |p - c|^2 / r^2 - 1 = 1/0.16 - 1
@@ -205,26 +237,30 @@ TEST_CASE("risk inflates both semi-axes; the ellipse points at the goal") {
 TEST_CASE("an optimal filter output satisfies every reported constraint row") {
     std::mt19937 rng(10);
     std::uniform_real_distribution<double> d(0, 1);
-    safety::SafetyFilter filter;
+    safety::FilterParams params;
+    params.mode = safety::BarrierMode::Elliptical;
+    safety::SafetyFilter elliptical(params);
+    params.mode = safety::BarrierMode::Circular;
+    safety::SafetyFilter circular(params);
     long optimal = 0;
     for (int k = 0; k < 20000; ++k) {
+        safety::SafetyFilter& filter = (k % 2) ? circular : elliptical;
+        safety::World world;
         safety::FilterInputs in;
-        in.mode = (k % 2) ? safety::BarrierMode::Circular : safety::BarrierMode::Elliptical;
         in.state = UnicycleState{float(10 * d(rng)), float(10 * d(rng)), float(2 * d(rng) - 0.5),
                                  float(7 * d(rng) - 3.5)};
         in.goal = Vec2f(float(10 * d(rng)), float(10 * d(rng)));
-        in.obstacleCount = 1 + k % safety::kMaxObstacles;
+        world.obstacles.resize(1 + k % safety::kMaxObstacles);
         in.risk = float(d(rng));
-        for (int i = 0; i < in.obstacleCount; ++i) {
-            in.obstacles[static_cast<unsigned>(i)] = {Vec2f(float(10 * d(rng)), float(10 * d(rng))),
-                                                      float(0.1 + 0.5 * d(rng)), float(0.3 * d(rng))};
+        for (safety::Obstacle& o : world.obstacles) {
+            o = {Vec2f(float(10 * d(rng)), float(10 * d(rng))), float(0.1 + 0.5 * d(rng)), float(0.3 * d(rng))};
         }
-        const auto out = filter.step(in);
+        const auto out = support::step(filter, world, in);
         REQUIRE(out.status != safety::FilterStatus::InvalidInput);
         CHECK(std::fabs(out.u.x()) <= 2.5f);
         CHECK(std::fabs(out.u.y()) <= 1.0f);
-        for (int i = 0; i < in.obstacleCount; ++i) {
-            const auto& b = out.barriers[static_cast<unsigned>(i)];
+        REQUIRE(out.barriers.size() == world.obstacles.size());
+        for (const auto& b : out.barriers) {
             if (b.dropped) continue;
             const double lhs = double(b.lgH2.x()) * out.u.x() + double(b.lgH2.y()) * out.u.y();
             const double scale = std::hypot(b.lgH2.x(), b.lgH2.y());
@@ -236,16 +272,17 @@ TEST_CASE("an optimal filter output satisfies every reported constraint row") {
 }
 
 TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault counted") {
-    safety::SafetyFilter filter;
+    safety::FilterParams params;
+    params.mode = safety::BarrierMode::Circular;
+    safety::SafetyFilter filter(params);
     safety::FilterInputs in;
-    in.mode = safety::BarrierMode::Circular;
     // At rest inside two overlapping obstacles: one demands braking, the other speeding up.
     in.state = UnicycleState{0, 0, 0.0f, 0};
     in.goal = Vec2f(5, 0);
-    in.obstacleCount = 2;
-    in.obstacles[0] = {Vec2f(-0.3f, 0.0f), 0.5f, 0.0f};  // h1 = -0.64: needs a >= 0.8
-    in.obstacles[1] = {Vec2f(0.25f, 0.0f), 0.5f, 0.0f};  // h1 = -0.75: needs a <= -1.125
-    const auto out = filter.step(in);
+    safety::World world;
+    REQUIRE(world.obstacles.push({Vec2f(-0.3f, 0.0f), 0.5f, 0.0f}));  // h1 = -0.64: needs a >= 0.8
+    REQUIRE(world.obstacles.push({Vec2f(0.25f, 0.0f), 0.5f, 0.0f}));  // h1 = -0.75: needs a <= -1.125
+    const auto out = support::step(filter, world, in);
     CHECK(out.status == safety::FilterStatus::Infeasible);
     CHECK(filter.faults().infeasible == 1);
     CHECK(filter.faults().droppedRows == 1);

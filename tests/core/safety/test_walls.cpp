@@ -7,6 +7,7 @@
 #include <random>
 
 #include "earshot/safety/safety_filter.hpp"
+#include "filter_calls.hpp"
 #include "unicycle_reference.hpp"
 
 using earshot::UnicycleState;
@@ -30,26 +31,27 @@ TEST_CASE("walls are barriers: a robot aimed through a wall never crosses it") {
     double minClearance = 1e9;
     for (const auto mode : {safety::BarrierMode::Circular, safety::BarrierMode::Elliptical}) {
         for (int trial = 0; trial < 40; ++trial) {
-            safety::SafetyFilter filter;
+            safety::FilterParams params;
+            params.mode = mode;
+            safety::SafetyFilter filter(params);
+            safety::World world;
             safety::FilterInputs in;
-            in.mode = mode;
             // A 4 m x 3 m room; the goal lies outside it, beyond a wall.
             const float c = 0.15f;
-            in.wallCount = 4;
-            in.walls[0] = {Vec2f(0, 0), Vec2f(4, 0), c};
-            in.walls[1] = {Vec2f(4, 0), Vec2f(4, 3), c};
-            in.walls[2] = {Vec2f(4, 3), Vec2f(0, 3), c};
-            in.walls[3] = {Vec2f(0, 3), Vec2f(0, 0), c};
+            REQUIRE(world.walls.push({Vec2f(0, 0), Vec2f(4, 0), c}));
+            REQUIRE(world.walls.push({Vec2f(4, 0), Vec2f(4, 3), c}));
+            REQUIRE(world.walls.push({Vec2f(4, 3), Vec2f(0, 3), c}));
+            REQUIRE(world.walls.push({Vec2f(0, 3), Vec2f(0, 0), c}));
             in.goal = Vec2f(float(-2 + 8 * u01(rng)), trial % 2 ? -2.0f : 5.0f);
             reference::State s{0.5 + 3 * u01(rng), 0.5 + 2 * u01(rng), 0.0, 2 * M_PI * u01(rng)};
             for (int k = 0; k < 300; ++k) {
                 in.state = UnicycleState{float(s.x), float(s.y), float(s.v), float(s.th)};
-                const auto out = filter.step(in);
+                const auto out = support::step(filter, world, in);
                 REQUIRE(out.status == safety::FilterStatus::Ok);
                 for (int j = 0; j < 100; ++j) {
                     s = reference::rk4Step(s, out.u.x(), out.u.y(), 0.001);
-                    for (int w = 0; w < in.wallCount; ++w) {
-                        minClearance = std::min(minClearance, segmentDistance(in.walls[static_cast<unsigned>(w)], s.x, s.y));
+                    for (const safety::Wall& w : world.walls) {
+                        minClearance = std::min(minClearance, segmentDistance(w, s.x, s.y));
                     }
                 }
             }

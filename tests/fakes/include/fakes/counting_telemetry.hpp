@@ -10,12 +10,16 @@ public:
     [[nodiscard]] hal::Status publish(const hal::TelemetryRecord& r) override {
         ++records;
         lastRisk = r.risk;
-        hadFilter = r.filter != nullptr;
+        lastBarrierCount = r.barrierCount;
+        lastFirstH1 = r.barrierCount > 0 ? r.barriers[0].h1 : 0.0f;
+        lastFilterStatus = r.filterStatus;
         return hal::Status::Ok;
     }
     int records = 0;
     float lastRisk = -1.0f;
-    bool hadFilter = false;
+    int lastBarrierCount = -1;    ///< obstacle barriers the last record carried
+    float lastFirstH1 = 0.0f;     ///< h1 of its first barrier (0 without barriers)
+    unsigned lastFilterStatus = 0xff;
 };
 
 }  // namespace fakes
