@@ -3,3 +3,7 @@
 # (docs/reliability.md), goal handling, statistics and the in-loop audio risk stage.
 earshot_add_doctest(NAME app SOURCES test_control_loop.cpp test_loop_faults.cpp
                     LIBS earshot_app earshot_core earshot_test_fakes)
+# The stages of a tick one by one (odometry monitor, risk sample, filter stage, tick output),
+# built with the firmware language subset like the code under test.
+earshot_add_doctest(NAME app_stages SOURCES test_odometry_monitor.cpp test_risk_sample.cpp test_filter_stage.cpp
+                    test_tick_output.cpp LIBS earshot_app earshot_core EMBEDDED)

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # firmware/core, one executable per area, built with the firmware language subset (EMBEDDED).
-earshot_add_doctest(NAME core_math SOURCES math/test_math.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_math SOURCES math/test_math.cpp math/test_saturate.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_container SOURCES container/test_vector.cpp LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_timing SOURCES timing/test_control_period.cpp LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_cbf SOURCES cbf/test_barrier.cpp LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_qp SOURCES qp/test_qp.cpp LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_detectors.cpp LIBS earshot_core
@@ -11,6 +13,7 @@ earshot_add_doctest(NAME core_safety SOURCES ${_safety} safety/test_noalloc.cpp 
 # Long double-precision reference loops (the QP oracle sweep is 1.7 M instances): optimise them
 # even in Debug so ctest stays quick.
 set_source_files_properties(qp/test_qp.cpp audio/test_features.cpp audio/test_detectors.cpp ${_safety}
+                            timing/test_control_period.cpp
                             PROPERTIES COMPILE_OPTIONS "-O2")
 
 # firmware/core stays pure: no HAL, host I/O, heap or exception machinery in its sources.

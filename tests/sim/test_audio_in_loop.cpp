@@ -31,9 +31,14 @@ std::vector<float> compare(sim::DetectorKind kind, Detector detector) {
     earshot::app::AudioRisk<Detector> stage(source, detector);
     std::vector<float> z;
     for (int k = 0; k <= ticks; ++k) {
-        z.push_back(stage.update());
+        const earshot::app::RiskSample sample = stage.update();
+        z.push_back(sample.z);
         CAPTURE(k);
         REQUIRE(z.back() == risk.zAtTick[static_cast<std::size_t>(k)]);
+        // The fault flag too: the timeline's (empty: never faulted) is the stage's.
+        const bool timelineFaulted =
+            !risk.faultedAtTick.empty() && risk.faultedAtTick[static_cast<std::size_t>(k)] != 0;
+        REQUIRE(sample.faulted == timelineFaulted);
         clock.advance(sim::periodUs(s));
     }
     CHECK(stage.faults().backlogTicks == 0u);
