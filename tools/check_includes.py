@@ -30,8 +30,6 @@ import sys
 # Known violations being fixed, as (file, included path). Each is reported as allowed; an entry
 # that no longer matches any include fails the check, so the list cannot go stale.
 KNOWN_VIOLATIONS = [
-    # TODO lead: the telemetry port must not depend on the core's filter.
-    ("hal/include/hal/telemetry.hpp", "earshot/safety/safety_filter.hpp"),
     # TODO lead: the board must not include the benchmark tool's obstacle field.
     ("hal/mps2/src/main_bench_loop.cpp", "obstacle_field.hpp"),
 ]

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "earshot/timing/control_period.hpp"
+
 namespace fakes {
 
 hal::Status TimelineAudioSource::read(std::int16_t* buffer, int capacity, hal::AudioRead& out) {
@@ -10,9 +12,8 @@ hal::Status TimelineAudioSource::read(std::int16_t* buffer, int capacity, hal::A
     if (buffer == nullptr || capacity <= 0) {
         return hal::Status::Error;
     }
-    // Integer arithmetic: samples arrived by now = floor(nowUs * rate / 1e6).
     const std::int64_t arrived =
-        static_cast<std::int64_t>(clock_.nowUs() * static_cast<std::uint64_t>(rateHz_) / 1000000u);
+        static_cast<std::int64_t>(earshot::samplesArrivedBy(clock_.nowUs(), static_cast<std::uint32_t>(rateHz_)));
     const std::int64_t total = static_cast<std::int64_t>(samples_.size());
     const std::int64_t available = std::min(arrived, total - start_) - delivered_;
     if (available <= 0) {
