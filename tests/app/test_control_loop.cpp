@@ -86,7 +86,7 @@ TEST_CASE("odometry faults brake without steering and are counted by kind") {
     CHECK(act.writes == 7);
 }
 
-TEST_CASE("invalid risk means full margin; the inflated barrier is what the filter used") {
+TEST_CASE("invalid risk means full margin, the inflated barrier is what the filter used") {
     Rig rig(true);
     auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.x = 1.0f;
@@ -108,7 +108,7 @@ TEST_CASE("invalid risk means full margin; the inflated barrier is what the filt
     CHECK(tel.records == 3);
 }
 
-TEST_CASE("reaching the last waypoint brakes and reports GoalReached; actuator errors are counted") {
+TEST_CASE("reaching the last waypoint brakes and reports GoalReached, actuator errors are counted") {
     Rig rig;
     auto& [clock, exec, odom, act, tel, loop] = rig;
     odom.sample.state.x = 7.9f;

@@ -154,7 +154,7 @@ TEST_CASE("lost odometry: the braking estimate follows the commands, so the robo
     CHECK(loop.faults().odometry.notReady == 31);
 }
 
-TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and counted; real motion never is") {
+TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and counted, real motion never is") {
     SUBCASE("every motion the plant can make within the input bounds is accepted") {
         Rig rig(baseConfig());
         auto& [clock, act, odom, loop] = rig;
@@ -217,7 +217,7 @@ TEST_CASE("implausible odometry (jumps beyond the dynamics) is rejected and coun
     }
 }
 
-TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear it after the hold") {
+TEST_CASE("stale odometry: no new sample for 3 ticks brakes, fresh samples clear it after the hold") {
     app::LoopConfig cfg = baseConfig();
     cfg.odometry.maxAgeUs = 10 * kPeriodUs;  // the age test alone would not fire: the tick count must
     Rig rig(cfg, {0, 0, 0.3, 0});
@@ -239,7 +239,7 @@ TEST_CASE("stale odometry: no new sample for 3 ticks brakes; fresh samples clear
     CHECK(loop.faults().odometry.implausible == 0);
 }
 
-TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the loop; it recovers") {
+TEST_CASE("audio that stops: after 3 silent ticks z = 1, flagged, counted by the loop, it recovers") {
     ScriptedAudio source;
     earshot::audio::RobustDetector detector;
     app::AudioRisk<earshot::audio::RobustDetector> stage(source, detector);

@@ -97,7 +97,7 @@ TEST_CASE("each fault kind is counted by itself, and every rejected sample fault
     checkFaults(m.faults(), want);
 }
 
-TEST_CASE("a repeated sample is stale after staleTicks ticks; staleTicks below 1 counts as 1") {
+TEST_CASE("a repeated sample is stale after staleTicks ticks, staleTicks below 1 counts as 1") {
     app::OdometryLimits limits;
     limits.maxAgeUs = 10000000;  // the age rule alone never fires here
     limits.staleTicks = 3;
@@ -119,7 +119,7 @@ TEST_CASE("a repeated sample is stale after staleTicks ticks; staleTicks below 1
     CHECK(strict.faults().stale == 1u);
 }
 
-TEST_CASE("a fault is held for recoverTicks good samples; a fault during the hold restarts it") {
+TEST_CASE("a fault is held for recoverTicks good samples, a fault during the hold restarts it") {
     for (const int recover : {5, 1, 0, -2}) {
         CAPTURE(recover);
         app::OdometryLimits limits;

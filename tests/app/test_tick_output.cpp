@@ -47,7 +47,7 @@ TEST_CASE("actuatorCommand: a, omega and the velocity command of the outputs, st
     CHECK(braked.timestampUs == 0u);
 }
 
-TEST_CASE("describeOutputs: command, status and every obstacle barrier's CBF terms; the caller's fields kept") {
+TEST_CASE("describeOutputs: command, status and every obstacle barrier's CBF terms, the caller's fields kept") {
     for (const int n : {0, 1, 5, safety::kMaxObstacles}) {
         CAPTURE(n);
         const safety::FilterOutputs out = sampleOutputs(n);

@@ -143,7 +143,7 @@ TEST_CASE("Hessian of h1 matches finite differences of the gradient") {
     CHECK(barrier.q(0, 1) == barrier.q(1, 0));
 }
 
-TEST_CASE("ellipse with aspect 1 equals the circle; the aspect-1.8 ellipse contains it") {
+TEST_CASE("ellipse with aspect 1 equals the circle, the aspect-1.8 ellipse contains it") {
     const Vec2f c(1.0f, 2.0f);
     const auto circle = cbf::makeCircle(c, 0.4f);
     const auto same = cbf::makeEllipse(c, 0.4f, 0.4f, 1.234f);

@@ -86,7 +86,7 @@ TEST_CASE("Vector: random push, resize, clear and writes equal the std::vector o
     }
 }
 
-TEST_CASE("Vector: push is refused when full and changes nothing; resize clamps to [0, N]") {
+TEST_CASE("Vector: push is refused when full and changes nothing, resize clamps to [0, N]") {
     earshot::Vector<int, 3> v;
     CHECK(v.capacity() == 3);
     CHECK(earshot::Vector<int, 3>::kCapacity == 3);
@@ -112,7 +112,7 @@ TEST_CASE("Vector: push is refused when full and changes nothing; resize clamps 
     CHECK(v.begin() == v.end());
 }
 
-TEST_CASE("Vector: elements start value-initialised; iteration and const access see the same items") {
+TEST_CASE("Vector: elements start value-initialised, iteration and const access see the same items") {
     earshot::Vector<Item, 4> v;
     v.resize(4);
     for (const Item& it : v) {

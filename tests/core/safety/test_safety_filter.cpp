@@ -210,7 +210,7 @@ TEST_CASE("nominal command matches the paper's law (double reference)") {
     }
 }
 
-TEST_CASE("risk inflates both semi-axes; the ellipse points at the goal") {
+TEST_CASE("risk inflates both semi-axes, the ellipse points at the goal") {
     safety::FilterParams params;
     params.mode = safety::BarrierMode::Elliptical;
     safety::SafetyFilter elliptical(params);
