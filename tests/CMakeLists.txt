@@ -8,6 +8,13 @@ target_compile_options(earshot_test_relax INTERFACE -Wno-double-promotion -Wno-f
 
 function(earshot_add_doctest)
   cmake_parse_arguments(T "EMBEDDED" "NAME" "SOURCES;LIBS" ${ARGN})
+  # ctest's test discovery splits a name at ';', and each half then runs no case and passes.
+  foreach(src ${T_SOURCES})
+    file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${src} bad REGEX "TEST_CASE\\(\"[^\"]*;")
+    if(bad)
+      message(FATAL_ERROR "${src}: a doctest name contains ';' (ctest would not run it): ${bad}")
+    endif()
+  endforeach()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} doctest::doctest earshot_warnings earshot_test_support)
   if(T_EMBEDDED)

@@ -440,7 +440,7 @@ TEST_CASE("A non-finite time in an EnergyConfig falls back to the default and is
     CHECK(good.valid());
 }
 
-TEST_CASE("Sample rates 8-48 kHz give 4 ms hops; out-of-range configs are clamped and flagged") {
+TEST_CASE("Sample rates 8-48 kHz give 4 ms hops, out-of-range configs are clamped and flagged") {
     struct Case {
         int rate;
         int hop;

@@ -110,7 +110,7 @@ TEST_CASE("DelayedHysteresis: on/off delays are exact to the hop on step inputs"
     CHECK(offAt == 299);
 }
 
-TEST_CASE("DelayedHysteresis: an interrupted condition restarts the delay; neither condition holds") {
+TEST_CASE("DelayedHysteresis: an interrupted condition restarts the delay, neither condition holds") {
     audio::DelayedHysteresis gate(5, 3);
     for (int i = 0; i < 4; ++i) {
         CHECK(gate.step(true, false) == 0);
