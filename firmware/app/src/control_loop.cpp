@@ -33,7 +33,7 @@ LoopFaults ControlLoop::faults() const {
     return f;
 }
 
-void ControlLoop::noteTickStart(std::uint64_t startUs) {
+inline void ControlLoop::noteTickStart(std::uint64_t startUs) {
     if (ticks_ > 0) {
         const std::uint32_t intervalUs = elapsedUs(lastStartUs_, startUs);
         stats_.period.add(intervalUs);
@@ -44,7 +44,7 @@ void ControlLoop::noteTickStart(std::uint64_t startUs) {
     lastStartUs_ = startUs;
 }
 
-void ControlLoop::brake(float speedMps) {
+inline void ControlLoop::brake(float speedMps) {
     // Reset in place: a FilterOutputs temporary is 1.3 KB of stack on the MCU.
     outputs_.status = safety::FilterStatus::Ok;
     outputs_.qpStatus = qp::Status::Optimal;
@@ -59,7 +59,7 @@ void ControlLoop::brake(float speedMps) {
     outputs_.dtS = dtS_;
 }
 
-void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom) {
+inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom) {
     command_ = actuatorCommand(outputs_, startUs);
     if (actuator_.write(command_) != hal::Status::Ok) {
         math::saturatingAdd(actuatorErrors_);

@@ -4,23 +4,6 @@
 #include "earshot/math/trig.hpp"
 
 namespace earshot::cbf {
-namespace {
-
-/// h1, gradient and Hessian of (d^T Q d - 1) at the offset d = (dx, dy); no time terms.
-BarrierGeometry staticGeometry(const Mat2f& q, float dx, float dy) {
-    const float qdx = q(0, 0) * dx + q(0, 1) * dy;
-    const float qdy = q(0, 1) * dx + q(1, 1) * dy;
-    BarrierGeometry g;
-    g.h1 = dx * qdx + dy * qdy - 1.0f;
-    g.grad = Vec2f(2.0f * qdx, 2.0f * qdy);
-    g.hxx = 2.0f * q(0, 0);
-    g.hxy = 2.0f * q(0, 1);
-    g.hyy = 2.0f * q(1, 1);
-    return g;
-}
-
-}  // namespace
-
 QuadraticBarrier makeCircle(const Vec2f& center, float radius) {
     QuadraticBarrier b;
     b.center = center;
@@ -44,21 +27,32 @@ QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMin
     return b;
 }
 
+BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position) {
+    const float dx = position.x() - barrier.center.x();
+    const float dy = position.y() - barrier.center.y();
+    const Mat2f& q = barrier.q;
+    const float qdx = q(0, 0) * dx + q(0, 1) * dy;
+    const float qdy = q(0, 1) * dx + q(1, 1) * dy;
+    BarrierGeometry g;
+    g.h1 = dx * qdx + dy * qdy - 1.0f;
+    g.grad = Vec2f(2.0f * qdx, 2.0f * qdy);
+    g.hxx = 2.0f * q(0, 0);
+    g.hxy = 2.0f * q(0, 1);
+    g.hyy = 2.0f * q(1, 1);
+    return g;
+}
+
 BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position, const Mat2f& qRate,
                            const Mat2f& qRateRate) {
     const float dx = position.x() - barrier.center.x();
     const float dy = position.y() - barrier.center.y();
-    BarrierGeometry g = staticGeometry(barrier.q, dx, dy);
+    BarrierGeometry g = geometryOf(barrier, position);
     const float rdx = qRate(0, 0) * dx + qRate(0, 1) * dy;
     const float rdy = qRate(0, 1) * dx + qRate(1, 1) * dy;
     g.h1Rate = dx * rdx + dy * rdy;
     g.gradRate = Vec2f(2.0f * rdx, 2.0f * rdy);
     g.h1RateRate = dx * (qRateRate(0, 0) * dx + qRateRate(0, 1) * dy) + dy * (qRateRate(0, 1) * dx + qRateRate(1, 1) * dy);
     return g;
-}
-
-BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position) {
-    return staticGeometry(barrier.q, position.x() - barrier.center.x(), position.y() - barrier.center.y());
 }
 
 void ellipseInflationDerivatives(float semiMajor, float semiMinor, float phi, Mat2f* dQ, Mat2f* d2Q) {

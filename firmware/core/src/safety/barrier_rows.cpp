@@ -7,32 +7,6 @@
 
 namespace earshot::safety {
 
-ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM, float aspect,
-                                const Vec2f& goal, float goalClearanceM) {
-    ObstacleBarrier out;
-    const float minor = obstacle.radiusM + inflationM;
-    if (mode != BarrierMode::Elliptical) {
-        out.semiMajorM = minor;
-        out.semiMinorM = minor;
-        out.phiRad = 0.0f;
-        out.barrier = cbf::makeCircle(obstacle.center, minor);
-        return out;
-    }
-    // Goal-aligned: the major axis points from the obstacle to the robot's current target.
-    float major = aspect * obstacle.radiusM + inflationM;
-    if (goalClearanceM > 0.0f) {
-        // Never let the elongation cover the waypoint: end goalClearance short of it.
-        const float reach = (goal - obstacle.center).norm() - goalClearanceM;
-        major = reach < major ? (reach > minor ? reach : minor) : major;
-    }
-    const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
-    out.semiMajorM = major;
-    out.semiMinorM = minor;
-    out.phiRad = phi;
-    out.barrier = cbf::makeEllipse(obstacle.center, major, minor, phi);
-    return out;
-}
-
 namespace {
 
 void report(const cbf::BarrierEvaluation& e, BarrierReport& r) {

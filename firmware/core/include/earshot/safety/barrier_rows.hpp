@@ -8,6 +8,7 @@
 #include "earshot/cbf/backstepping.hpp"
 #include "earshot/cbf/quadratic_barrier.hpp"
 #include "earshot/cbf/segment_barrier.hpp"
+#include "earshot/math/trig.hpp"
 #include "earshot/qp/qp2.hpp"
 #include "earshot/safety/filter_inputs.hpp"
 #include "earshot/safety/filter_outputs.hpp"
@@ -32,8 +33,32 @@ struct ObstacleBarrier {
 /// Circle of radius r + inflation, or (Elliptical) the ellipse with semi-axes aspect r +
 /// inflation along the direction to `goal` and r + inflation across; goalClearanceM > 0 shortens
 /// the major semi-axis so the ellipse ends that far before the goal (never below the minor one).
-[[nodiscard]] ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM,
-                                              float aspect, const Vec2f& goal, float goalClearanceM);
+/// Inline: the filter builds one per obstacle per evaluation, in place.
+[[nodiscard]] inline ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM,
+                                                     float aspect, const Vec2f& goal, float goalClearanceM) {
+    ObstacleBarrier out;
+    const float minor = obstacle.radiusM + inflationM;
+    if (mode != BarrierMode::Elliptical) {
+        out.semiMajorM = minor;
+        out.semiMinorM = minor;
+        out.phiRad = 0.0f;
+        out.barrier = cbf::makeCircle(obstacle.center, minor);
+        return out;
+    }
+    // Goal-aligned: the major axis points from the obstacle to the robot's current target.
+    float major = aspect * obstacle.radiusM + inflationM;
+    if (goalClearanceM > 0.0f) {
+        // Never let the elongation cover the waypoint: end goalClearance short of it.
+        const float reach = (goal - obstacle.center).norm() - goalClearanceM;
+        major = reach < major ? (reach > minor ? reach : minor) : major;
+    }
+    const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
+    out.semiMajorM = major;
+    out.semiMinorM = minor;
+    out.phiRad = phi;
+    out.barrier = cbf::makeEllipse(obstacle.center, major, minor, phi);
+    return out;
+}
 
 /// Evaluates every barrier of `world` at `inflationScale` of the inflation `in.risk` asks for
 /// (growing at in.riskRate) into out's reports and problem's rows, most critical (smallest h1)
