@@ -14,7 +14,7 @@ hop's state against the labels:
   release   per detected burst: end time of the first OFF hop at or after the burst end, minus
             the end (still ON at the next burst or the end of the file: 'latched')
   false ON  seconds ON outside every burst
---check exits 1 unless the robust detector meets the issue's targets on every evaluated set.
+--check exits 1 unless the robust detector meets the targets of docs/audio.md on every evaluated set.
 """
 import argparse
 import csv

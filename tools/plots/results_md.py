@@ -109,7 +109,7 @@ def beyond_summary(s1_1k, s2_1k):
                          f"{c['path_length_m']['mean'] / nominal:.3f} x nominal, {c['trials_with_violation']} "
                          f"trials inside a physical radius, {c['qp_infeasible_steps']} infeasible ticks, "
                          f"{c['wall_contacts']} wall contacts")
-    return ("Targets (issue 8): success >= 99 %, zero time inside a physical radius, mean path <= 1.15 x the "
+    return ("Targets: success >= 99 %, zero time inside a physical radius, mean path <= 1.15 x the "
             "nominal path, over 1000 trials of each scenario. Measured: " + "; ".join(parts) + ".\n")
 
 

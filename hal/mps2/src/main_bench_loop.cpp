@@ -5,7 +5,7 @@
 // For each m, closed-loop episodes of the on-target plant (elliptical and circular barriers
 // alternating, as on the host; the paper-s2 jackhammer window as the risk) are run and every tick
 // is counted two ways:
-//  - loop-step: SafetyFilter::step(in, out) in place (what the host benchmark times), repeated
+//  - loop-step: SafetyFilter::step(world, inputs, outputs) in place (what the host benchmark times), repeated
 //    kRepeats times per tick on identical inputs to get below the 40-instruction resolution;
 //  - loop-tick: the whole app::ControlLoop::tick over the same episode (+-40 instructions).
 // Prints min / median / p99 / max / mean per m. A benchmark: exit 0 whatever the figures, 2 only

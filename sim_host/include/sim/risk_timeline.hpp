@@ -4,7 +4,7 @@
 // analysed once per run: the chosen detector runs over the whole signal (a file from its offset,
 // or a generated on/off timeline rendered as a synthetic jackhammer), and tick k at t_k = k*period
 // gets the state of the latest hop that ends at or before t_k: exactly what the control loop's
-// AudioRisk stage would hold at that tick with audio arriving in real time (tested in tests/sil).
+// AudioRisk stage would hold at that tick with audio arriving in real time (tested in tests/sim).
 #include <cstdint>
 #include <string>
 #include <utility>

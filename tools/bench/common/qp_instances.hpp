@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The QP instances of ../shared/docs/qp-notes.md, shared by qp_bench and loop_bench: box
+// The random feasible QP instances shared by qp_bench and loop_bench (docs/qp.md, "Speed"): box
 // |a| <= 2.5, |omega| <= 1; u_nom uniform in 1.2x the box; G_i a random unit normal;
 // b_i = min(G_i . p - 0.05, G_i . u_nom + U(-1, 1)), p strictly feasible in 0.8x the box.
 #include <algorithm>

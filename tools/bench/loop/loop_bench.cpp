@@ -3,7 +3,7 @@
 // simulator episodes (the firmware ControlLoop driving the exact-flow SimulatedPlant, as
 // sim::runTrial composes them), then replays them round-robin through SafetyFilter::step and
 // times every tick with a serialised TSC, pinned to one core. Also: the QP alone over distinct
-// instances (qp-notes.md generator), each audio detector per hop and per second of audio, the
+// instances (qp_instances.hpp), each audio detector per hop and per second of audio, the
 // loop's CPU share at 10 Hz control + 16 kHz audio, and simulator throughput.
 // Prints a Markdown report; --json FILE also writes the figures as JSON (atomically).
 // A benchmark: it never fails on timing. It exits 1 only if the replay does not reproduce the
@@ -234,8 +234,8 @@ struct StepRow {
 };
 
 /// Replays the corpus round-robin: each tick copies the next recorded input into the loop's
-/// (hot) input struct outside the timed region, as ControlLoop fills inputs_, then times one
-/// SafetyFilter::step(in, out).
+/// (hot) input struct outside the timed region, as FilterStage fills inputs_, then times one
+/// SafetyFilter::step(world, inputs, outputs).
 bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks, long warmup,
                          const bench::TscTimer& tc, volatile float& sink) {
     Filters filters(params);
@@ -650,7 +650,7 @@ int main(int argc, char** argv) {
        << "; TSC " << (tc.ticksPerNs) << " GHz; timer overhead " << tc.overheadTicks
        << " ticks subtracted; " << buildFlags() << ".\n";
     md << "Load average (1/5/15 min): " << loadBefore << " at start, " << loadAfter << " at end.\n\n";
-    md << "## Control step: SafetyFilter::step(in, out) over recorded inputs\n\n";
+    md << "## Control step: SafetyFilter::step(world, inputs, outputs) over recorded inputs\n\n";
     md << "Inputs recorded from closed-loop episodes (ControlLoop + exact-flow plant, paper-s2 audio risk "
           "from the robust detector; elliptical and circular barriers alternate), replayed round-robin; "
        << ticks << " timed ticks per m after " << warmup << " warm-up ticks, each timed alone.\n\n";
@@ -707,7 +707,7 @@ int main(int argc, char** argv) {
     }
     md << ".\n\n";
 
-    md << "## QP alone (qp::solve, float) over distinct instances (qp-notes.md generator)\n\n";
+    md << "## QP alone (qp::solve, float) over distinct random feasible instances\n\n";
     md << qpInstances << " distinct instances per m, " << qpPasses << " timed passes.\n\n";
     md << "| m | min ns | median ns | p99 ns | p99.9 ns | max ns | mean ns (untimed sweep) | optimal |\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : qpRows) {

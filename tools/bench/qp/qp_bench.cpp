@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// QP benchmark: per-solve latency over many distinct random instances (drawn as in
-// ../shared/docs/qp-notes.md), timed one solve at a time with a serialised TSC, pinned to one
+// QP benchmark: per-solve latency over many distinct random instances (qp_instances.hpp),
+// timed one solve at a time with a serialised TSC, pinned to one
 // core. Prints figures; never fails on timing.
 #include <CLI/CLI.hpp>
 
@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
                         ser.optimal, *spread.first, *spread.second});
     }
 
-    auto daqpMedianNs = [](int m) {  // qp-notes.md peer figures (DAQP, warm, median)
+    // DAQP warm median, measured elsewhere (another machine, double precision, another harness):
+    // a reference for orders of magnitude, not a side-by-side measurement (docs/qp.md, "Peers").
+    auto daqpMedianNs = [](int m) {
         switch (m) {
             case 2: return "91";
             case 4: return "131";
@@ -97,11 +99,11 @@ int main(int argc, char** argv) {
     std::printf("# QP solve latency (earshot::qp::solve, float)\n\n");
     std::printf("Machine: %s; pinned to core %d; TSC %.3f GHz; timer overhead %.0f ticks subtracted.\n",
                 bench::machineDescription().c_str(), core, timer.ticksPerNs, timer.overheadTicks);
-    std::printf("Instances: %d distinct per m (qp-notes.md generator), %d timed passes each, %d repeats interleaved "
+    std::printf("Instances: %d distinct random feasible per m, %d timed passes each, %d repeats interleaved "
                 "over m.\n\n",
                 instances, passes, repeats);
     std::printf("| m | median ns | p99 ns | max ns | repeat medians ns (min-max) | mean ns (untimed sweep) | feasible | "
-                "DAQP median ns (peer) |\n");
+                "DAQP warm median ns (measured elsewhere) |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];

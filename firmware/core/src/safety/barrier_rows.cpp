@@ -89,7 +89,7 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
         r.semiMinorM = shape.semiMinorM;
         r.phiRad = shape.phiRad;
         // Inflating at rate w: both semi-axes grow at w, and the barrier's time derivative
-        // joins the constraint (docs/math.md, "time-varying barriers").
+        // joins the constraint (docs/safety.md, "Time-varying barriers").
         const float rate = o.dBaseM * in.riskRate * inflationScale;
         cbf::BarrierGeometry geometry;
         if (rate != 0.0f) {

@@ -25,7 +25,7 @@ struct OdometryLimits {
 
 /// Counted odometry faults (saturating); each tick brakes.
 struct OdometryFaults {
-    std::uint32_t notReady = 0;     ///< no sample: brake on the last good speed
+    std::uint32_t notReady = 0;     ///< no sample: brake
     std::uint32_t invalid = 0;      ///< sample flagged invalid or non-finite
     std::uint32_t stale = 0;        ///< sample older than maxAgeUs, or repeated
     std::uint32_t error = 0;        ///< read failed

@@ -7,7 +7,7 @@
 namespace earshot::cbf {
 
 /// h1 and its derivatives at one position, plus the time variation when the barrier's size
-/// changes at a known rate (risk inflation, docs/math.md "time-varying"): rate terms are the
+/// changes at a known rate (risk inflation, docs/safety.md "Time-varying barriers"): rate terms are the
 /// derivatives with respect to the inflation times its rate w.
 struct BarrierGeometry {
     float h1 = 0.0f;

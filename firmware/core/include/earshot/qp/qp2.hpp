@@ -16,7 +16,7 @@
 
 namespace earshot::qp {
 
-/// Default capacity of a Problem (the foundation's 16); BasicProblem<N> allows up to 32.
+/// Default capacity of a Problem (16); BasicProblem<N> allows up to 32.
 inline constexpr int kMaxHalfPlanes = EARSHOT_QP_CAPACITY;
 inline constexpr int kMaxSupportedRows = 32;  ///< the dropped-row mask is 32 bits
 static_assert(kMaxHalfPlanes > 0 && kMaxHalfPlanes <= kMaxSupportedRows, "dropped-row mask is 32 bits");
@@ -94,7 +94,7 @@ template <int Capacity>
 namespace detail {
 /// The two row kernels behind solve(), for tests. solvePortable scans one row at a time, as the
 /// MCU does; solveWide scans four rows per step with SSE2 on x86-64 hosts (elsewhere it is the
-/// portable kernel). Their arithmetic is the same, lane for lane: unit_qp holds them
+/// portable kernel). Their arithmetic is the same, lane for lane: the core_qp tests hold them
 /// bit-identical, which keeps the SIL host and the MCU bit-exact. solve() picks by row count.
 [[nodiscard]] Result solvePortable(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
 [[nodiscard]] Result solveWide(const ProblemView& problem, const Tolerances& tolerances = Tolerances{});
