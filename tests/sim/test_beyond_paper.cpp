@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The beyond-paper controllers on the paper's own scenarios (issue 8 targets): success >= 99 %,
+// The beyond-paper controllers on the paper's own scenarios (their targets): success >= 99 %,
 // zero time inside a physical radius, mean path <= 1.15 x nominal, no wall crossed, and never
 // inside the enforced (governed) margin. 1000 trials per scenario in optimised builds; Debug
 // and sanitizer builds run 200 of the same trials to keep ctest quick (same assertions).

@@ -45,7 +45,7 @@ struct Generator {
     explicit Generator(std::uint64_t seed) : rng(seed) {}
     double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 
-    // qp-notes.md instances (feasible by construction), or random offsets (often infeasible),
+    // Instances feasible by construction (rows through a point inside the box), or random offsets (often infeasible),
     // with random row scales and, sometimes, random diagonal weights.
     qp::Problem make(int m, bool feasibleByConstruction, bool weighted) {
         qp::Problem p;
