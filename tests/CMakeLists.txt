@@ -50,6 +50,19 @@ if(EARSHOT_DEBIAN_PYTHON)
   set_tests_properties(include_rules include_rules_negative_control PROPERTIES LABELS lint)
 endif()
 
+# The tree stays formatted as .clang-format says (once, in the plain Debug build).
+find_program(EARSHOT_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(EARSHOT_CLANG_FORMAT AND CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT EARSHOT_SANITIZE AND NOT EARSHOT_FUZZ)
+  file(GLOB_RECURSE EARSHOT_FORMATTED_SOURCES CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/firmware/*.cpp ${PROJECT_SOURCE_DIR}/firmware/*.hpp
+       ${PROJECT_SOURCE_DIR}/hal/*.cpp ${PROJECT_SOURCE_DIR}/hal/*.hpp ${PROJECT_SOURCE_DIR}/hal/*.h
+       ${PROJECT_SOURCE_DIR}/hal/*.c ${PROJECT_SOURCE_DIR}/sim_host/*.cpp ${PROJECT_SOURCE_DIR}/sim_host/*.hpp
+       ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tools/*.hpp
+       ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+  add_test(NAME clang_format COMMAND ${EARSHOT_CLANG_FORMAT} --dry-run --Werror ${EARSHOT_FORMATTED_SOURCES})
+  set_tests_properties(clang_format PROPERTIES LABELS lint TIMEOUT 300)
+endif()
+
 # Static analysis of firmware/ with clang-tidy's bugprone and performance checks (.clang-tidy),
 # once, in the plain Debug build (it reads that build's compile_commands.json).
 find_program(EARSHOT_CLANG_TIDY NAMES clang-tidy clang-tidy-14)

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "hal_host/atomic_file.hpp"
 #include "earshot/audio/energy_detector.hpp"
 #include "earshot/audio/limits.hpp"
 #include "earshot/audio/paper_detector.hpp"
 #include "earshot/audio/robust_detector.hpp"
 #include "hal/host/audio_input.hpp"
+#include "hal_host/atomic_file.hpp"
 #include "sim/command_line.hpp"
 #include "sim/commands.hpp"
 
@@ -52,8 +52,8 @@ bool runDetector(Detector& det, hal::host::AudioInput& in, int tickHz, std::FILE
     auto sink = [&](const audio::HopReport& r) {
         std::fprintf(csv, "%.6f,%u,%.4f,%.4f,%.4f,%.4f,%u,%.6g,%.6g,%.4f\n", static_cast<double>(r.endSample) / rate,
                      static_cast<unsigned>(r.state), static_cast<double>(r.snrDb), static_cast<double>(r.periodicity),
-                     static_cast<double>(r.impulsiveness), static_cast<double>(r.score),
-                     static_cast<unsigned>(r.fault), static_cast<double>(r.rms), static_cast<double>(r.floorRms), static_cast<double>(r.shape));
+                     static_cast<double>(r.impulsiveness), static_cast<double>(r.score), static_cast<unsigned>(r.fault),
+                     static_cast<double>(r.rms), static_cast<double>(r.floorRms), static_cast<double>(r.shape));
         ++sum.hops;
         sum.onHops += r.state;
         if (sum.hops > 1 && r.state != sum.lastState) {
@@ -188,13 +188,13 @@ int detectCommand(int argc, char** argv) {
     }
     const double onS = static_cast<double>(sum.onHops) * sum.hopS;
     const double onPct = sum.hops > 0 ? 100.0 * static_cast<double>(sum.onHops) / static_cast<double>(sum.hops) : 0.0;
-    std::fprintf(stderr,
-                 "earshot-sim detect: %s: %s detector, %.3f s of audio at %d Hz%s, ON %.3f s (%.1f %%), %llu transitions, "
-                 "%llu fault hops\n",
-                 opt.input.c_str(), opt.detector.c_str(), sum.audioS, rate,
-                 rate != in.sourceRateHz() ? (" (decimated from " + std::to_string(in.sourceRateHz()) + " Hz)").c_str() : "",
-                 onS, onPct,
-                 static_cast<unsigned long long>(sum.transitions), static_cast<unsigned long long>(faults));
+    std::fprintf(
+        stderr,
+        "earshot-sim detect: %s: %s detector, %.3f s of audio at %d Hz%s, ON %.3f s (%.1f %%), %llu transitions, "
+        "%llu fault hops\n",
+        opt.input.c_str(), opt.detector.c_str(), sum.audioS, rate,
+        rate != in.sourceRateHz() ? (" (decimated from " + std::to_string(in.sourceRateHz()) + " Hz)").c_str() : "",
+        onS, onPct, static_cast<unsigned long long>(sum.transitions), static_cast<unsigned long long>(faults));
     return 0;
 }
 

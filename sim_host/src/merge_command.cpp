@@ -89,7 +89,8 @@ int mergeCommand(int argc, char** argv) {
         for (const StudyResult& p : parts) {
             all.insert(all.end(), p.controllers[c].trials.begin(), p.controllers[c].trials.end());
         }
-        std::sort(all.begin(), all.end(), [](const TrialMetrics& a, const TrialMetrics& b) { return a.trial < b.trial; });
+        std::sort(all.begin(), all.end(),
+                  [](const TrialMetrics& a, const TrialMetrics& b) { return a.trial < b.trial; });
         for (std::size_t k = 0; k < all.size(); ++k) {
             if (all[k].trial != static_cast<int>(k)) {
                 return fail("trial " + std::to_string(k) + " missing or duplicated across the shards");

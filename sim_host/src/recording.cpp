@@ -35,7 +35,8 @@ bool readAudioFile(const std::string& path, double offsetS, double durationS, st
                 continue;
             }
             // Quantised to 16 bits, as the MCU's microphone port delivers; NaN becomes 0.
-            const float x = std::isfinite(block[static_cast<std::size_t>(i)]) ? block[static_cast<std::size_t>(i)] : 0.0f;
+            const float x =
+                std::isfinite(block[static_cast<std::size_t>(i)]) ? block[static_cast<std::size_t>(i)] : 0.0f;
             const long q = std::lround(static_cast<double>(x) * 32768.0);
             samples.push_back(static_cast<std::int16_t>(std::clamp(q, -32768L, 32767L)));
         }

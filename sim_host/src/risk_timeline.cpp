@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "earshot/timing/control_period.hpp"
 #include "earshot/audio/paper_detector.hpp"
 #include "earshot/audio/robust_detector.hpp"
-#include "sim/recording.hpp"
+#include "earshot/timing/control_period.hpp"
 #include "sim/jackhammer_synth.hpp"
+#include "sim/recording.hpp"
 
 namespace sim {
 
@@ -17,20 +17,21 @@ std::vector<int> lastHopPerTick(int hopCount, int hopSamples, int sampleRateHz, 
     std::vector<int> last(static_cast<std::size_t>(ticks) + 1, -1);
     for (int k = 0; k <= ticks && hopCount > 0; ++k) {
         // Same arithmetic as the audio sources: the samples arrived by the tick.
-        const std::uint64_t arrived =
-            earshot::samplesArrivedBy(static_cast<std::uint64_t>(k) * periodUs, static_cast<std::uint32_t>(sampleRateHz));
+        const std::uint64_t arrived = earshot::samplesArrivedBy(static_cast<std::uint64_t>(k) * periodUs,
+                                                                static_cast<std::uint32_t>(sampleRateHz));
         const std::uint64_t hopsDone = arrived / static_cast<std::uint64_t>(hopSamples);
         if (hopsDone == 0) {
             continue;
         }
         const std::uint64_t hop = hopsDone - 1;
-        last[static_cast<std::size_t>(k)] = hop < static_cast<std::uint64_t>(hopCount) ? static_cast<int>(hop) : hopCount - 1;
+        last[static_cast<std::size_t>(k)] =
+            hop < static_cast<std::uint64_t>(hopCount) ? static_cast<int>(hop) : hopCount - 1;
     }
     return last;
 }
 
-std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz,
-                            int ticks, std::uint32_t periodUs) {
+std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz, int ticks,
+                            std::uint32_t periodUs) {
     const std::vector<int> last =
         lastHopPerTick(static_cast<int>(hopStates.size()), hopSamples, sampleRateHz, ticks, periodUs);
     std::vector<float> z(last.size(), 0.0f);
@@ -69,8 +70,7 @@ bool analyseWith(const char* name, Config config, RiskTimeline& out, std::vector
     config.sampleRateHz = out.sampleRateHz;
     Detector detector(config);
     if (!detector.valid()) {
-        error = std::string(name) + " detector: unsupported sample rate " + std::to_string(out.sampleRateHz) +
-                " Hz";
+        error = std::string(name) + " detector: unsupported sample rate " + std::to_string(out.sampleRateHz) + " Hz";
         return false;
     }
     analyse(detector, out.samples, out, states);
@@ -129,10 +129,10 @@ bool buildRiskTimeline(const Scenario& scenario, DetectorKind detectorKind, int 
     std::vector<std::uint8_t> states;
     int hopSamples = 0;
     const bool analysed = detectorKind == DetectorKind::Paper
-                              ? analyseWith<earshot::audio::PaperDetector>("paper", earshot::audio::DetectorConfig{}, out,
-                                                                           states, hopSamples, error)
-                              : analyseWith<earshot::audio::RobustDetector>("robust", earshot::audio::RobustConfig{}, out,
-                                                                            states, hopSamples, error);
+                              ? analyseWith<earshot::audio::PaperDetector>("paper", earshot::audio::DetectorConfig{},
+                                                                           out, states, hopSamples, error)
+                              : analyseWith<earshot::audio::RobustDetector>("robust", earshot::audio::RobustConfig{},
+                                                                            out, states, hopSamples, error);
     if (!analysed) {
         return false;
     }

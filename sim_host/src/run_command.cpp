@@ -7,16 +7,16 @@
 
 #include <CLI/CLI.hpp>
 
-#include "hal_host/atomic_file.hpp"
-#include "sim/command_line.hpp"
 #include "earshot/audio/detector_config.hpp"
 #include "earshot/audio/robust_config.hpp"
+#include "hal_host/atomic_file.hpp"
+#include "sim/command_line.hpp"
 #include "sim/commands.hpp"
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"
 #include "sim/monte_carlo.hpp"
-#include "sim/rng.hpp"
 #include "sim/risk_timeline.hpp"
+#include "sim/rng.hpp"
 #include "sim/scenario.hpp"
 #include "sim/summary.hpp"
 #include "sim/trial.hpp"
@@ -106,7 +106,8 @@ std::string riskCsv(const RiskTimeline& risk, double dtS) {
     std::string o = "t_s,z\n";
     char buf[64];
     for (std::size_t k = 0; k < risk.zAtTick.size(); ++k) {
-        std::snprintf(buf, sizeof buf, "%.9g,%.9g\n", static_cast<double>(k) * dtS, static_cast<double>(risk.zAtTick[k]));
+        std::snprintf(buf, sizeof buf, "%.9g,%.9g\n", static_cast<double>(k) * dtS,
+                      static_cast<double>(risk.zAtTick[k]));
         o += buf;
     }
     return o;
@@ -219,7 +220,8 @@ int runCommand(int argc, char** argv) {
     if (!outDir.empty()) {
         const std::string dir = outDir + "/";
         if (!hal::host::writeFileAtomic(dir + "table.md", table, error) ||
-            !hal::host::writeFileAtomic(dir + "geometry.json", geometryJson(scenario, options, kind, risk.usesDetector), error) ||
+            !hal::host::writeFileAtomic(dir + "geometry.json", geometryJson(scenario, options, kind, risk.usesDetector),
+                                        error) ||
             !hal::host::writeFileAtomic(dir + "risk.csv", riskCsv(risk, scenario.controller.dtS), error) ||
             !hal::host::writeFileAtomic(dir + "hops.csv", hopsCsv(risk), error)) {
             return fail(error);

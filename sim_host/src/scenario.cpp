@@ -83,7 +83,8 @@ public:
 
     /// The value of key `key` of TOML type T (std::int64_t or bool), or fallback when the key is absent.
     template <class T>
-    T scalar(const toml::table& t, std::string_view key, T fallback, const std::string& prefix, const char* what) const {
+    T scalar(const toml::table& t, std::string_view key, T fallback, const std::string& prefix,
+             const char* what) const {
         const toml::node* n = t.get(key);
         if (n == nullptr) {
             return fallback;
@@ -171,8 +172,9 @@ private:
 };
 
 void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
-    r.allowOnly(root, {"name", "description", "arena", "walls", "obstacles", "start", "route", "controller",
-                       "perturbation", "audio", "metrics", "plant"},
+    r.allowOnly(root,
+                {"name", "description", "arena", "walls", "obstacles", "start", "route", "controller", "perturbation",
+                 "audio", "metrics", "plant"},
                 "");
     (void)r.optionalString(root, "name", s.name, "");
     (void)r.optionalString(root, "description", s.description, "");
@@ -242,8 +244,9 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         r.require(s.timeLimitS > 0.0 && s.timeLimitS <= 3600.0, route, "route.time_limit_s must be in (0, 3600]");
     }
     if (const auto* t = r.table(root, "controller")) {
-        r.allowOnly(*t, {"c1", "c2", "dt_s", "v_des_mps", "k1", "k2", "a_max_mps2", "omega_max_radps",
-                         "ellipse_aspect", "wall_clearance_m", "inflation_rate_per_s"},
+        r.allowOnly(*t,
+                    {"c1", "c2", "dt_s", "v_des_mps", "k1", "k2", "a_max_mps2", "omega_max_radps", "ellipse_aspect",
+                     "wall_clearance_m", "inflation_rate_per_s"},
                     "controller.");
         auto& c = s.controller;
         c.c1 = r.number(*t, "c1", c.c1, "controller.");
@@ -257,7 +260,8 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         c.aspect = r.number(*t, "ellipse_aspect", c.aspect, "controller.");
         c.wallClearanceM = r.number(*t, "wall_clearance_m", c.wallClearanceM, "controller.");
         c.inflationRatePerS = r.number(*t, "inflation_rate_per_s", c.inflationRatePerS, "controller.");
-        r.require(c.wallClearanceM > 0.0 && c.wallClearanceM < 2.0, t, "controller.wall_clearance_m must be in (0, 2) m");
+        r.require(c.wallClearanceM > 0.0 && c.wallClearanceM < 2.0, t,
+                  "controller.wall_clearance_m must be in (0, 2) m");
         r.require(c.inflationRatePerS > 0.0, t, "controller.inflation_rate_per_s must be > 0");
         r.require(c.c1 > 0.0 && c.c2 > 0.0, t, "controller c1 and c2 must be > 0");
         r.require(c.dtS >= 1e-4 && c.dtS <= 1.0, t, "controller.dt_s must be in [1e-4, 1] s");
@@ -285,7 +289,8 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
             a.render = render == "ideal" ? AudioRender::Ideal : AudioRender::Synthetic;
         }
         a.sampleRateHz = static_cast<int>(r.integer(*t, "sample_rate_hz", a.sampleRateHz, "audio."));
-        r.require(a.sampleRateHz >= 8000 && a.sampleRateHz <= 48000, t, "audio.sample_rate_hz must be in [8000, 48000]");
+        r.require(a.sampleRateHz >= 8000 && a.sampleRateHz <= 48000, t,
+                  "audio.sample_rate_hz must be in [8000, 48000]");
         a.snrDb = r.number(*t, "snr_db", a.snrDb, "audio.");
         a.blowRateHz = r.number(*t, "blow_rate_hz", a.blowRateHz, "audio.");
         r.require(a.blowRateHz > 0.0 && a.blowRateHz < 100.0, t, "audio.blow_rate_hz must be in (0, 100)");
@@ -306,8 +311,9 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
             double lastEnd = 0.0;
             for (std::size_t i = 0; i < arr->size(); ++i) {
                 const Point iv = r.point(*arr->get(i), "audio.timeline[" + std::to_string(i) + "]");
-                r.require(iv.x >= lastEnd && iv.y > iv.x, arr->get(i),
-                          "audio.timeline intervals must be increasing, non-overlapping [start_s, end_s] with end > start");
+                r.require(
+                    iv.x >= lastEnd && iv.y > iv.x, arr->get(i),
+                    "audio.timeline intervals must be increasing, non-overlapping [start_s, end_s] with end > start");
                 a.onIntervalsS.emplace_back(iv.x, iv.y);
                 lastEnd = iv.y;
             }
@@ -323,8 +329,10 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         }
     }
     if (const auto* t = r.table(root, "metrics")) {
-        r.allowOnly(*t, {"deadlock_speed_mps", "deadlock_time_s", "wall_contact_distance_m", "substeps",
-                         "violation_tolerance_m"}, "metrics.");
+        r.allowOnly(
+            *t,
+            {"deadlock_speed_mps", "deadlock_time_s", "wall_contact_distance_m", "substeps", "violation_tolerance_m"},
+            "metrics.");
         auto& m = s.metrics;
         m.deadlockSpeedMps = r.number(*t, "deadlock_speed_mps", m.deadlockSpeedMps, "metrics.");
         m.deadlockTimeS = r.number(*t, "deadlock_time_s", m.deadlockTimeS, "metrics.");
@@ -334,7 +342,8 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
                   "metrics.violation_tolerance_m must be in [0, 0.01]");
         m.substeps = static_cast<int>(r.integer(*t, "substeps", m.substeps, "metrics."));
         r.require(m.substeps >= 1 && m.substeps <= 1000, t, "metrics.substeps must be in [1, 1000]");
-        r.require(m.deadlockTimeS > 0.0 && m.deadlockSpeedMps >= 0.0, t, "metrics deadlock thresholds must be positive");
+        r.require(m.deadlockTimeS > 0.0 && m.deadlockSpeedMps >= 0.0, t,
+                  "metrics deadlock thresholds must be positive");
     }
 }
 

@@ -112,7 +112,9 @@ std::string markdownTables(const StudyResult& r) {
     std::snprintf(head, sizeof head, "Scenario %s: N = %d trials, seed %llu; mean ± std over successful trials.\n\n",
                   r.scenario.c_str(), r.trials, static_cast<unsigned long long>(r.seed));
     out += head;
-    out += "| Method | Path Length [m] | Minimum Signed Distance [m] | Safety Violation Time [s] | Completion Time [s] | Success Rate |\n";
+    out +=
+        "| Method | Path Length [m] | Minimum Signed Distance [m] | Safety Violation Time [s] | Completion Time [s] | "
+        "Success Rate |\n";
     out += "|---|---|---|---|---|---|\n";
     std::vector<ControllerSummary> sums;
     for (const auto& c : r.controllers) {
@@ -122,11 +124,13 @@ std::string markdownTables(const StudyResult& r) {
                pm(s.minDistance, 3) + " | " + pm(s.violationTime, 2) + " | " + pm(s.completionTime, 2) + " | " +
                rate(s.success, s.trials) + " |\n";
     }
-    out += "\nDistances and violation times against the physical radius. Over all trials (successful or not), "
-           "and against the inflated margin r + d_base z(t):\n\n";
-    out += "| Method | Min Signed Distance, all [m] | Violation Time, all [s] | Trials with Violation | "
-           "Min Signed Distance to Inflated Margin, all [m] | Inflated-Margin Violation Time, all [s] | Deadlocks | "
-           "QP-Infeasible Steps | Wall Contacts |\n";
+    out +=
+        "\nDistances and violation times against the physical radius. Over all trials (successful or not), "
+        "and against the inflated margin r + d_base z(t):\n\n";
+    out +=
+        "| Method | Min Signed Distance, all [m] | Violation Time, all [s] | Trials with Violation | "
+        "Min Signed Distance to Inflated Margin, all [m] | Inflated-Margin Violation Time, all [s] | Deadlocks | "
+        "QP-Infeasible Steps | Wall Contacts |\n";
     out += "|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < r.controllers.size(); ++i) {
         const ControllerSummary& s = sums[i];

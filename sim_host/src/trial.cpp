@@ -74,16 +74,15 @@ std::vector<ObstacleSpec> perturbObstacles(const Scenario& scenario, std::uint64
     return out;
 }
 
-TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
-                      earshot::safety::BarrierMode mode, const std::vector<float>& z,
-                      hal::host::CsvTelemetry* telemetry) {
+TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles, earshot::safety::BarrierMode mode,
+                      const std::vector<float>& z, hal::host::CsvTelemetry* telemetry) {
     const ControllerSpec paper{"", "", mode, true, false};
     return runTrial(sc, obstacles, paper, z, {}, telemetry);
 }
 
-TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
-                      const ControllerSpec& controller, const std::vector<float>& z,
-                      const std::vector<std::uint8_t>& audioFaulted, hal::host::CsvTelemetry* telemetry) {
+TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles, const ControllerSpec& controller,
+                      const std::vector<float>& z, const std::vector<std::uint8_t>& audioFaulted,
+                      hal::host::CsvTelemetry* telemetry) {
     namespace app = earshot::app;
     const app::LoopConfig config = loopConfig(sc, obstacles, controller);
 
@@ -122,7 +121,8 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     std::vector<bool> inContact(sc.walls.size(), false);
     auto wallCheck = [&](double x0, double y0, double x1, double y1) {
         for (std::size_t w = 0; w < sc.walls.size(); ++w) {
-            const bool touching = segmentDistance(x1, y1, sc.walls[w]) <= contactM || crosses(x0, y0, x1, y1, sc.walls[w]);
+            const bool touching =
+                segmentDistance(x1, y1, sc.walls[w]) <= contactM || crosses(x0, y0, x1, y1, sc.walls[w]);
             if (touching && !inContact[w]) {
                 ++m.wallContacts;
             }

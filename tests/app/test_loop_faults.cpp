@@ -11,12 +11,12 @@
 
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/app/control_loop.hpp"
+#include "earshot/audio/robust_detector.hpp"
 #include "fakes/fake_actuator.hpp"
 #include "fakes/fake_clock.hpp"
 #include "fakes/scripted_audio.hpp"
 #include "fakes/scripted_odometry.hpp"
 #include "unicycle_reference.hpp"
-#include "earshot/audio/robust_detector.hpp"
 
 namespace app = earshot::app;
 namespace safety = earshot::safety;
@@ -148,9 +148,9 @@ TEST_CASE("lost odometry: the braking estimate follows the commands, so the robo
         minV = std::min(minV, odom.s.v);
     }
     INFO("speed before the loss " << vSeen);
-    CHECK(minV >= -1e-6);                           // never backwards
-    CHECK(std::fabs(odom.s.v) <= 1e-6);             // stopped
-    CHECK(act.last.accelMps2 == 0.0f);              // and holds still
+    CHECK(minV >= -1e-6);                // never backwards
+    CHECK(std::fabs(odom.s.v) <= 1e-6);  // stopped
+    CHECK(act.last.accelMps2 == 0.0f);   // and holds still
     CHECK(loop.faults().odometry.notReady == 31);
 }
 
@@ -386,7 +386,8 @@ TEST_CASE("more obstacles than capacity: the most critical by barrier value are 
         for (int j = 0; j < 100; ++j) {
             odom.s = reference::rk4Step(odom.s, act.last.accelMps2, act.last.omegaRadps, kDt / 100);
             for (const safety::Obstacle& o : cfg.obstacles) {
-                minClearance = std::min(minClearance, std::hypot(odom.s.x - o.center.x(), odom.s.y - o.center.y()) - o.radiusM);
+                minClearance =
+                    std::min(minClearance, std::hypot(odom.s.x - o.center.x(), odom.s.y - o.center.y()) - o.radiusM);
             }
         }
         clock.nowUs_ += kPeriodUs;
@@ -424,8 +425,8 @@ TEST_CASE("start inside an inflated margin (loop level): the robot moves away, n
                 clock.nowUs_ += kPeriodUs;
             }
             INFO("mode " << static_cast<int>(mode) << " start angle " << startAngle);
-            CHECK(minDist > 0.4);           // never inside the physical radius
-            CHECK(maxApproach <= 1e-3);     // starting at rest: never toward it while inside
+            CHECK(minDist > 0.4);        // never inside the physical radius
+            CHECK(maxApproach <= 1e-3);  // starting at rest: never toward it while inside
         }
     }
 }

@@ -104,8 +104,8 @@ TEST_CASE("a repeated sample is stale after staleTicks ticks, staleTicks below 1
     app::OdometryMonitor m(limits, kAMax, kOmegaMax);
     const hal::OdomSample s = sample(1, 2, 0.3f, 0.1f, 50000);
     CHECK(m.check(hal::Status::Ok, s, 100000).usable);
-    CHECK(m.check(hal::Status::Ok, s, 200000).usable);  // repeated once
-    CHECK(m.check(hal::Status::Ok, s, 300000).usable);  // twice
+    CHECK(m.check(hal::Status::Ok, s, 200000).usable);      // repeated once
+    CHECK(m.check(hal::Status::Ok, s, 300000).usable);      // twice
     CHECK_FALSE(m.check(hal::Status::Ok, s, 400000).good);  // three times: the source stopped
     CHECK(m.faults().stale == 1u);
     CHECK_FALSE(m.check(hal::Status::Ok, s, 500000).good);

@@ -37,8 +37,9 @@ TEST_CASE("enforceableRisk: a faulted sample is z = 1 whatever z says, counted a
 
 TEST_CASE("enforceableRisk: NaN, infinite or out-of-range z is z = 1, counted as invalid risk") {
     app::RiskFaults faults;
-    const float bad[] = {NAN, INFINITY, -INFINITY, 1.5f, -0.1f, std::nextafter(1.0f, 2.0f),
-                         -std::numeric_limits<float>::denorm_min(), 2.0f};
+    const float bad[] = {
+        NAN, INFINITY, -INFINITY, 1.5f, -0.1f, std::nextafter(1.0f, 2.0f), -std::numeric_limits<float>::denorm_min(),
+        2.0f};
     std::uint32_t n = 0;
     for (const float z : bad) {
         CAPTURE(z);

@@ -53,8 +53,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!input.openFile(path)) {
         const std::string& error = input.error();
         fuzz::require(!error.empty());
-        fuzz::require(error.rfind(path, 0) == 0);                 // names the file first
-        fuzz::require(error.find('\n') == std::string::npos);      // one line
+        fuzz::require(error.rfind(path, 0) == 0);              // names the file first
+        fuzz::require(error.find('\n') == std::string::npos);  // one line
         return 0;
     }
     fuzz::require(input.info().sampleRateHz > 0 && input.info().channels >= 1);

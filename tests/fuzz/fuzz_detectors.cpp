@@ -50,11 +50,11 @@ float configValue(fuzz::Bytes& bytes, float fallback) {
 }
 
 template <class Detector>
-void drive(Detector& detector, fuzz::Bytes& bytes, const std::uint8_t* pattern, std::size_t patternSize,
-           int repeats, bool defaultTimeout) {
+void drive(Detector& detector, fuzz::Bytes& bytes, const std::uint8_t* pattern, std::size_t patternSize, int repeats,
+           bool defaultTimeout) {
     Checker check;
     const bool asInt16 = (bytes.take<std::uint8_t>() & 1u) != 0;
-    const int missingEvery = bytes.take<std::uint8_t>();       // 0: never
+    const int missingEvery = bytes.take<std::uint8_t>();  // 0: never
     const int missingCount = bytes.take<std::uint16_t>() % 4096;
     std::vector<float> floats(patternSize / sizeof(float));
     std::vector<std::int16_t> ints(patternSize / sizeof(std::int16_t));

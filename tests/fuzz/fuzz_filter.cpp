@@ -54,7 +54,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             fuzz::require(std::isfinite(cmd.riskRate));
         }
         filter.step(world, in, out);
-        fuzz::require(out.barriers.size() == world.obstacles.size() || out.status == safety::FilterStatus::InvalidInput);
+        fuzz::require(out.barriers.size() == world.obstacles.size() ||
+                      out.status == safety::FilterStatus::InvalidInput);
         fuzz::require(std::isfinite(out.u.x()) && std::isfinite(out.u.y()));
         fuzz::require(std::fabs(out.u.x()) <= params.nominal.aMax && std::fabs(out.u.y()) <= params.nominal.omegaMax);
         if (out.status != safety::FilterStatus::InvalidInput) {

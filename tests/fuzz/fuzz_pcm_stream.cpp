@@ -48,8 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (decimate) {
         fuzz::require(input.decimateToAtMost(16000) > 0);
     }
-    const std::size_t maxFrames = (size - 4) / static_cast<std::size_t>(hal::host::rawSampleBytes(format)) /
-                                  static_cast<std::size_t>(channels);
+    const std::size_t maxFrames =
+        (size - 4) / static_cast<std::size_t>(hal::host::rawSampleBytes(format)) / static_cast<std::size_t>(channels);
     const bool integer = format != RawSampleFormat::F32LE && format != RawSampleFormat::F64LE;
     if (timed) {
         hal::host::TimedAudioSource source(input);

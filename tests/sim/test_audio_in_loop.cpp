@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "earshot/app/audio_risk.hpp"
-#include "fakes/timeline_audio_source.hpp"
 #include "earshot/audio/paper_detector.hpp"
 #include "earshot/audio/robust_detector.hpp"
+#include "fakes/timeline_audio_source.hpp"
 #include "hal_host/clocks.hpp"
 #include "sil_support.hpp"
 
@@ -119,7 +119,8 @@ TEST_CASE("a recording given with --audio gives the same z as the same samples i
     for (const std::int16_t x : synthetic.samples) put16(f, static_cast<std::uint16_t>(x));
     std::fclose(f);
     sim::RiskTimeline recorded;
-    const bool ok = sim::buildRiskTimeline(s, sim::DetectorKind::Robust, ticks, sim::periodUs(s), path, recorded, error);
+    const bool ok =
+        sim::buildRiskTimeline(s, sim::DetectorKind::Robust, ticks, sim::periodUs(s), path, recorded, error);
     std::remove(path.c_str());
     INFO(error);
     REQUIRE(ok);

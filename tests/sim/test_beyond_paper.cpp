@@ -33,11 +33,12 @@ void checkScenario(const char* name, sim::DetectorKind detector) {
         const std::string scenarioName(name);
         CAPTURE(scenarioName);
         CAPTURE(c);
-        MESSAGE(std::string(name) << " " << sim::kControllers[static_cast<std::size_t>(r.controllers[c].controller)].name
-                     << ": success " << sum.success << "/" << sum.trials << ", path " << sum.pathLength.mean
-                     << " m (nominal " << nom.pathLength.mean << "), min distance " << sum.minDistanceAll.min
-                     << ", inflated " << sum.minDistanceInflatedAll.min << ", infeasible " << sum.qpInfeasibleSteps
-                     << ", wall contacts " << sum.wallContacts);
+        MESSAGE(
+            std::string(name) << " " << sim::kControllers[static_cast<std::size_t>(r.controllers[c].controller)].name
+                              << ": success " << sum.success << "/" << sum.trials << ", path " << sum.pathLength.mean
+                              << " m (nominal " << nom.pathLength.mean << "), min distance " << sum.minDistanceAll.min
+                              << ", inflated " << sum.minDistanceInflatedAll.min << ", infeasible "
+                              << sum.qpInfeasibleSteps << ", wall contacts " << sum.wallContacts);
         CHECK(sum.success * 100 >= 99 * sum.trials);
         CHECK(sum.trialsWithViolation == 0);
         CHECK(sum.violationTimeAll.max == 0.0);

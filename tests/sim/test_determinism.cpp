@@ -34,8 +34,9 @@ int call(int (*command)(int, char**), std::vector<std::string> args) {
 }
 
 std::string tempDir(const char* tag) {
-    const auto dir = std::filesystem::temp_directory_path() / ("earshot-sil-" + std::string(tag) + "-" +
-                                                               std::to_string(std::hash<std::string>{}(tag) ^ static_cast<std::size_t>(::getpid())));
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("earshot-sil-" + std::string(tag) + "-" +
+                      std::to_string(std::hash<std::string>{}(tag) ^ static_cast<std::size_t>(::getpid())));
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir.string();
@@ -70,12 +71,12 @@ TEST_CASE("earshot-sim run --shard K/N then merge equals the single run, byte fo
     REQUIRE(call(sim::runCommand, {"run", scenario, "--trials", "17", "--seed", "3", "--detector", "paper", "--json",
                                    dir + "/single.json"}) == 0);
     for (int k = 1; k <= 3; ++k) {
-        REQUIRE(call(sim::runCommand, {"run", scenario, "--trials", "17", "--seed", "3", "--detector", "paper", "--shard",
-                                       std::to_string(k) + "/3", "--jobs", "1", "--json",
+        REQUIRE(call(sim::runCommand, {"run", scenario, "--trials", "17", "--seed", "3", "--detector", "paper",
+                                       "--shard", std::to_string(k) + "/3", "--jobs", "1", "--json",
                                        dir + "/shard" + std::to_string(k) + ".json"}) == 0);
     }
-    REQUIRE(call(sim::mergeCommand, {"merge", dir + "/shard3.json", dir + "/shard1.json", dir + "/shard2.json", "--json",
-                                     dir + "/merged.json"}) == 0);
+    REQUIRE(call(sim::mergeCommand, {"merge", dir + "/shard3.json", dir + "/shard1.json", dir + "/shard2.json",
+                                     "--json", dir + "/merged.json"}) == 0);
     const std::string single = slurp(dir + "/single.json");
     CHECK(!single.empty());
     CHECK(slurp(dir + "/merged.json") == single);
@@ -100,8 +101,9 @@ TEST_CASE("--trace writes one CSV per trial and controller with the documented c
     std::string row;
     std::getline(in, header);
     std::getline(in, row);
-    CHECK(header == "t_s,x,y,v,theta,a_nom,omega_nom,a,omega,z,h1_0,h2_0,lg_a_0,lg_omega_0,rhs_0,h1_1,h2_1,lg_a_1,"
-                    "lg_omega_1,rhs_1");
+    CHECK(header ==
+          "t_s,x,y,v,theta,a_nom,omega_nom,a,omega,z,h1_0,h2_0,lg_a_0,lg_omega_0,rhs_0,h1_1,h2_1,lg_a_1,"
+          "lg_omega_1,rhs_1");
     CHECK(std::count(row.begin(), row.end(), ',') == 19);
     std::filesystem::remove_all(dir);
 }

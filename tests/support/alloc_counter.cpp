@@ -65,8 +65,7 @@ void* allocate(std::size_t size) {
 void* allocateAligned(std::size_t size, std::align_val_t align) {
     noteNew();
     void* p = std::aligned_alloc(static_cast<std::size_t>(align),
-                                 (size + static_cast<std::size_t>(align) - 1) &
-                                     ~(static_cast<std::size_t>(align) - 1));
+                                 (size + static_cast<std::size_t>(align) - 1) & ~(static_cast<std::size_t>(align) - 1));
     if (p == nullptr) std::abort();
     return p;
 }

@@ -16,8 +16,8 @@ struct Line {  // nx * u + ny * w >= b, normalised so that |n| = 1
 };
 
 struct Qp {
-    double tx = 0, ty = 0;   // target
-    double wx = 1, wy = 1;   // weights
+    double tx = 0, ty = 0;  // target
+    double wx = 1, wy = 1;  // weights
     double lox = -1, hix = 1, loy = -1, hiy = 1;
     std::vector<Line> rows;  // normalised; zero rows are handled by the caller
 };
@@ -88,7 +88,9 @@ inline Solution solve(const Qp& q, double tol = 1e-9) {
 /// lambda >= 0 on the active constraints with 2 W (u - target) = sum lambda_i n_i.
 /// Returns the stationarity residual (infinity when no nonnegative multipliers fit).
 inline double kktResidual(const Qp& q, double x, double y, double activeTol) {
-    struct Active { double nx, ny; };
+    struct Active {
+        double nx, ny;
+    };
     std::vector<Active> act;
     for (const Line& l : q.rows) {
         if (std::fabs(l.nx * x + l.ny * y - l.b) <= activeTol) act.push_back({l.nx, l.ny});

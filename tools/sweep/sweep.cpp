@@ -17,9 +17,9 @@
 namespace sweep {
 namespace {
 
-constexpr double kWallClearM = 0.5;     // start/goal this far from every wall
-constexpr double kObstacleClearM = 0.4; // ... and this far outside every fully inflated obstacle
-constexpr int kMaxDraws = 200;          // rejection-sampling budget per point (bounded)
+constexpr double kWallClearM = 0.5;      // start/goal this far from every wall
+constexpr double kObstacleClearM = 0.4;  // ... and this far outside every fully inflated obstacle
+constexpr int kMaxDraws = 200;           // rejection-sampling budget per point (bounded)
 
 double clearance(const sim::Scenario& s, double x, double y) {
     double best = std::min(std::min(x, s.arenaWidthM - x), std::min(y, s.arenaHeightM - y)) - kWallClearM;
@@ -29,7 +29,8 @@ double clearance(const sim::Scenario& s, double x, double y) {
     return best;
 }
 
-bool drawFreePoint(sim::Rng& rng, const sim::Scenario& s, sim::Point& out, const sim::Point* awayFrom, double minDistM) {
+bool drawFreePoint(sim::Rng& rng, const sim::Scenario& s, sim::Point& out, const sim::Point* awayFrom,
+                   double minDistM) {
     for (int i = 0; i < kMaxDraws; ++i) {
         const sim::Point p{rng.uniform(kWallClearM, s.arenaWidthM - kWallClearM),
                            rng.uniform(kWallClearM, s.arenaHeightM - kWallClearM)};
@@ -127,7 +128,8 @@ std::vector<ControllerTotals> runSweep(const SweepOptions& options) {
         const Field field = makeField(options.field, seed);
         for (std::size_t c = 0; c < nc; ++c) {
             const auto& spec = sim::kControllers[static_cast<std::size_t>(options.controllers[c])];
-            slots[t * nc + c] = sim::runTrial(field.scenario, field.scenario.obstacles, spec, field.zAtTick, {}, nullptr);
+            slots[t * nc + c] =
+                sim::runTrial(field.scenario, field.scenario.obstacles, spec, field.zAtTick, {}, nullptr);
         }
     });
 
@@ -141,10 +143,11 @@ std::vector<ControllerTotals> runSweep(const SweepOptions& options) {
             ControllerTotals& a = totals[c];
             if (replay) {
                 const auto& spec = sim::kControllers[static_cast<std::size_t>(options.controllers[c])];
-                std::printf("seed %llu %-16s success %d deadlock %d min_dist %.6f m inside %.4f s infeasible %u "
-                            "ticks %u\n",
-                            static_cast<unsigned long long>(seeds[t]), std::string(spec.name).c_str(), m.success ? 1 : 0,
-                            m.deadlock ? 1 : 0, m.minSignedDistanceM, m.violationTimeS, m.qpInfeasibleSteps, m.ticks);
+                std::printf(
+                    "seed %llu %-16s success %d deadlock %d min_dist %.6f m inside %.4f s infeasible %u "
+                    "ticks %u\n",
+                    static_cast<unsigned long long>(seeds[t]), std::string(spec.name).c_str(), m.success ? 1 : 0,
+                    m.deadlock ? 1 : 0, m.minSignedDistanceM, m.violationTimeS, m.qpInfeasibleSteps, m.ticks);
             }
             ++a.trials;
             a.successes += m.success ? 1 : 0;
@@ -179,18 +182,19 @@ std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals
     doc["obstacles"] = Json::array({o.field.minObstacles, o.field.maxObstacles});
     Json& controllers = doc["controllers"] = Json::array();
     for (const auto& a : totals) {
-        controllers.push_back(Json{{"name", std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name)},
-                                   {"trials", a.trials},
-                                   {"successes", a.successes},
-                                   {"deadlocks", a.deadlocks},
-                                   {"violating_trials", a.violatingTrials},
-                                   {"violation_time_s", sim::json::rounded(a.violationTimeS, 9)},
-                                   {"min_signed_distance_m", sim::json::rounded(a.minSignedDistanceM, 9)},
-                                   {"worst_seed", a.worstSeed},
-                                   {"inflated_violating_trials", a.inflatedViolatingTrials},
-                                   {"wall_contact_trials", a.wallContactTrials},
-                                   {"infeasible_steps", a.infeasibleSteps},
-                                   {"invalid_input_steps", a.invalidInputSteps}});
+        controllers.push_back(
+            Json{{"name", std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name)},
+                 {"trials", a.trials},
+                 {"successes", a.successes},
+                 {"deadlocks", a.deadlocks},
+                 {"violating_trials", a.violatingTrials},
+                 {"violation_time_s", sim::json::rounded(a.violationTimeS, 9)},
+                 {"min_signed_distance_m", sim::json::rounded(a.minSignedDistanceM, 9)},
+                 {"worst_seed", a.worstSeed},
+                 {"inflated_violating_trials", a.inflatedViolatingTrials},
+                 {"wall_contact_trials", a.wallContactTrials},
+                 {"infeasible_steps", a.infeasibleSteps},
+                 {"invalid_input_steps", a.invalidInputSteps}});
     }
     return sim::json::text(doc);
 }
@@ -198,9 +202,10 @@ std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals
 }  // namespace
 
 int sweepMain(int argc, char** argv) {
-    CLI::App app{"Safety at scale: random walled rooms with 1..16 static obstacles and a switching audio risk; "
-                 "every barrier controller on each field. Exit 1 if any spent time inside a physical radius.",
-                 "earshot-sweep"};
+    CLI::App app{
+        "Safety at scale: random walled rooms with 1..16 static obstacles and a switching audio risk; "
+        "every barrier controller on each field. Exit 1 if any spent time inside a physical radius.",
+        "earshot-sweep"};
     SweepOptions options;
     std::string controllers = "barrier";
     std::string jsonPath;
@@ -208,7 +213,8 @@ int sweepMain(int argc, char** argv) {
     app.add_option("--seed", options.seed, "study seed (trial t uses trialSeed(seed, t))");
     app.add_option("--jobs,-j", options.jobs, "worker threads (0: all cores)")->check(CLI::Range(0, 64));
     app.add_option("--controllers", controllers, "'barrier' (all but nominal), 'all' or names, comma-separated");
-    app.add_option("--max-obstacles", options.field.maxObstacles, "obstacles per field: 1..N")->check(CLI::Range(1, 64));
+    app.add_option("--max-obstacles", options.field.maxObstacles, "obstacles per field: 1..N")
+        ->check(CLI::Range(1, 64));
     std::string risk = "switching";
     app.add_option("--risk", risk, "audio risk z: switching (random ON/OFF phases), off (z = 0) or on (z = 1)")
         ->check(CLI::IsMember({"switching", "off", "on"}));
@@ -251,7 +257,8 @@ int sweepMain(int argc, char** argv) {
                 }
                 char buf[96];
                 std::snprintf(buf, sizeof buf, "%s[%.6f, %.6f]", timeline.empty() ? "" : ", ",
-                              std::max(0.0, (static_cast<double>(k) - 0.5) * dtS), (static_cast<double>(end) + 0.5) * dtS);
+                              std::max(0.0, (static_cast<double>(k) - 0.5) * dtS),
+                              (static_cast<double>(end) + 0.5) * dtS);
                 timeline += buf;
             }
         }

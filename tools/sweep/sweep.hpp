@@ -17,11 +17,11 @@ namespace sweep {
 struct FieldOptions {
     int minObstacles = 1;
     int maxObstacles = 16;
-    double roomMinM = 5.0;   ///< room side lengths drawn from [roomMinM, roomMaxM]
+    double roomMinM = 5.0;  ///< room side lengths drawn from [roomMinM, roomMaxM]
     double roomMaxM = 12.0;
     double radiusMinM = 0.15;
     double radiusMaxM = 0.5;
-    double dBaseMaxM = 0.3;  ///< margin at full risk drawn from [0, dBaseMaxM]
+    double dBaseMaxM = 0.3;       ///< margin at full risk drawn from [0, dBaseMaxM]
     double meanRiskPhaseS = 4.0;  ///< mean length of the random risk ON / OFF phases
     enum class Risk { Switching, Off, On } risk = Risk::Switching;
 };
@@ -37,19 +37,19 @@ struct Field {
 [[nodiscard]] Field makeField(const FieldOptions& options, std::uint64_t seed);
 
 struct ControllerTotals {
-    int controller = 0;            ///< index into sim::kControllers
+    int controller = 0;  ///< index into sim::kControllers
     long trials = 0;
     long successes = 0;
     long deadlocks = 0;
-    long violatingTrials = 0;      ///< trials with time inside a physical radius > 0
-    double violationTimeS = 0.0;   ///< summed over trials
+    long violatingTrials = 0;     ///< trials with time inside a physical radius > 0
+    double violationTimeS = 0.0;  ///< summed over trials
     double minSignedDistanceM = 1e300;
-    std::uint64_t worstSeed = 0;   ///< the trial seed of that minimum (to replay it)
+    std::uint64_t worstSeed = 0;  ///< the trial seed of that minimum (to replay it)
     long inflatedViolatingTrials = 0;
     long wallContactTrials = 0;
     long infeasibleSteps = 0;
     long invalidInputSteps = 0;
-    double timeS = 0.0;            ///< summed completion times
+    double timeS = 0.0;  ///< summed completion times
 };
 
 struct SweepOptions {

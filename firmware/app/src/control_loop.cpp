@@ -9,8 +9,7 @@
 namespace earshot::app {
 
 ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, const hal::Clock& execClock,
-                         hal::OdometrySource& odometry, hal::ActuatorSink& actuator,
-                         hal::Telemetry* telemetry)
+                         hal::OdometrySource& odometry, hal::ActuatorSink& actuator, hal::Telemetry* telemetry)
     : config_(config),
       dtS_(config.period.seconds()),
       clock_(clock),

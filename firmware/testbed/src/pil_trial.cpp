@@ -111,20 +111,54 @@ TrialSummary PilTrial::summary() const {
 }
 
 void formatTelemetry(const hal::TelemetryRecord& record, LineBuffer& line) {
-    line.text("T ").u32(record.tick).text(" ").bits(record.state.x).text(" ").bits(record.state.y).text(" ")
-        .bits(record.state.v).text(" ").bits(record.state.theta).text(" ").bits(record.risk).text(" ");
+    line.text("T ")
+        .u32(record.tick)
+        .text(" ")
+        .bits(record.state.x)
+        .text(" ")
+        .bits(record.state.y)
+        .text(" ")
+        .bits(record.state.v)
+        .text(" ")
+        .bits(record.state.theta)
+        .text(" ")
+        .bits(record.risk)
+        .text(" ");
     line.bits(record.u.x()).text(" ").bits(record.u.y()).text(" ").u32(record.filterStatus);
-    line.text(" ").i32(record.waypointIndex).text(" x=").fixed(record.state.x, 4).text(" y=")
-        .fixed(record.state.y, 4);
+    line.text(" ").i32(record.waypointIndex).text(" x=").fixed(record.state.x, 4).text(" y=").fixed(record.state.y, 4);
 }
 
 void formatSummary(const TrialSummary& s, LineBuffer& line) {
-    line.text("TRIAL ").text(trialName()).text(" ticks=").u32(s.ticks).text(" goal=").u32(s.goalReached ? 1u : 0u)
-        .text(" min_clearance_m=").fixed(s.minClearanceM, 4).text(" risk_on_ticks=").u32(s.riskOnTicks)
-        .text(" infeasible_ticks=").u32(s.infeasibleTicks).text(" filter_invalid=").u32(s.filterInvalid)
-        .text(" audio_overruns=").u32(s.audioOverruns).text(" detector_faults=").u32(s.detectorFaults)
-        .text(" hops=").u32(s.detectorHops).text(" cue_hash=").hex32(s.cueHash).text(" state_hash=").hex32(s.stateHash).text(" final=").bits(s.finalState.x).text(",").bits(s.finalState.y)
-        .text(" pass=").u32(s.passed() ? 1u : 0u);
+    line.text("TRIAL ")
+        .text(trialName())
+        .text(" ticks=")
+        .u32(s.ticks)
+        .text(" goal=")
+        .u32(s.goalReached ? 1u : 0u)
+        .text(" min_clearance_m=")
+        .fixed(s.minClearanceM, 4)
+        .text(" risk_on_ticks=")
+        .u32(s.riskOnTicks)
+        .text(" infeasible_ticks=")
+        .u32(s.infeasibleTicks)
+        .text(" filter_invalid=")
+        .u32(s.filterInvalid)
+        .text(" audio_overruns=")
+        .u32(s.audioOverruns)
+        .text(" detector_faults=")
+        .u32(s.detectorFaults)
+        .text(" hops=")
+        .u32(s.detectorHops)
+        .text(" cue_hash=")
+        .hex32(s.cueHash)
+        .text(" state_hash=")
+        .hex32(s.stateHash)
+        .text(" final=")
+        .bits(s.finalState.x)
+        .text(",")
+        .bits(s.finalState.y)
+        .text(" pass=")
+        .u32(s.passed() ? 1u : 0u);
 }
 
 }  // namespace earshot::testbed

@@ -22,18 +22,17 @@ Status CsvTelemetry::publish(const TelemetryRecord& r) {
         return Status::Error;
     }
     const double tS = static_cast<double>(r.timeUs) * 1e-6;
-    int n = std::fprintf(file_, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tS,
-                         static_cast<double>(r.state.x), static_cast<double>(r.state.y),
-                         static_cast<double>(r.state.v), static_cast<double>(r.state.theta),
-                         static_cast<double>(r.uNom.x()), static_cast<double>(r.uNom.y()),
-                         static_cast<double>(r.u.x()), static_cast<double>(r.u.y()),
-                         static_cast<double>(r.risk));
+    int n =
+        std::fprintf(file_, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tS, static_cast<double>(r.state.x),
+                     static_cast<double>(r.state.y), static_cast<double>(r.state.v), static_cast<double>(r.state.theta),
+                     static_cast<double>(r.uNom.x()), static_cast<double>(r.uNom.y()), static_cast<double>(r.u.x()),
+                     static_cast<double>(r.u.y()), static_cast<double>(r.risk));
     for (int i = 0; i < barrierCount_ && n >= 0; ++i) {
         if (i < r.barrierCount) {
             const auto& b = r.barriers[static_cast<std::size_t>(i)];
-            n = std::fprintf(file_, ",%.9g,%.9g,%.9g,%.9g,%.9g", static_cast<double>(b.h1),
-                             static_cast<double>(b.h2), static_cast<double>(b.lgH2.x()),
-                             static_cast<double>(b.lgH2.y()), static_cast<double>(b.rhs));
+            n = std::fprintf(file_, ",%.9g,%.9g,%.9g,%.9g,%.9g", static_cast<double>(b.h1), static_cast<double>(b.h2),
+                             static_cast<double>(b.lgH2.x()), static_cast<double>(b.lgH2.y()),
+                             static_cast<double>(b.rhs));
         } else {
             n = std::fputs(",,,,,", file_);  // no barrier this tick (nominal mode, braking)
         }

@@ -9,9 +9,9 @@
 namespace hal {
 
 struct ActuatorCommand {
-    float accelMps2 = 0.0f;      ///< forward acceleration a [m/s^2]
-    float omegaRadps = 0.0f;     ///< yaw rate omega [rad/s]
-    float velocityMps = 0.0f;    ///< v + a dt, for drives that take a first-order speed command
+    float accelMps2 = 0.0f;    ///< forward acceleration a [m/s^2]
+    float omegaRadps = 0.0f;   ///< yaw rate omega [rad/s]
+    float velocityMps = 0.0f;  ///< v + a dt, for drives that take a first-order speed command
     std::uint64_t timestampUs = 0;
 };
 

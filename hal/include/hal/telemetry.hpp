@@ -29,10 +29,10 @@ struct TelemetryRecord {
     earshot::UnicycleState state{};
     float risk = 0.0f;  ///< audio risk z used this tick
     int waypointIndex = 0;
-    earshot::Vec2f u = earshot::Vec2f::Zero();     ///< command [a, omega]
-    earshot::Vec2f uNom = earshot::Vec2f::Zero();  ///< nominal command before the filter
-    std::uint8_t filterStatus = 0;                 ///< the filter's status code (0: ok)
-    int barrierCount = 0;                          ///< valid entries of `barriers`
+    earshot::Vec2f u = earshot::Vec2f::Zero();                     ///< command [a, omega]
+    earshot::Vec2f uNom = earshot::Vec2f::Zero();                  ///< nominal command before the filter
+    std::uint8_t filterStatus = 0;                                 ///< the filter's status code (0: ok)
+    int barrierCount = 0;                                          ///< valid entries of `barriers`
     std::array<BarrierTelemetry, kMaxTelemetryBarriers> barriers;  ///< [barrierCount..) unspecified
 };
 

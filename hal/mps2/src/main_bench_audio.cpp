@@ -52,11 +52,24 @@ int main() {
         }
         const bool ok = seconds > 0 && worst <= kTargetPerSecond;
         Line line;
-        line.text("audio-robust seconds=").u32(seconds).text(" hops=").u32(hops).text(" on_hops=").u32(gOnHops)
-            .text(" max_insns_per_s=").u32(worst).text(" (second ").u32(worstSecond).text(") mean_insns_per_s=")
+        line.text("audio-robust seconds=")
+            .u32(seconds)
+            .text(" hops=")
+            .u32(hops)
+            .text(" on_hops=")
+            .u32(gOnHops)
+            .text(" max_insns_per_s=")
+            .u32(worst)
+            .text(" (second ")
+            .u32(worstSecond)
+            .text(") mean_insns_per_s=")
             .u32(seconds > 0 ? static_cast<std::uint32_t>(total / seconds) : 0u)
-            .text(" target=").u32(kTargetPerSecond).text(ok ? " ok" : " OVER")
-            .text(" detector_bytes=").u32(sizeof gDetector).text(" (instructions, not cycles)");
+            .text(" target=")
+            .u32(kTargetPerSecond)
+            .text(ok ? " ok" : " OVER")
+            .text(" detector_bytes=")
+            .u32(sizeof gDetector)
+            .text(" (instructions, not cycles)");
         line.flush();
         return ok ? 0 : 1;
     });

@@ -93,8 +93,8 @@ __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionC
     earshot::mps2::runTickEpisode(
         loop, clock, plant, kTicks, counter, [](int) { return 1.0f; },
         [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs& out) {
-            const bool active = outcome == earshot::app::TickOutcome::Filtered &&
-                                earshot::mps2::filterActive(out.u, out.uNom);
+            const bool active =
+                outcome == earshot::app::TickOutcome::Filtered && earshot::mps2::filterActive(out.u, out.uNom);
             record(fig, total, insns, active, out.status);
             return true;
         });
@@ -120,14 +120,16 @@ __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& cou
         Vec2f u = Vec2f::Zero();
         Vec2f uNom = Vec2f::Zero();
         safety::FilterStatus status = safety::FilterStatus::Ok;
-        const std::uint32_t insns = earshot::mps2::countInstructions(counter, [&] {
-            for (std::uint32_t r = 0; r < kRepeats; ++r) {
-                filter.step(gWorld, gInputs, gOutputs);
-                u = gOutputs.u;
-                uNom = gOutputs.uNom;
-                status = gOutputs.status;
-            }
-        }) / kRepeats;
+        const std::uint32_t insns = earshot::mps2::countInstructions(counter,
+                                                                     [&] {
+                                                                         for (std::uint32_t r = 0; r < kRepeats; ++r) {
+                                                                             filter.step(gWorld, gInputs, gOutputs);
+                                                                             u = gOutputs.u;
+                                                                             uNom = gOutputs.uNom;
+                                                                             status = gOutputs.status;
+                                                                         }
+                                                                     }) /
+                                    kRepeats;
         record(fig, total, insns, earshot::mps2::filterActive(u, uNom), status);
         earshot::mps2::drivePlant(plant, u, 0.0f, tick);
     }
@@ -138,9 +140,19 @@ __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& cou
 __attribute__((noinline)) void report(const char* what, int obstacles, const Figures& fig, std::uint32_t target,
                                       bool over) {
     Line line;
-    line.text(what).text(" obstacles=").i32(obstacles).text(" ticks=").i32(kTicks).text(" max_insns=")
-        .u32(fig.maxInsns).text(" mean_insns=").u32(fig.meanInsns).text(" active_ticks=").u32(fig.activeTicks)
-        .text(" infeasible_ticks=").u32(fig.infeasibleTicks);
+    line.text(what)
+        .text(" obstacles=")
+        .i32(obstacles)
+        .text(" ticks=")
+        .i32(kTicks)
+        .text(" max_insns=")
+        .u32(fig.maxInsns)
+        .text(" mean_insns=")
+        .u32(fig.meanInsns)
+        .text(" active_ticks=")
+        .u32(fig.activeTicks)
+        .text(" infeasible_ticks=")
+        .u32(fig.infeasibleTicks);
     if (target != 0u) {
         line.text(" target=").u32(target).text(over ? " OVER" : " ok");
     }

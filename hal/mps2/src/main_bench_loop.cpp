@@ -32,8 +32,8 @@ using earshot::mps2::Line;
 namespace safety = earshot::safety;
 namespace field = earshot::benchfield;
 
-constexpr int kEpisodes = 4;        ///< field episodes 0..3 of each m (the host records 0..39)
-constexpr int kMaxTicks = 600;      ///< 60 s at 10 Hz, the paper scenarios' time limit
+constexpr int kEpisodes = 4;    ///< field episodes 0..3 of each m (the host records 0..39)
+constexpr int kMaxTicks = 600;  ///< 60 s at 10 Hz, the paper scenarios' time limit
 constexpr std::uint32_t kRepeats = 4;
 constexpr int kMaxSamples = kEpisodes * kMaxTicks;
 
@@ -45,7 +45,7 @@ struct Stats {
     std::uint32_t max = 0;
     std::uint32_t mean = 0;
     std::uint32_t goals = 0;
-    std::uint32_t active = 0;  ///< ticks where the filter changed the nominal command
+    std::uint32_t active = 0;     ///< ticks where the filter changed the nominal command
     std::uint32_t saturated = 0;  ///< samples clipped at 65,535 (then min/median/max are lower bounds)
 };
 
@@ -115,10 +115,10 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
             gInputs.goal = tracker.current();
             gInputs.risk = field::fieldRisk(tick);
             store(n++, earshot::mps2::countInstructions(counter, [&] {
-                for (std::uint32_t r = 0; r < kRepeats; ++r) {
-                    filter.step(gWorld, gInputs, gOutputs);
-                }
-            }) / kRepeats);
+                           for (std::uint32_t r = 0; r < kRepeats; ++r) {
+                               filter.step(gWorld, gInputs, gOutputs);
+                           }
+                       }) / kRepeats);
             s.active += earshot::mps2::filterActive(gOutputs.u, gOutputs.uNom) ? 1u : 0u;
             earshot::mps2::drivePlant(plant, gOutputs.u, gOutputs.vCommandMps, tick);
         }
@@ -161,9 +161,27 @@ __attribute__((noinline)) Stats measureTick(int m, InstructionCounter& counter) 
 
 __attribute__((noinline)) void report(const char* what, int m, const Stats& s) {
     Line line;
-    line.text(what).text(" m=").i32(m).text(" ticks=").u32(s.count).text(" goals=").u32(s.goals)
-        .text(" active=").u32(s.active).text(" min=").u32(s.min).text(" median=").u32(s.median)
-        .text(" p99=").u32(s.p99).text(" max=").u32(s.max).text(" mean=").u32(s.mean).text(" saturated=").u32(s.saturated)
+    line.text(what)
+        .text(" m=")
+        .i32(m)
+        .text(" ticks=")
+        .u32(s.count)
+        .text(" goals=")
+        .u32(s.goals)
+        .text(" active=")
+        .u32(s.active)
+        .text(" min=")
+        .u32(s.min)
+        .text(" median=")
+        .u32(s.median)
+        .text(" p99=")
+        .u32(s.p99)
+        .text(" max=")
+        .u32(s.max)
+        .text(" mean=")
+        .u32(s.mean)
+        .text(" saturated=")
+        .u32(s.saturated)
         .text(" (instructions, not cycles)");
     line.flush();
 }

@@ -76,12 +76,20 @@ int main() {
     Line line;
     formatSummary(summary, line);
     line.flush();
-    line.text("MCU control_tick_insns max=").u32(static_cast<std::uint32_t>(tickMax)).text(" mean=")
+    line.text("MCU control_tick_insns max=")
+        .u32(static_cast<std::uint32_t>(tickMax))
+        .text(" mean=")
         .u32(tickCount > 0 ? static_cast<std::uint32_t>(tickTotal / tickCount) : 0u)
         .text(" (ControlLoop::tick incl. semihosting telemetry formatting + plant; instructions, not cycles)");
     line.flush();
-    line.text("MCU stack_used=").u32(earshot_stack_high_water()).text(" of ").u32(earshot_stack_reserved())
-        .text(" audio_dropped=").u32(gDma.dropped()).text(" clip_exhausted=").u32(starved ? 1u : 0u);
+    line.text("MCU stack_used=")
+        .u32(earshot_stack_high_water())
+        .text(" of ")
+        .u32(earshot_stack_reserved())
+        .text(" audio_dropped=")
+        .u32(gDma.dropped())
+        .text(" clip_exhausted=")
+        .u32(starved ? 1u : 0u);
     line.flush();
     return (summary.passed() && !starved && gDma.dropped() == 0u) ? 0 : 1;
 }

@@ -23,8 +23,7 @@ extern void __earshot_initial_sp(void);
 #define EARSHOT_STACK_PAINT 0xC5AC5AC5u
 
 __attribute__((section(".isr_vector"), used)) void (*const earshotVectors[16 + 32])(void) = {
-    __earshot_initial_sp,
-    Reset_Handler,
+    __earshot_initial_sp, Reset_Handler,
     Default_Handler,    // NMI
     HardFault_Handler,  // HardFault
     Default_Handler,    // MemManage
@@ -38,12 +37,11 @@ __attribute__((section(".isr_vector"), used)) void (*const earshotVectors[16 + 3
     Default_Handler,  // PendSV
     SysTick_Handler,
     // 32 external interrupts, none used by this firmware.
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler};
 
 // Naked-free C: the only stack in use here is Reset_Handler's own small frame at the top.

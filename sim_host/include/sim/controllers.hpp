@@ -14,7 +14,7 @@ struct ControllerSpec {
     std::string_view name;   ///< command-line and JSON name
     std::string_view label;  ///< table row, as in the paper
     earshot::safety::BarrierMode mode;
-    bool usesAudio;          ///< label gets "(audio)" when the scenario has audio, else "(static)"
+    bool usesAudio;  ///< label gets "(audio)" when the scenario has audio, else "(static)"
     /// Beyond the paper (docs/safety.md): walls as barriers, governed (rate-limited, safe)
     /// inflation, the never-infeasible relaxation chain with recovery, deadlock resolution.
     bool beyondPaper = false;

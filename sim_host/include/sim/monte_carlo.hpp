@@ -19,22 +19,22 @@ struct StudyOptions {
     std::uint64_t seed = 1;
     int shardIndex = 1;  ///< 1-based: this shard runs trials t with t % shardCount == shardIndex - 1
     int shardCount = 1;
-    int jobs = 0;        ///< worker threads (0: hardware concurrency)
+    int jobs = 0;                  ///< worker threads (0: hardware concurrency)
     std::vector<int> controllers;  ///< indices into kControllers
     std::string traceDir;          ///< non-empty: per-trial CSV traces there
 };
 
 struct ControllerResults {
-    int controller = 0;               ///< index into kControllers
-    std::vector<TrialMetrics> trials; ///< ascending trial index
+    int controller = 0;                ///< index into kControllers
+    std::vector<TrialMetrics> trials;  ///< ascending trial index
 };
 
 struct StudyResult {
-    std::string scenario;       ///< scenario name
-    std::string audio;          ///< how the risk was made
-    std::string detector;       ///< "paper", "robust" or "none"
+    std::string scenario;  ///< scenario name
+    std::string audio;     ///< how the risk was made
+    std::string detector;  ///< "paper", "robust" or "none"
     bool hasAudio = false;
-    int trials = 0;             ///< trials in the whole study (all shards)
+    int trials = 0;  ///< trials in the whole study (all shards)
     std::uint64_t seed = 0;
     int shardIndex = 1;
     int shardCount = 1;

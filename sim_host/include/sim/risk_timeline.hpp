@@ -29,22 +29,21 @@ struct HopCue {
 };
 
 struct RiskTimeline {
-    std::vector<float> zAtTick;                        ///< z for ticks 0..ticks
-    std::vector<std::uint8_t> faultedAtTick;           ///< 1: audio path faulted at the tick (empty: never)
-    std::vector<HopCue> hops;                          ///< detector cues (empty without a detector)
-    std::vector<std::pair<double, double>> truthOnS;   ///< generated ON intervals (timeline audio)
-    std::vector<std::int16_t> samples;                 ///< the signal from simulated t = 0
+    std::vector<float> zAtTick;                       ///< z for ticks 0..ticks
+    std::vector<std::uint8_t> faultedAtTick;          ///< 1: audio path faulted at the tick (empty: never)
+    std::vector<HopCue> hops;                         ///< detector cues (empty without a detector)
+    std::vector<std::pair<double, double>> truthOnS;  ///< generated ON intervals (timeline audio)
+    std::vector<std::int16_t> samples;                ///< the signal from simulated t = 0
     int sampleRateHz = 0;
-    std::string description;                           ///< e.g. "timeline rendered synthetic, paper detector"
+    std::string description;  ///< e.g. "timeline rendered synthetic, paper detector"
     bool usesDetector = false;
     std::uint32_t detectorFaults = 0;
 };
 
 /// Builds the risk for `ticks + 1` ticks of `periodUs`. audioOverride (if not empty) replaces
 /// the scenario's audio with a file played from offset 0. False with a one-line error.
-[[nodiscard]] bool buildRiskTimeline(const Scenario& scenario, DetectorKind detector, int ticks,
-                                     std::uint32_t periodUs, const std::string& audioOverride,
-                                     RiskTimeline& out, std::string& error);
+[[nodiscard]] bool buildRiskTimeline(const Scenario& scenario, DetectorKind detector, int ticks, std::uint32_t periodUs,
+                                     const std::string& audioOverride, RiskTimeline& out, std::string& error);
 
 /// For each tick k in [0, ticks]: the index of the last of hopCount hops ending at or before
 /// k*periodUs (-1: none yet).
@@ -52,7 +51,7 @@ struct RiskTimeline {
                                               std::uint32_t periodUs);
 
 /// z of tick k from per-hop states: the last hop ending at or before k*periodUs.
-[[nodiscard]] std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples,
-                                          int sampleRateHz, int ticks, std::uint32_t periodUs);
+[[nodiscard]] std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz,
+                                          int ticks, std::uint32_t periodUs);
 
 }  // namespace sim

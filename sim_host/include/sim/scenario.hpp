@@ -34,8 +34,8 @@ struct ControllerParams {  // defaults: the paper's table 1
     double omegaMax = 1.0;
     double aspect = 1.8;
     // Beyond-the-paper controllers (the "-plus" names) only:
-    double wallClearanceM = 0.15;        ///< walls as barriers: robot radius + half thickness
-    double inflationRatePerS = 2.0;      ///< governed |dz/dt|: full margin in 0.5 s
+    double wallClearanceM = 0.15;    ///< walls as barriers: robot radius + half thickness
+    double inflationRatePerS = 2.0;  ///< governed |dz/dt|: full margin in 0.5 s
 };
 
 enum class AudioKind { None, File, Timeline };
@@ -44,8 +44,8 @@ enum class AudioRender { Synthetic, Ideal };
 struct AudioSpec {
     AudioKind kind = AudioKind::None;
     // kind File
-    std::string file;        ///< resolved against the scenario's directory
-    double offsetS = 0.0;    ///< recording time played at simulated t = 0
+    std::string file;      ///< resolved against the scenario's directory
+    double offsetS = 0.0;  ///< recording time played at simulated t = 0
     // kind Timeline
     std::vector<std::pair<double, double>> onIntervalsS;  ///< jackhammer ON [start, end)
     AudioRender render = AudioRender::Synthetic;
@@ -71,10 +71,10 @@ struct Scenario {
     std::string path;  ///< file it was read from
     std::string name;
     std::string description;
-    double arenaWidthM = 10.0;   ///< along x
-    double arenaHeightM = 5.5;   ///< along y
+    double arenaWidthM = 10.0;  ///< along x
+    double arenaHeightM = 5.5;  ///< along y
     bool boundaryWalls = true;
-    std::vector<Wall> walls;     ///< including the boundary when boundaryWalls
+    std::vector<Wall> walls;  ///< including the boundary when boundaryWalls
     std::vector<ObstacleSpec> obstacles;
     double startX = 0.0;
     double startY = 0.0;
@@ -95,7 +95,6 @@ struct Scenario {
 [[nodiscard]] bool loadScenario(const std::string& path, Scenario& out, std::string& error);
 
 /// Same, from text (for tests); `path` is only used in messages and to resolve audio files.
-[[nodiscard]] bool parseScenario(const std::string& text, const std::string& path, Scenario& out,
-                                 std::string& error);
+[[nodiscard]] bool parseScenario(const std::string& text, const std::string& path, Scenario& out, std::string& error);
 
 }  // namespace sim

@@ -22,16 +22,16 @@ struct Stat {
 struct ControllerSummary {
     int trials = 0;
     int success = 0;
-    Stat pathLength, minDistance, violationTime, completionTime;      // over successful trials
-    Stat minDistanceAll, violationTimeAll;                            // physical radius, all trials
-    Stat minDistanceInflatedAll, violationTimeInflatedAll;            // inflated margin, all trials
-    Stat minDistanceInflated;                                         // inflated margin, successful
-    int deadlocks = 0;               ///< trials with at least one deadlock
-    int deadlocksRecovered = 0;      ///< of those, trials that still reached the goal
-    long long qpInfeasibleSteps = 0; ///< summed over trials
+    Stat pathLength, minDistance, violationTime, completionTime;  // over successful trials
+    Stat minDistanceAll, violationTimeAll;                        // physical radius, all trials
+    Stat minDistanceInflatedAll, violationTimeInflatedAll;        // inflated margin, all trials
+    Stat minDistanceInflated;                                     // inflated margin, successful
+    int deadlocks = 0;                                            ///< trials with at least one deadlock
+    int deadlocksRecovered = 0;                                   ///< of those, trials that still reached the goal
+    long long qpInfeasibleSteps = 0;                              ///< summed over trials
     long long invalidInputSteps = 0;
     long long wallContacts = 0;
-    int trialsWithViolation = 0;     ///< trials with any physical-radius violation
+    int trialsWithViolation = 0;  ///< trials with any physical-radius violation
 };
 
 [[nodiscard]] ControllerSummary summarise(const std::vector<TrialMetrics>& trials);

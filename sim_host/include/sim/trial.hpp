@@ -32,7 +32,7 @@ struct TrialMetrics {
     int waypointsReached = 0;
     std::uint32_t qpInfeasibleSteps = 0;
     std::uint32_t invalidInputSteps = 0;
-    std::uint32_t wallContacts = 0;   ///< times the robot came into contact with a wall
+    std::uint32_t wallContacts = 0;  ///< times the robot came into contact with a wall
     std::uint32_t ticks = 0;
     std::uint32_t audioFaultTicks = 0;  ///< ticks the loop enforced z = 1 for a faulted audio path
     // Host timing of ControlLoop::tick (not deterministic: never written to JSON).
@@ -50,8 +50,7 @@ struct ControllerSpec;
 /// enforces as z = 1. telemetry may be null.
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     const ControllerSpec& controller, const std::vector<float>& z,
-                                    const std::vector<std::uint8_t>& audioFaulted,
-                                    hal::host::CsvTelemetry* telemetry);
+                                    const std::vector<std::uint8_t>& audioFaulted, hal::host::CsvTelemetry* telemetry);
 
 /// The paper's controller with this barrier mode (no beyond-paper options).
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,

@@ -116,15 +116,18 @@ TEST_CASE("PaperDetector: frame RMS, median floor, SNR and f_peak equal direct d
         }
         double sum = 0.0;
         for (int i = end - frame; i < end; ++i) {
-            sum += static_cast<double>(x[static_cast<std::size_t>(i)]) * static_cast<double>(x[static_cast<std::size_t>(i)]);
+            sum += static_cast<double>(x[static_cast<std::size_t>(i)]) *
+                   static_cast<double>(x[static_cast<std::size_t>(i)]);
         }
         const double rms = std::sqrt(sum / frame);
         worstRms = std::max(worstRms, std::fabs(static_cast<double>(reports[k].rms) - rms) / rms);
         if (!rmsHistory.empty()) {
             const std::size_t m = std::min<std::size_t>(rmsHistory.size(), 750);
-            const double floor = medianOf(std::vector<double>(rmsHistory.end() - static_cast<std::ptrdiff_t>(m), rmsHistory.end()));
+            const double floor =
+                medianOf(std::vector<double>(rmsHistory.end() - static_cast<std::ptrdiff_t>(m), rmsHistory.end()));
             worstFloor = std::max(worstFloor, std::fabs(static_cast<double>(reports[k].floorRms) - floor) / floor);
-            worstSnr = std::max(worstSnr, std::fabs(static_cast<double>(reports[k].snrDb) - 10.0 * std::log10(rms / floor)));
+            worstSnr =
+                std::max(worstSnr, std::fabs(static_cast<double>(reports[k].snrDb) - 10.0 * std::log10(rms / floor)));
         }
         rmsHistory.push_back(rms);
         if (rmsHistory.size() >= 50) {

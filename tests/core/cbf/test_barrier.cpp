@@ -11,8 +11,8 @@
 #include "earshot/cbf/segment_barrier.hpp"
 #include "earshot/math/scalar.hpp"
 
-using earshot::UnicycleState;
 using earshot::Mat2f;
+using earshot::UnicycleState;
 using earshot::Vec2f;
 namespace cbf = earshot::cbf;
 
@@ -40,8 +40,7 @@ constexpr double kEpsOut = 1e-4;
 // Lf h1 = d/dt h1 along (v cos, v sin): a central difference in time.
 double lfH1(const Shape& e, const S& s) {
     const double dx = s.v * std::cos(s.th), dy = s.v * std::sin(s.th);
-    return (h1(e, s.x + kEpsIn * dx, s.y + kEpsIn * dy) - h1(e, s.x - kEpsIn * dx, s.y - kEpsIn * dy)) /
-           (2 * kEpsIn);
+    return (h1(e, s.x + kEpsIn * dx, s.y + kEpsIn * dy) - h1(e, s.x - kEpsIn * dx, s.y - kEpsIn * dy)) / (2 * kEpsIn);
 }
 
 double h2(const Shape& e, const S& s, double c1) { return c1 * h1(e, s.x, s.y) + lfH1(e, s); }
@@ -106,9 +105,8 @@ void checkAgainstReference(bool ellipse, std::uint64_t seed) {
         s.th = (k % 5 == 0) ? (k % 10 == 0 ? 1 : -1) * (M_PI - 1e-3 * u01(rng)) : (2 * u01(rng) - 1) * M_PI;
 
         const Vec2f center(float(e.cx), float(e.cy));
-        const cbf::QuadraticBarrier barrier = ellipse
-            ? cbf::makeEllipse(center, float(e.a), float(e.b), float(e.phi))
-            : cbf::makeCircle(center, float(e.b));
+        const cbf::QuadraticBarrier barrier = ellipse ? cbf::makeEllipse(center, float(e.a), float(e.b), float(e.phi))
+                                                      : cbf::makeCircle(center, float(e.b));
         const UnicycleState state{float(s.x), float(s.y), float(s.v), float(s.th)};
         const cbf::BarrierEvaluation got = cbf::evaluate(barrier, state, float(c1), float(c2));
         const Reference want = reference(e, s, c1);
@@ -137,8 +135,9 @@ TEST_CASE("Hessian of h1 matches finite differences of the gradient") {
     const double x = 1.1, y = 0.4, eps = 1e-4;
     const double hxx = (h1(e, x + eps, y) - 2 * h1(e, x, y) + h1(e, x - eps, y)) / (eps * eps);
     const double hyy = (h1(e, x, y + eps) - 2 * h1(e, x, y) + h1(e, x, y - eps)) / (eps * eps);
-    const double hxy = (h1(e, x + eps, y + eps) - h1(e, x + eps, y - eps) - h1(e, x - eps, y + eps) +
-                        h1(e, x - eps, y - eps)) / (4 * eps * eps);
+    const double hxy =
+        (h1(e, x + eps, y + eps) - h1(e, x + eps, y - eps) - h1(e, x - eps, y + eps) + h1(e, x - eps, y - eps)) /
+        (4 * eps * eps);
     CHECK(2.0 * barrier.q(0, 0) == doctest::Approx(hxx).epsilon(1e-4));
     CHECK(2.0 * barrier.q(1, 1) == doctest::Approx(hyy).epsilon(1e-4));
     CHECK(2.0 * barrier.q(0, 1) == doctest::Approx(hxy).epsilon(1e-4));
@@ -183,9 +182,9 @@ struct GenericReference {
 GenericReference genericReference(const H1Fn& h, const S& s, double t, double c1) {
     auto h2 = [&](const S& q, double tq) {
         const double dx = q.v * std::cos(q.th), dy = q.v * std::sin(q.th);
-        return c1 * h(q.x, q.y, tq) +
-               (h(q.x + kEpsIn * dx, q.y + kEpsIn * dy, tq + kEpsIn) - h(q.x - kEpsIn * dx, q.y - kEpsIn * dy, tq - kEpsIn)) /
-                   (2 * kEpsIn);
+        return c1 * h(q.x, q.y, tq) + (h(q.x + kEpsIn * dx, q.y + kEpsIn * dy, tq + kEpsIn) -
+                                       h(q.x - kEpsIn * dx, q.y - kEpsIn * dy, tq - kEpsIn)) /
+                                          (2 * kEpsIn);
     };
     GenericReference r{};
     r.h1 = h(s.x, s.y, t);

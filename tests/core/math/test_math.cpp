@@ -17,8 +17,8 @@ TEST_CASE("sinCos is within 2 ulp-ish of double sin/cos over -100..100") {
     for (int k = 0; k < 200000; ++k) {
         const float x = k < 1000 ? -3.2f + 0.0064f * float(k) : d(rng);
         const auto sc = m::sinCos(x);
-        maxErr = std::max({maxErr, std::fabs(double(sc.sin) - std::sin(double(x))),
-                           std::fabs(double(sc.cos) - std::cos(double(x)))});
+        maxErr = std::max(
+            {maxErr, std::fabs(double(sc.sin) - std::sin(double(x))), std::fabs(double(sc.cos) - std::cos(double(x)))});
     }
     MESSAGE("max |sinCos - libm double| = " << maxErr);
     CHECK(maxErr < 3e-7);

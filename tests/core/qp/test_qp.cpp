@@ -136,8 +136,8 @@ void checkInstance(const qp::Problem& p, Tally& t) {
                 const auto& li = exact.rows[static_cast<unsigned>(i)];
                 prefix.rows.push_back({li.nx, li.ny, li.b + kVerdictBand});
                 const oracle::Solution witness = oracle::solve(prefix);
-                REQUIRE_MESSAGE(!witness.feasible, "row " << i << " dropped while compatible, witness ("
-                                                          << witness.x << ", " << witness.y << ")");
+                REQUIRE_MESSAGE(!witness.feasible, "row " << i << " dropped while compatible, witness (" << witness.x
+                                                          << ", " << witness.y << ")");
             } else {
                 kept.rows.push_back(exact.rows[static_cast<unsigned>(i)]);
             }
@@ -160,9 +160,10 @@ void runSweep(int mFirst, int mLast) {
             const bool weighted = (k % 5) == 0;
             checkInstance(gen.make(m, feasible, weighted), t);
         }
-        std::printf("m=%2d  optimal=%6ld infeasible=%6ld ambiguous(band %.0e)=%ld  max|du|=%.2e  maxKKT=%.2e  "
-                    "maxViolation=%.2e\n",
-                    m, t.optimal, t.infeasible, kVerdictBand, t.bandAmbiguous, t.maxDu, t.maxKkt, t.maxViolation);
+        std::printf(
+            "m=%2d  optimal=%6ld infeasible=%6ld ambiguous(band %.0e)=%ld  max|du|=%.2e  maxKKT=%.2e  "
+            "maxViolation=%.2e\n",
+            m, t.optimal, t.infeasible, kVerdictBand, t.bandAmbiguous, t.maxDu, t.maxKkt, t.maxViolation);
         CHECK(t.optimal + t.infeasible == kInstancesPerM);
         if (m > 0) CHECK(t.infeasible > 0);  // the sweep really covers infeasible instances
         CHECK(t.optimal > 0);
@@ -238,8 +239,8 @@ TEST_CASE("qp degenerate cases") {
     SUBCASE("parallel contradictory rows are infeasible; the first is kept") {
         qp::Problem p = unitBox();
         p.count = 2;
-        p.rows[0] = {Vec2f(0, 1), 0.5f};    // y >= 0.5
-        p.rows[1] = {Vec2f(0, -1), 0.0f};   // y <= 0
+        p.rows[0] = {Vec2f(0, 1), 0.5f};   // y >= 0.5
+        p.rows[1] = {Vec2f(0, -1), 0.0f};  // y <= 0
         const auto r = qp::solve(p);
         CHECK(r.status == qp::Status::Infeasible);
         CHECK(r.droppedMask == 0b10u);

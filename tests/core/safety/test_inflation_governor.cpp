@@ -11,8 +11,8 @@
 #include "earshot/safety/inflation_governor.hpp"
 #include "earshot/safety/safety_filter.hpp"
 #include "earshot/timing/control_period.hpp"
-#include "filter_calls.hpp"
 #include "ellipse_reference.hpp"
+#include "filter_calls.hpp"
 #include "unicycle_reference.hpp"
 
 using earshot::ControlPeriod;
@@ -50,8 +50,8 @@ void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st)
         safety::FilterInputs in;
         in.goal = Vec2f(10, 0);
         for (int i = 0; i < 3; ++i) {
-            REQUIRE(world.obstacles.push({Vec2f(float(2.5 + 2.5 * i), float((u01(rng) - 0.5) * 1.2)),
-                                          float(0.3 + 0.2 * u01(rng)), 0.3f}));
+            REQUIRE(world.obstacles.push(
+                {Vec2f(float(2.5 + 2.5 * i), float((u01(rng) - 0.5) * 1.2)), float(0.3 + 0.2 * u01(rng)), 0.3f}));
         }
         reference::State s{0.0, (u01(rng) - 0.5) * 0.5, 0.0, 0.0};
         float z = 0.0f;
@@ -82,7 +82,8 @@ void runAdversarial(bool governed, safety::BarrierMode mode, SwitchingStats& st)
                     const auto& b = out.barriers[i];
                     const double delta = o.dBaseM * zNow;
                     const double major = mode == safety::BarrierMode::Elliptical ? 1.8 * o.radiusM : o.radiusM;
-                    st.minPhysicalH1 = std::min(st.minPhysicalH1, ellipseH1(o.center, major, o.radiusM, b.phiRad, s.x, s.y));
+                    st.minPhysicalH1 =
+                        std::min(st.minPhysicalH1, ellipseH1(o.center, major, o.radiusM, b.phiRad, s.x, s.y));
                     st.minInflatedH1 = std::min(
                         st.minInflatedH1, ellipseH1(o.center, major + delta, o.radiusM + delta, b.phiRad, s.x, s.y));
                 }

@@ -41,7 +41,8 @@ TEST_CASE("more obstacles than capacity: the most critical are kept, the rest co
         double keptWorst = -1e9;
         for (const safety::Obstacle& o : world.obstacles) {
             const double r = o.radiusM + o.dBaseM * risk;
-            keptWorst = std::max(keptWorst, (std::pow(s.x - o.center.x(), 2) + std::pow(s.y - o.center.y(), 2)) / (r * r) - 1);
+            keptWorst =
+                std::max(keptWorst, (std::pow(s.x - o.center.x(), 2) + std::pow(s.y - o.center.y(), 2)) / (r * r) - 1);
         }
         CHECK(keptWorst == doctest::Approx(h[static_cast<std::size_t>(world.obstacles.size() - 1)]).epsilon(1e-4));
     }

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "earshot/safety/safety_filter.hpp"
-#include "filter_calls.hpp"
 #include "ellipse_reference.hpp"
+#include "filter_calls.hpp"
 #include "unicycle_reference.hpp"
 
 using earshot::UnicycleState;
@@ -39,7 +39,9 @@ TEST_CASE("a robot that starts inside an inflated margin moves away from it, nev
         in.goal = Vec2f(float(4 * std::cos(a2)), float(4 * std::sin(a2)));
         const double A = ellipse ? 1.8 * r + d : r + d, B = r + d;
         auto marginH1 = [&](double x, double y) { return ellipseH1(Vec2f(0, 0), A, B, a2, x, y); };
-        auto physicalH1 = [&](double x, double y) { return ellipseH1(Vec2f(0, 0), ellipse ? 1.8 * r : r, r, a2, x, y); };
+        auto physicalH1 = [&](double x, double y) {
+            return ellipseH1(Vec2f(0, 0), ellipse ? 1.8 * r : r, r, a2, x, y);
+        };
         // Start inside the margin, outside the physical barrier, at rest or moving (any heading).
         reference::State s{};
         do {

@@ -18,7 +18,7 @@ TEST_CASE("relaxation chain: an abrupt inflation is scaled back instead of faili
     safety::FilterInputs in;
     in.goal = Vec2f(5, 0);
     in.state = UnicycleState{0.35f, 0.0f, 0.5f, 0.0f};  // 0.25 m outside the physical radius, closing
-    in.risk = 1.0f;                                      // margin suddenly 0.5 m: robot inside it
+    in.risk = 1.0f;                                     // margin suddenly 0.5 m: robot inside it
 
     safety::SafetyFilter paperFilter(params);
     const auto paper = support::step(paperFilter, world, in);

@@ -76,8 +76,8 @@ void runClosedLoop(safety::BarrierMode mode, ControlPeriod period, int trials, I
                     const auto& o = world.obstacles[i];
                     const auto& rep = out.barriers[i];
                     const double h = mode == safety::BarrierMode::Circular
-                        ? h1Circle(o, s.x, s.y, o.radiusM)
-                        : h1Ellipse(o, s.x, s.y, rep.semiMajorM, rep.semiMinorM, rep.phiRad);
+                                         ? h1Circle(o, s.x, s.y, o.radiusM)
+                                         : h1Ellipse(o, s.x, s.y, rep.semiMajorM, rep.semiMinorM, rep.phiRad);
                     st.minH1 = std::min(st.minH1, h);
                 }
             }
@@ -102,7 +102,7 @@ TEST_CASE("closed loop from safe starts never enters a barrier (RK4 at 1 ms, ZOH
             runClosedLoop(mode, period, 60, st);
             const char* name = mode == safety::BarrierMode::Circular ? "circular" : "elliptical";
             MESSAGE(std::string(name) << " dt=" << dt << ": min h1 = " << st.minH1 << ", reached " << st.reached
-                    << "/60, infeasible steps " << st.infeasible << "/" << st.steps);
+                                      << "/60, infeasible steps " << st.infeasible << "/" << st.steps);
             CHECK(st.minH1 >= -1e-3);
             CHECK(st.infeasible == 0);
         }
@@ -145,7 +145,7 @@ TEST_CASE("bad input: braking command, no steering, counted") {
     expectBrake(in, -2.5f);  // -v/dt = -4, saturated to -a_max
     in = good;
     in.state.v = INFINITY;
-    expectBrake(in, 0.0f);   // speed unknown: no acceleration either way
+    expectBrake(in, 0.0f);  // speed unknown: no acceleration either way
     in = good;
     in.state.v = 0.1f;
     in.goal.y() = NAN;
@@ -247,8 +247,8 @@ TEST_CASE("an optimal filter output satisfies every reported constraint row") {
         safety::SafetyFilter& filter = (k % 2) ? circular : elliptical;
         safety::World world;
         safety::FilterInputs in;
-        in.state = UnicycleState{float(10 * d(rng)), float(10 * d(rng)), float(2 * d(rng) - 0.5),
-                                 float(7 * d(rng) - 3.5)};
+        in.state =
+            UnicycleState{float(10 * d(rng)), float(10 * d(rng)), float(2 * d(rng) - 0.5), float(7 * d(rng) - 3.5)};
         in.goal = Vec2f(float(10 * d(rng)), float(10 * d(rng)));
         world.obstacles.resize(1 + k % safety::kMaxObstacles);
         in.risk = float(d(rng));

@@ -14,9 +14,7 @@ using hal::host::PlantState;
 
 PlantState rk4(PlantState s, double a, double w, double t, int steps) {
     const double h = t / steps;
-    auto f = [&](const PlantState& q) {
-        return PlantState{q.v * std::cos(q.theta), q.v * std::sin(q.theta), a, w};
-    };
+    auto f = [&](const PlantState& q) { return PlantState{q.v * std::cos(q.theta), q.v * std::sin(q.theta), a, w}; };
     auto add = [](const PlantState& p, const PlantState& d, double k) {
         return PlantState{p.x + k * d.x, p.y + k * d.y, p.v + k * d.v, p.theta + k * d.theta};
     };

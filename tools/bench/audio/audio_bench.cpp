@@ -53,8 +53,9 @@ int main(int argc, char** argv) {
 
     const int core = bench::pinToCore();
     const bench::TscTimer timer = bench::calibrateTsc();
-    std::printf("audio_bench: %s, pinned to core %d, %.0f s of audio per pass, %d passes (median and min), %d ms frames\n",
-                bench::machineDescription().c_str(), core, seconds, passes, frameMs);
+    std::printf(
+        "audio_bench: %s, pinned to core %d, %.0f s of audio per pass, %d passes (median and min), %d ms frames\n",
+        bench::machineDescription().c_str(), core, seconds, passes, frameMs);
     std::printf("%-8s %-8s %16s %16s %14s %12s\n", "rate_hz", "detector", "us_per_audio_s", "min_us_per_s",
                 "x_real_time", "on_frac");
     for (int rate : rates) {

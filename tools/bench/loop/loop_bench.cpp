@@ -10,6 +10,7 @@
 // recorded commands bit for bit (the corpus would then not be what the simulator saw).
 #include <CLI/CLI.hpp>
 
+#include <sys/utsname.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,7 +20,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/utsname.h>
 #include <vector>
 
 #include "bench_clock.hpp"
@@ -31,14 +31,14 @@
 #include "earshot/audio/robust_detector.hpp"
 #include "earshot/qp/qp2.hpp"
 #include "earshot/safety/safety_filter.hpp"
+#include "earshot/testbed/obstacle_field.hpp"
 #include "hal_host/atomic_file.hpp"
 #include "hal_host/clocks.hpp"
 #include "hal_host/simulated_plant.hpp"
 #include "qp_instances.hpp"
 #include "qp_timing.hpp"
-#include "earshot/testbed/obstacle_field.hpp"
-#include "sim/monte_carlo.hpp"
 #include "sim/loop_config.hpp"
+#include "sim/monte_carlo.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trial.hpp"
@@ -93,8 +93,9 @@ struct Corpus {
 /// same parameters otherwise.
 class Filters {
 public:
-    explicit Filters(const safety::FilterParams& params) : elliptical_(withMode(params, safety::BarrierMode::Elliptical)),
-                                                          circular_(withMode(params, safety::BarrierMode::Circular)) {}
+    explicit Filters(const safety::FilterParams& params)
+        : elliptical_(withMode(params, safety::BarrierMode::Elliptical)),
+          circular_(withMode(params, safety::BarrierMode::Circular)) {}
     safety::SafetyFilter& operator()(safety::BarrierMode mode) {
         return mode == safety::BarrierMode::Circular ? circular_ : elliptical_;
     }
@@ -227,7 +228,7 @@ struct StepRow {
     std::size_t mismatches = 0;
     std::string sources;
     bench::Summary ns;
-    bench::Summary intrinsic;  ///< per-input minimum over repeated passes
+    bench::Summary intrinsic;     ///< per-input minimum over repeated passes
     bench::Summary intrinsicFtz;  ///< the same with FTZ|DAZ (what-if)
     std::size_t subnormal = 0;
     bench::Summary cold;  ///< after evicting the caches before every tick
@@ -347,7 +348,6 @@ std::size_t subnormalInputs(const Corpus& corpus) {
     return n;
 }
 
-
 struct QpRow {
     int m = 0;
     bench::Summary ns;
@@ -368,8 +368,8 @@ QpRow timeQp(int m, int instances, int passes, const bench::TscTimer& tc, volati
 
 struct AudioRow {
     std::string name;
-    bench::Summary hopNs;          ///< one hop (hopSamples samples) per timed call
-    double nsPerAudioSecond = 0;   ///< median pass over the clip in 256-sample chunks (AudioRisk's)
+    bench::Summary hopNs;            ///< one hop (hopSamples samples) per timed call
+    double nsPerAudioSecond = 0;     ///< median pass over the clip in 256-sample chunks (AudioRisk's)
     double minNsPerAudioSecond = 0;  ///< fastest pass (least disturbed by other load)
     double onFraction = 0;
     int hopSamples = 0;
@@ -590,8 +590,7 @@ int main(int argc, char** argv) {
         if (coldTicks > 0) row.cold = timeColdSteps(corpus, params, coldTicks, evictKiB * 1024u, tc, sink);
         stepRows.push_back(row);
     }
-    const double recordAndStepS =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - recordStart).count();
+    const double recordAndStepS = std::chrono::duration<double>(std::chrono::steady_clock::now() - recordStart).count();
 
     std::vector<QpRow> qpRows;
     for (const int m : sizes) qpRows.push_back(timeQp(m, qpInstances, qpPasses, tc, sink));
@@ -646,22 +645,23 @@ int main(int argc, char** argv) {
     std::ostringstream md;
     char buf[512];
     md << "# Loop latency (loop_bench)\n\n";
-    md << "Machine: " << bench::machineDescription() << "; " << kernel() << "; pinned to core " << core
-       << "; TSC " << (tc.ticksPerNs) << " GHz; timer overhead " << tc.overheadTicks
-       << " ticks subtracted; " << buildFlags() << ".\n";
+    md << "Machine: " << bench::machineDescription() << "; " << kernel() << "; pinned to core " << core << "; TSC "
+       << (tc.ticksPerNs) << " GHz; timer overhead " << tc.overheadTicks << " ticks subtracted; " << buildFlags()
+       << ".\n";
     md << "Load average (1/5/15 min): " << loadBefore << " at start, " << loadAfter << " at end.\n\n";
     md << "## Control step: SafetyFilter::step(world, inputs, outputs) over recorded inputs\n\n";
     md << "Inputs recorded from closed-loop episodes (ControlLoop + exact-flow plant, paper-s2 audio risk "
           "from the robust detector; elliptical and circular barriers alternate), replayed round-robin; "
        << ticks << " timed ticks per m after " << warmup << " warm-up ticks, each timed alone.\n\n";
-    md << "| m | min ns | median ns | p99 ns | p99.9 ns | max ns | mean ns | distinct inputs | episodes (goal reached) | "
+    md << "| m | min ns | median ns | p99 ns | p99.9 ns | max ns | mean ns | distinct inputs | episodes (goal reached) "
+          "| "
           "filter active | infeasible | replay mismatches |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : stepRows) {
-        std::snprintf(buf, sizeof buf, "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %zu | %d (%d) | %.1f%% | %d | %zu |\n",
-                      r.m, r.ns.min, r.ns.median, r.ns.p99, r.ns.p999, r.ns.max, r.ns.mean, r.distinct, r.episodes,
-                      r.goalsReached, 100.0 * r.activeTicks / static_cast<double>(r.distinct), r.infeasibleTicks,
-                      r.mismatches);
+        std::snprintf(
+            buf, sizeof buf, "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %zu | %d (%d) | %.1f%% | %d | %zu |\n",
+            r.m, r.ns.min, r.ns.median, r.ns.p99, r.ns.p999, r.ns.max, r.ns.mean, r.distinct, r.episodes,
+            r.goalsReached, 100.0 * r.activeTicks / static_cast<double>(r.distinct), r.infeasibleTicks, r.mismatches);
         md << buf;
     }
     md << "\nInput-dependent cost (each distinct input's fastest of " << minRepeats
@@ -669,10 +669,11 @@ int main(int argc, char** argv) {
     md << "| m | inputs | min ns | median ns | p99 ns | p99.9 ns | max ns | inputs with a subnormal state | "
           "what-if FTZ/DAZ: median / p99.9 / max ns |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : stepRows) {
-        std::snprintf(buf, sizeof buf, "| %d | %zu | %.0f | %.0f | %.0f | %.0f | %.0f | %zu (%.2f%%) | %.0f / %.0f / %.0f |\n",
-                      r.m, r.intrinsic.count, r.intrinsic.min, r.intrinsic.median, r.intrinsic.p99, r.intrinsic.p999,
-                      r.intrinsic.max, r.subnormal, 100.0 * static_cast<double>(r.subnormal) / static_cast<double>(r.distinct),
-                      r.intrinsicFtz.median, r.intrinsicFtz.p999, r.intrinsicFtz.max);
+        std::snprintf(
+            buf, sizeof buf, "| %d | %zu | %.0f | %.0f | %.0f | %.0f | %.0f | %zu (%.2f%%) | %.0f / %.0f / %.0f |\n",
+            r.m, r.intrinsic.count, r.intrinsic.min, r.intrinsic.median, r.intrinsic.p99, r.intrinsic.p999,
+            r.intrinsic.max, r.subnormal, 100.0 * static_cast<double>(r.subnormal) / static_cast<double>(r.distinct),
+            r.intrinsicFtz.median, r.intrinsicFtz.p999, r.intrinsicFtz.max);
         md << buf;
     }
     if (coldTicks > 0) {
@@ -709,7 +710,8 @@ int main(int argc, char** argv) {
 
     md << "## QP alone (qp::solve, float) over distinct random feasible instances\n\n";
     md << qpInstances << " distinct instances per m, " << qpPasses << " timed passes.\n\n";
-    md << "| m | min ns | median ns | p99 ns | p99.9 ns | max ns | mean ns (untimed sweep) | optimal |\n|---|---|---|---|---|---|---|---|\n";
+    md << "| m | min ns | median ns | p99 ns | p99.9 ns | max ns | mean ns (untimed sweep) | optimal "
+          "|\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : qpRows) {
         std::snprintf(buf, sizeof buf, "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %d/%zu |\n", r.m, r.ns.min,
                       r.ns.median, r.ns.p99, r.ns.p999, r.ns.max, r.meanUntimedNs, r.optimal, r.ns.count);
@@ -721,13 +723,14 @@ int main(int argc, char** argv) {
        << (haveAudio ? static_cast<double>(clip.size()) / rate : 0.0) << " s, int16)\n\n";
     if (haveAudio) {
         md << "| detector | hop samples | hop min ns | hop median ns | hop p99 ns | hop p99.9 ns | hop max ns | "
-              "ns per audio second, median pass (256-sample chunks) | fastest pass | x real time (median) | ON fraction |\n"
+              "ns per audio second, median pass (256-sample chunks) | fastest pass | x real time (median) | ON "
+              "fraction |\n"
               "|---|---|---|---|---|---|---|---|---|---|---|\n";
         for (const auto& r : audioRows) {
-            std::snprintf(buf, sizeof buf, "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.3f |\n",
-                          r.name.c_str(), r.hopSamples, r.hopNs.min, r.hopNs.median, r.hopNs.p99, r.hopNs.p999,
-                          r.hopNs.max, r.nsPerAudioSecond, r.minNsPerAudioSecond, 1e9 / r.nsPerAudioSecond,
-                          r.onFraction);
+            std::snprintf(
+                buf, sizeof buf, "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.3f |\n",
+                r.name.c_str(), r.hopSamples, r.hopNs.min, r.hopNs.median, r.hopNs.p99, r.hopNs.p999, r.hopNs.max,
+                r.nsPerAudioSecond, r.minNsPerAudioSecond, 1e9 / r.nsPerAudioSecond, r.onFraction);
             md << buf;
             if (r.name == "robust") robustNsPerS = r.nsPerAudioSecond;  // median pass: the conservative one
         }
@@ -799,8 +802,8 @@ int main(int argc, char** argv) {
                             {"cpu_share_p999", shareTail[i]}});
         }
         const auto fitJson = [](const Fit& f) {
-            return Json{{"a_ns", f.a},      {"b_ns_per_obstacle", f.b}, {"r2", f.r2},
-                        {"quad_a", f.a2}, {"quad_b", f.b2},            {"quad_c", f.c2}};
+            return Json{{"a_ns", f.a},    {"b_ns_per_obstacle", f.b}, {"r2", f.r2},
+                        {"quad_a", f.a2}, {"quad_b", f.b2},           {"quad_c", f.c2}};
         };
         js["step_fit"] = fitJson(fit);
         js["step_fit_per_input_min"] = fitJson(fitIntrinsic);

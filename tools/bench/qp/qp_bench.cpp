@@ -99,16 +99,18 @@ int main(int argc, char** argv) {
     std::printf("# QP solve latency (earshot::qp::solve, float)\n\n");
     std::printf("Machine: %s; pinned to core %d; TSC %.3f GHz; timer overhead %.0f ticks subtracted.\n",
                 bench::machineDescription().c_str(), core, timer.ticksPerNs, timer.overheadTicks);
-    std::printf("Instances: %d distinct random feasible per m, %d timed passes each, %d repeats interleaved "
-                "over m.\n\n",
-                instances, passes, repeats);
-    std::printf("| m | median ns | p99 ns | max ns | repeat medians ns (min-max) | mean ns (untimed sweep) | feasible | "
-                "DAQP warm median ns (measured elsewhere) |\n");
+    std::printf(
+        "Instances: %d distinct random feasible per m, %d timed passes each, %d repeats interleaved "
+        "over m.\n\n",
+        instances, passes, repeats);
+    std::printf(
+        "| m | median ns | p99 ns | max ns | repeat medians ns (min-max) | mean ns (untimed sweep) | feasible | "
+        "DAQP warm median ns (measured elsewhere) |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
-        std::printf("| %d | %.1f | %.1f | %.1f | %.1f-%.1f | %.1f | %d/%zu | %s |\n", r.m, r.ns.median, r.ns.p99, r.ns.max,
-                    r.repeatMin, r.repeatMax, r.batchMeanNs, r.optimal, r.ns.count, daqpMedianNs(r.m));
+        std::printf("| %d | %.1f | %.1f | %.1f | %.1f-%.1f | %.1f | %d/%zu | %s |\n", r.m, r.ns.median, r.ns.p99,
+                    r.ns.max, r.repeatMin, r.repeatMax, r.batchMeanNs, r.optimal, r.ns.count, daqpMedianNs(r.m));
     }
     if (!jsonPath.empty()) {
         bench::Json doc;

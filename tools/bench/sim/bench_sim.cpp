@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
         return 2;
     }
     sim::RiskTimeline risk;
-    if (!sim::buildRiskTimeline(scenario, detector, sim::tickBudget(scenario), sim::periodUs(scenario), "", risk, error)) {
+    if (!sim::buildRiskTimeline(scenario, detector, sim::tickBudget(scenario), sim::periodUs(scenario), "", risk,
+                                error)) {
         std::fprintf(stderr, "bench_sim: %s\n", error.c_str());
         return 2;
     }
@@ -85,7 +86,8 @@ int main(int argc, char** argv) {
     std::printf("  trials + summary:                         %.3f s\n", studyS);
     std::printf("  total:                                    %.3f s  (target <= 5 s for 1000 trials, Release)\n",
                 setupS + studyS);
-    std::printf("  %lld control ticks, %.2f us per tick (wall, all threads), ControlLoop::tick mean %.2f us, max %u us\n",
-                ticks, 1e6 * studyS * threads / static_cast<double>(ticks), execSum / static_cast<double>(ticks), maxExec);
+    std::printf(
+        "  %lld control ticks, %.2f us per tick (wall, all threads), ControlLoop::tick mean %.2f us, max %u us\n",
+        ticks, 1e6 * studyS * threads / static_cast<double>(ticks), execSum / static_cast<double>(ticks), maxExec);
     return 0;
 }

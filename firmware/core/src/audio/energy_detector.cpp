@@ -20,8 +20,7 @@ EnergyDetector::EnergyDetector(const EnergyConfig& config) : HopDetector(config)
         config_.offDb = defaults.offDb;
         valid_ = false;
     }
-    floor_.setWindow(
-        configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues));
+    floor_.setWindow(configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues));
     reset();
 }
 

@@ -22,16 +22,13 @@ PaperDetector::PaperDetector(const DetectorConfig& config) : HopDetector(config)
     config_.snrOffDb = finiteOr(config.snrOffDb, defaults.snrOffDb, valid_);
     config_.periodOn = finiteOr(config.periodOn, defaults.periodOn, valid_);
     config_.periodOff = finiteOr(config.periodOff, defaults.periodOff, valid_);
-    const int floorValues =
-        configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues);
+    const int floorValues = configureTimes(DetectorTimes::of(config), DetectorTimes::of(defaults), 1, kMaxFloorValues);
     const int periodValues =
-        clampCount(timing_.hops(finiteOr(config.periodWindowS, defaults.periodWindowS, valid_) * 1000.0f),
-                   8, kMaxPeriodFrames, valid_);
-    lagMin_ = clampCount(timing_.hops(finiteOr(config.lagMinMs, defaults.lagMinMs, valid_)), 1,
-                         kMaxLagHops, valid_);
+        clampCount(timing_.hops(finiteOr(config.periodWindowS, defaults.periodWindowS, valid_) * 1000.0f), 8,
+                   kMaxPeriodFrames, valid_);
+    lagMin_ = clampCount(timing_.hops(finiteOr(config.lagMinMs, defaults.lagMinMs, valid_)), 1, kMaxLagHops, valid_);
     const int lagLimit = periodValues / 2 < kMaxLagHops ? periodValues / 2 : kMaxLagHops;
-    lagMax_ = clampCount(timing_.hops(finiteOr(config.lagMaxMs, defaults.lagMaxMs, valid_)), lagMin_,
-                         lagLimit, valid_);
+    lagMax_ = clampCount(timing_.hops(finiteOr(config.lagMaxMs, defaults.lagMaxMs, valid_)), lagMin_, lagLimit, valid_);
     if (lagMin_ > lagMax_) {
         lagMin_ = lagMax_;
         valid_ = false;

@@ -37,20 +37,19 @@ RobustDetector::RobustDetector(const RobustConfig& config) : HopDetector(config)
     const float rate = static_cast<float>(timing_.sampleRateHz);
     const float hopMs = 1000.0f * static_cast<float>(timing_.hopSamples) / rate;
     // Every float field: finite or default.
-    float* fields[] = {&config_.highPassHz,    &config_.floorWindowS,   &config_.floorQuantile,
-                       &config_.floorFreezeMaxS, &config_.snrLowDb,       &config_.snrHighDb,
-                       &config_.detrendMs,       &config_.periodTauMs,    &config_.lagMinMs,
-                       &config_.lagMaxMs,        &config_.periodLow,      &config_.periodHigh,
-                       &config_.crestWindowMs,   &config_.crestTauMs,     &config_.crestLowDb,
-                       &config_.crestHighDb,     &config_.shapeLow,       &config_.shapeHigh,
-                       &config_.shapeTauMs,      &config_.scoreOn,        &config_.scoreOff,
-                       &config_.onDelayMs,       &config_.offDelayMs,     &config_.silenceDbfs,
-                       &config_.faultTimeoutMs,  &config_.faultRecoverMs};
-    const float defaults[] = {d.highPassHz,    d.floorWindowS,   d.floorQuantile, d.floorFreezeMaxS, d.snrLowDb,
-                              d.snrHighDb,     d.detrendMs,      d.periodTauMs,   d.lagMinMs,        d.lagMaxMs,
-                              d.periodLow,     d.periodHigh,     d.crestWindowMs, d.crestTauMs,      d.crestLowDb,
-                              d.crestHighDb,   d.shapeLow,       d.shapeHigh,     d.shapeTauMs,      d.scoreOn,
-                              d.scoreOff,      d.onDelayMs,      d.offDelayMs,    d.silenceDbfs,     d.faultTimeoutMs,
+    float* fields[] = {
+        &config_.highPassHz,     &config_.floorWindowS,  &config_.floorQuantile, &config_.floorFreezeMaxS,
+        &config_.snrLowDb,       &config_.snrHighDb,     &config_.detrendMs,     &config_.periodTauMs,
+        &config_.lagMinMs,       &config_.lagMaxMs,      &config_.periodLow,     &config_.periodHigh,
+        &config_.crestWindowMs,  &config_.crestTauMs,    &config_.crestLowDb,    &config_.crestHighDb,
+        &config_.shapeLow,       &config_.shapeHigh,     &config_.shapeTauMs,    &config_.scoreOn,
+        &config_.scoreOff,       &config_.onDelayMs,     &config_.offDelayMs,    &config_.silenceDbfs,
+        &config_.faultTimeoutMs, &config_.faultRecoverMs};
+    const float defaults[] = {d.highPassHz,    d.floorWindowS, d.floorQuantile, d.floorFreezeMaxS, d.snrLowDb,
+                              d.snrHighDb,     d.detrendMs,    d.periodTauMs,   d.lagMinMs,        d.lagMaxMs,
+                              d.periodLow,     d.periodHigh,   d.crestWindowMs, d.crestTauMs,      d.crestLowDb,
+                              d.crestHighDb,   d.shapeLow,     d.shapeHigh,     d.shapeTauMs,      d.scoreOn,
+                              d.scoreOff,      d.onDelayMs,    d.offDelayMs,    d.silenceDbfs,     d.faultTimeoutMs,
                               d.faultRecoverMs};
     static_assert(sizeof(fields) / sizeof(fields[0]) == sizeof(defaults) / sizeof(defaults[0]));
     for (std::size_t i = 0; i < sizeof(defaults) / sizeof(defaults[0]); ++i) {
@@ -64,8 +63,7 @@ RobustDetector::RobustDetector(const RobustConfig& config) : HopDetector(config)
         config_.floorDecimation = 1;
         valid_ = false;
     }
-    floor_.setWindow(
-        configureTimes(DetectorTimes::of(config_), DetectorTimes::of(d), config_.floorDecimation, 1024));
+    floor_.setWindow(configureTimes(DetectorTimes::of(config_), DetectorTimes::of(d), config_.floorDecimation, 1024));
     freezeMaxHops_ = timing_.hops(config_.floorFreezeMaxS * 1000.0f, 0);
 
     detrendAlpha_ = alphaFor(config_.detrendMs, hopMs);

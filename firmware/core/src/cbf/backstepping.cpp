@@ -25,8 +25,8 @@ BarrierEvaluation evaluate(const BarrierGeometry& g, const UnicycleState& state,
     return out;
 }
 
-BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state, float cosTheta,
-                           float sinTheta, float c1, float c2) {
+BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state, float cosTheta, float sinTheta,
+                           float c1, float c2) {
     return evaluate(geometryOf(barrier, state.position()), state, cosTheta, sinTheta, c1, c2);
 }
 

@@ -51,7 +51,8 @@ BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& positio
     const float rdy = qRate(0, 1) * dx + qRate(1, 1) * dy;
     g.h1Rate = dx * rdx + dy * rdy;
     g.gradRate = Vec2f(2.0f * rdx, 2.0f * rdy);
-    g.h1RateRate = dx * (qRateRate(0, 0) * dx + qRateRate(0, 1) * dy) + dy * (qRateRate(0, 1) * dx + qRateRate(1, 1) * dy);
+    g.h1RateRate =
+        dx * (qRateRate(0, 0) * dx + qRateRate(0, 1) * dy) + dy * (qRateRate(0, 1) * dx + qRateRate(1, 1) * dy);
     return g;
 }
 

@@ -22,8 +22,8 @@ namespace {
 /// which box side set each end. False if the line misses the box.
 [[nodiscard]] [[gnu::always_inline]] inline bool narrowByAxis(float p0, float d, float lower, float upper,
                                                               int lowerSide, int upperSide, float dNorm2,
-                                                              const Tolerances& tol, float& tLo, float& tHi,
-                                                              int& loBy, int& hiBy) {
+                                                              const Tolerances& tol, float& tLo, float& tHi, int& loBy,
+                                                              int& hiBy) {
     if (d * d <= tol.parallel * tol.parallel * dNorm2) {
         return p0 >= lower - tol.feasibility && p0 <= upper + tol.feasibility;
     }
@@ -98,8 +98,8 @@ struct Scaled {
 /// Row i is violated at the current point: the new optimum over the box and the rows kept so far
 /// (`before`, less the ignored ones) lies on row i's line, or row i cannot hold and is dropped.
 template <class Rows>
-[[gnu::always_inline]] inline void takeRow(const Rows& kernel, const Scaled& d, const Tolerances& tol, int i, std::uint32_t before,
-             PassState& st) {
+[[gnu::always_inline]] inline void takeRow(const Rows& kernel, const Scaled& d, const Tolerances& tol, int i,
+                                           std::uint32_t before, PassState& st) {
     const float nx = kernel.nx(i);
     const float ny = kernel.ny(i);
     const float b = kernel.offset(i);
@@ -119,8 +119,13 @@ template <class Rows>
     // (p0 rather than the target's projection: p0 is small and exact to an ulp, and every kept
     // row's bound on t inherits its error amplified by |n_j| / |n_j . d|.)
     const float scale = b / n2;
-    const Line line{nx * scale, ny * scale, -ny, nx, tol.parallel * tol.parallel * n2,
-                    tol.feasibility * tol.feasibility, tol.zeroNorm * tol.zeroNorm};
+    const Line line{nx * scale,
+                    ny * scale,
+                    -ny,
+                    nx,
+                    tol.parallel * tol.parallel * n2,
+                    tol.feasibility * tol.feasibility,
+                    tol.zeroNorm * tol.zeroNorm};
     Interval range;
     const bool meetsX = narrowByAxis(line.p0x, line.dx, d.lox, d.hix, kBoxLowerX, kBoxUpperX, n2, tol, range.lo,
                                      range.hi, range.loBy, range.hiBy);
@@ -165,8 +170,8 @@ template <class Rows>
 /// Any violation, however small, moves the point: skipping violations below the tolerance would
 /// let a nearly parallel row shift the optimum by tol / sin(angle).
 template <class Rows>
-[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m, int lead,
-                                                float boxX, float boxY) {
+[[gnu::always_inline]] inline PassState runPass(const Rows& kernel, const Scaled& d, const Tolerances& tol, int m,
+                                                int lead, float boxX, float boxY) {
     PassState st;
     st.x = boxX;  // the optimum over the box alone
     st.y = boxY;
@@ -194,9 +199,9 @@ Result solveScaled(const ProblemView& problem, const HalfPlane* rows, float sx, 
         return invalidResult(problem);
     }
     const Scaled d = kWeighted ? Scaled{problem.target.x() * sx, problem.target.y() * sy, problem.lower.x() * sx,
-                                        problem.upper.x() * sx, problem.lower.y() * sy, problem.upper.y() * sy}
+                                        problem.upper.x() * sx,  problem.lower.y() * sy,  problem.upper.y() * sy}
                                : Scaled{problem.target.x(), problem.target.y(), problem.lower.x(),
-                                        problem.upper.x(), problem.lower.y(), problem.upper.y()};
+                                        problem.upper.x(),  problem.lower.y(),  problem.upper.y()};
     const int m = problem.count;
     // The most violated row first: for a feasible problem the optimum does not depend on the
     // order, and it is usually on that row's line. If that pass drops a row, the problem is
@@ -304,8 +309,8 @@ Result solveWith(const ProblemView& problem, const Tolerances& tol) {
     const bool finite = (atx <= kRange) & (aty <= kRange) & (alx <= kRange) & (aly <= kRange) & (aux <= kRange) &
                         (auy <= kRange) & (wx <= kRange) & (wy <= kRange);
     const bool valid = finite & (problem.count >= 0) & (problem.count <= problem.capacity) &
-                       (problem.capacity <= kMaxSupportedRows) & (problem.rows != nullptr) & (wx > 0.0f) &
-                       (wy > 0.0f) & (lx <= ux) & (ly <= uy);
+                       (problem.capacity <= kMaxSupportedRows) & (problem.rows != nullptr) & (wx > 0.0f) & (wy > 0.0f) &
+                       (lx <= ux) & (ly <= uy);
     if (!valid) {
         return invalidResult(problem);
     }

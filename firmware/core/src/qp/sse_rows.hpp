@@ -66,7 +66,8 @@ public:
             }
             const __m128 n2 = _mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y));
             bad = _mm_or_ps(bad, _mm_cmpnlt_ps(_mm_add_ps(n2, _mm_mul_ps(b, b)), limit));
-            zero |= static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(n2, zeroLimit))) << static_cast<unsigned>(first);
+            zero |= static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmple_ps(n2, zeroLimit)))
+                    << static_cast<unsigned>(first);
             _mm_store_ps(x_ + first, x);
             _mm_store_ps(y_ + first, y);
             _mm_store_ps(b_ + first, b);
@@ -88,8 +89,8 @@ public:
         for (int k = from / 4; k < blocks_; ++k) {
             const int first = 4 * k;
             const unsigned violated =
-                static_cast<unsigned>(_mm_movemask_ps(_mm_cmpnge_ps(slack(first, px, py), _mm_setzero_ps()))) &
-                keep & ~(skip >> static_cast<unsigned>(first));
+                static_cast<unsigned>(_mm_movemask_ps(_mm_cmpnge_ps(slack(first, px, py), _mm_setzero_ps()))) & keep &
+                ~(skip >> static_cast<unsigned>(first));
             if (violated != 0u) {
                 return first + __builtin_ctz(violated);
             }
@@ -145,11 +146,10 @@ public:
             const __m128 ny = _mm_load_ps(y_ + first);
             const __m128 n2 = _mm_load_ps(n2_ + first);
             const __m128 nd = _mm_add_ps(_mm_mul_ps(nx, dx), _mm_mul_ps(ny, dy));
-            const __m128 gap =
-                _mm_sub_ps(_mm_load_ps(b_ + first), _mm_add_ps(_mm_mul_ps(nx, px), _mm_mul_ps(ny, py)));
+            const __m128 gap = _mm_sub_ps(_mm_load_ps(b_ + first), _mm_add_ps(_mm_mul_ps(nx, px), _mm_mul_ps(ny, py)));
             const __m128 parallel = _mm_cmple_ps(_mm_mul_ps(nd, nd), _mm_mul_ps(par, n2));
-            const __m128 excludes = _mm_and_ps(_mm_cmpgt_ps(gap, zero),
-                                               _mm_cmpgt_ps(_mm_mul_ps(gap, gap), _mm_mul_ps(feas2, n2)));
+            const __m128 excludes =
+                _mm_and_ps(_mm_cmpgt_ps(gap, zero), _mm_cmpgt_ps(_mm_mul_ps(gap, gap), _mm_mul_ps(feas2, n2)));
             excluded = _mm_or_ps(excluded, _mm_and_ps(_mm_and_ps(on, parallel), excludes));
             const __m128 t = _mm_div_ps(gap, nd);  // lanes it is not meaningful in are masked below
             const __m128 bounding = _mm_andnot_ps(parallel, on);

@@ -19,8 +19,8 @@ void report(const cbf::BarrierEvaluation& e, BarrierReport& r) {
 
 }  // namespace
 
-void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in,
-                         float inflationScale, FilterOutputs& out, RowProblem& problem, RowOrder& order) {
+void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
+                         FilterOutputs& out, RowProblem& problem, RowOrder& order) {
     const math::SinCos heading = math::sinCos(in.state.theta);
     const Vec2f position = in.state.position();
     // A robot coming to rest decays its speed geometrically, and the barrier terms in v^2 and

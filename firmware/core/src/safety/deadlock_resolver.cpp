@@ -59,7 +59,7 @@ void DeadlockResolver::reset() {
 }
 
 Vec2f DeadlockResolver::update(const World& world, const FilterInputs& in, const FilterOutputs& previous,
-                              float waypointReachM) {
+                               float waypointReachM) {
     const Vec2f p = in.state.position();
     const Vec2f& waypoint = in.goal;
     if (!math::isFinite(p) || !math::isFinite(waypoint)) {

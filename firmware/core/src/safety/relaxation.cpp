@@ -3,8 +3,8 @@
 
 namespace earshot::safety {
 
-qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in,
-                          FilterOutputs& out, RowProblem& problem, RowOrder& order) {
+qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in, FilterOutputs& out,
+                          RowProblem& problem, RowOrder& order) {
     // The physical sizes (and input bounds) stay hard; the inflated margin gives way, as little
     // as possible: the largest feasible fraction of it.
     assembleBarrierRows(params, world, in, 0.0f, out, problem, order);

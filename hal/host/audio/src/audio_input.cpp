@@ -14,8 +14,8 @@ namespace hal::host {
 
 namespace {
 
-constexpr int kMaxChannels = 64;              // for files as for raw PCM: a microphone array, not a fuzzed header
-constexpr std::size_t kChunkFrames = 4096;    // frames read per library call: bounds every buffer here
+constexpr int kMaxChannels = 64;            // for files as for raw PCM: a microphone array, not a fuzzed header
+constexpr std::size_t kChunkFrames = 4096;  // frames read per library call: bounds every buffer here
 
 /// libsndfile's own name of a (masked) format code, asked with `command`, or `fallback`.
 std::string formatInfoName(int masked, int command, const std::string& fallback) {
@@ -36,8 +36,9 @@ std::string subtypeName(int format) {
         case SF_FORMAT_PCM_32: return "PCM 32-bit";
         case SF_FORMAT_FLOAT: return "float32";
         case SF_FORMAT_DOUBLE: return "float64";
-        default: return formatInfoName(format & SF_FORMAT_SUBMASK, SFC_GET_FORMAT_INFO,
-                                       "subtype 0x" + std::to_string(format & SF_FORMAT_SUBMASK));
+        default:
+            return formatInfoName(format & SF_FORMAT_SUBMASK, SFC_GET_FORMAT_INFO,
+                                  "subtype 0x" + std::to_string(format & SF_FORMAT_SUBMASK));
     }
 }
 
@@ -104,12 +105,11 @@ bool parseRawSampleFormat(const std::string& text, RawSampleFormat& out) {
         const char* name;
         RawSampleFormat format;
     };
-    static const Name kNames[] = {{"u8", RawSampleFormat::U8},       {"s16le", RawSampleFormat::S16LE},
-                                  {"s16", RawSampleFormat::S16LE},   {"s24le", RawSampleFormat::S24LE},
-                                  {"s24", RawSampleFormat::S24LE},   {"s32le", RawSampleFormat::S32LE},
-                                  {"s32", RawSampleFormat::S32LE},   {"f32le", RawSampleFormat::F32LE},
-                                  {"f32", RawSampleFormat::F32LE},   {"f64le", RawSampleFormat::F64LE},
-                                  {"f64", RawSampleFormat::F64LE}};
+    static const Name kNames[] = {
+        {"u8", RawSampleFormat::U8},       {"s16le", RawSampleFormat::S16LE}, {"s16", RawSampleFormat::S16LE},
+        {"s24le", RawSampleFormat::S24LE}, {"s24", RawSampleFormat::S24LE},   {"s32le", RawSampleFormat::S32LE},
+        {"s32", RawSampleFormat::S32LE},   {"f32le", RawSampleFormat::F32LE}, {"f32", RawSampleFormat::F32LE},
+        {"f64le", RawSampleFormat::F64LE}, {"f64", RawSampleFormat::F64LE}};
     for (const auto& n : kNames) {
         if (text == n.name) {
             out = n.format;
@@ -250,7 +250,8 @@ double decodeRaw(const unsigned char* p, RawSampleFormat format) {
             return static_cast<double>(f);
         }
         case RawSampleFormat::F64LE: {
-            const std::uint64_t u = static_cast<std::uint64_t>(le32(p)) | (static_cast<std::uint64_t>(le32(p + 4)) << 32);
+            const std::uint64_t u =
+                static_cast<std::uint64_t>(le32(p)) | (static_cast<std::uint64_t>(le32(p + 4)) << 32);
             double d = 0.0;
             std::memcpy(&d, &u, sizeof d);
             return d;
@@ -368,10 +369,11 @@ int AudioInput::readSource(float* out, int maxFrames) {
     if (impl_->raw == nullptr) {
         return 0;
     }
-    const std::size_t frameBytes = static_cast<std::size_t>(rawSampleBytes(impl_->rawFormat)) * static_cast<std::size_t>(ch);
+    const std::size_t frameBytes =
+        static_cast<std::size_t>(rawSampleBytes(impl_->rawFormat)) * static_cast<std::size_t>(ch);
     // At most kChunkFrames frames per call (a stream returns what it has anyway).
-    const std::size_t frameLimit = static_cast<std::size_t>(maxFrames) < kChunkFrames ? static_cast<std::size_t>(maxFrames)
-                                                                                      : kChunkFrames;
+    const std::size_t frameLimit =
+        static_cast<std::size_t>(maxFrames) < kChunkFrames ? static_cast<std::size_t>(maxFrames) : kChunkFrames;
     const std::size_t want = frameBytes * frameLimit;
     impl_->bytes.resize(want);
     std::size_t have = impl_->carry;

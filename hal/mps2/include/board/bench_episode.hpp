@@ -54,7 +54,9 @@ void runTickEpisode(app::ControlLoop& loop, testbed::TrialClock& clock, testbed:
     for (int tick = 0; tick < ticks; ++tick) {
         clock.set(static_cast<std::uint64_t>(tick) * kBenchPeriodUs);
         app::TickOutcome outcome = app::TickOutcome::Filtered;
-        const std::uint32_t insns = countInstructions(counter, [&] { outcome = loop.tick(app::RiskSample{risk(tick), false}); });
+        const std::uint32_t insns = countInstructions(counter, [&] {
+            outcome = loop.tick(app::RiskSample{risk(tick), false});
+        });
         if (!onTick(insns, outcome, loop.lastOutputs())) {
             return;
         }

@@ -20,8 +20,12 @@ inline bool calibrateInstructionCounter(InstructionCounter& counter) {
     const std::uint32_t expected = 2u * kIterations;
     const bool ok = insns + 2u * kInstructionsPerTick >= expected && insns <= expected + 2u * kInstructionsPerTick;
     Line line;
-    line.text("calibration: 200000-instruction loop read ").u32(insns).text(" instructions (")
-        .u32(kInstructionsPerTick).text(" per SysTick count) ").text(ok ? "ok" : "FAIL: is -icount shift=0 on?");
+    line.text("calibration: 200000-instruction loop read ")
+        .u32(insns)
+        .text(" instructions (")
+        .u32(kInstructionsPerTick)
+        .text(" per SysTick count) ")
+        .text(ok ? "ok" : "FAIL: is -icount shift=0 on?");
     line.flush();
     return ok;
 }

@@ -21,8 +21,7 @@ static inline void earshot_semihost_write0(const char* text) { earshot_semihost_
 __attribute__((noreturn)) static inline void earshot_semihost_exit(int code) {
     const uint32_t block[2] = {0x20026u /* ADP_Stopped_ApplicationExit */, (uint32_t)code};
     earshot_semihost_call(0x20, block);
-    for (;;) {
-    }
+    for (;;) {}
 }
 
 /// Bytes of the main stack ever used (from the paint pattern written at reset).

@@ -17,8 +17,8 @@ public:
     }
     int records = 0;
     float lastRisk = -1.0f;
-    int lastBarrierCount = -1;    ///< obstacle barriers the last record carried
-    float lastFirstH1 = 0.0f;     ///< h1 of its first barrier (0 without barriers)
+    int lastBarrierCount = -1;  ///< obstacle barriers the last record carried
+    float lastFirstH1 = 0.0f;   ///< h1 of its first barrier (0 without barriers)
     unsigned lastFilterStatus = 0xff;
 };
 

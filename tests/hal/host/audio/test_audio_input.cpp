@@ -240,8 +240,8 @@ TEST_CASE("Raw PCM streams: every sample format, channels mixed, partial trailin
         const char* name;
         int bytes;
     };
-    for (const Case c : {Case{"u8", 1}, Case{"s16le", 2}, Case{"s24le", 3}, Case{"s32le", 4}, Case{"f32le", 4},
-                         Case{"f64le", 8}}) {
+    for (const Case c :
+         {Case{"u8", 1}, Case{"s16le", 2}, Case{"s24le", 3}, Case{"s32le", 4}, Case{"f32le", 4}, Case{"f64le", 8}}) {
         hal::host::RawSampleFormat fmt{};
         REQUIRE(hal::host::parseRawSampleFormat(c.name, fmt));
         CHECK(hal::host::rawSampleBytes(fmt) == c.bytes);
@@ -315,7 +315,7 @@ TEST_CASE("Frames aligned to simulated time: drift-free sample counts per tick")
     REQUIRE(src.read(buf.data(), 20000, got) == hal::Status::Ok);
     CHECK(got.samples == 4000);
     REQUIRE(src.read(buf.data(), 20000, got) == hal::Status::Ok);
-    CHECK(got.samples == 0);  // nothing new until time advances
+    CHECK(got.samples == 0);     // nothing new until time advances
     src.advanceToTick(31, 100);  // 0.31 s
     REQUIRE(src.read(buf.data(), 100, got) == hal::Status::Ok);
     CHECK(got.samples == 100);  // capacity-limited

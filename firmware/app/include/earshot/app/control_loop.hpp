@@ -22,17 +22,17 @@ namespace earshot::app {
 
 /// Counted faults (saturating). Each has a documented safe behaviour in ControlLoop::tick().
 struct LoopFaults {
-    OdometryFaults odometry{};  ///< odometry unusable: brake
-    RiskFaults risk{};          ///< audio faulted or risk invalid: z = 1 (full margin)
-    FilterStageFaults filter{}; ///< filter invalid input (braked), infeasible, obstacles left out
+    OdometryFaults odometry{};           ///< odometry unusable: brake
+    RiskFaults risk{};                   ///< audio faulted or risk invalid: z = 1 (full margin)
+    FilterStageFaults filter{};          ///< filter invalid input (braked), infeasible, obstacles left out
     std::uint32_t actuatorError = 0;     ///< write failed (the drive's watchdog takes over)
     std::uint32_t telemetryDropped = 0;  ///< publish failed: record lost, loop unaffected
 };
 
 enum class TickOutcome : std::uint8_t {
-    Filtered,      ///< the safety filter produced the command
-    Braked,        ///< odometry unusable: braking command, no steering
-    GoalReached,   ///< all waypoints reached: braking command
+    Filtered,     ///< the safety filter produced the command
+    Braked,       ///< odometry unusable: braking command, no steering
+    GoalReached,  ///< all waypoints reached: braking command
 };
 
 class ControlLoop {

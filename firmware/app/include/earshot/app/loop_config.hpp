@@ -32,7 +32,7 @@ struct LoopConfig {
     // Beyond the paper (docs/safety.md); all off = the paper's filter. filter.relax turns on
     // the relaxation chain and the recovery from inside a barrier.
     Vector<safety::Wall, safety::kMaxWalls> walls;  ///< walls as barriers
-    bool governInflation = false;  ///< rate-limited, safe-set-preserving inflation
+    bool governInflation = false;                   ///< rate-limited, safe-set-preserving inflation
     safety::GovernorParams governor{};
     bool resolveDeadlocks = false;  ///< escape sub-goals when stalled in front of a barrier
     safety::DeadlockParams deadlock{};

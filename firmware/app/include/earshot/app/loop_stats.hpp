@@ -29,10 +29,10 @@ private:
 };
 
 struct LoopStats {
-    DurationStats execution;      ///< time from tick start to command written
-    DurationStats period;         ///< time between consecutive tick starts
-    std::uint32_t overruns = 0;   ///< ticks whose execution took longer than the period
-    std::uint32_t slips = 0;      ///< tick starts later than 1.5 periods after the previous one
+    DurationStats execution;     ///< time from tick start to command written
+    DurationStats period;        ///< time between consecutive tick starts
+    std::uint32_t overruns = 0;  ///< ticks whose execution took longer than the period
+    std::uint32_t slips = 0;     ///< tick starts later than 1.5 periods after the previous one
 };
 
 }  // namespace earshot::app

@@ -71,7 +71,7 @@ private:
     bool havePrev_ = false;
     int sameStampTicks_ = 0;  ///< consecutive ticks without a new sample timestamp
     bool faulted_ = false;
-    int goodRun_ = 0;         ///< consecutive good samples since the last fault
+    int goodRun_ = 0;  ///< consecutive good samples since the last fault
 };
 
 }  // namespace earshot::app

@@ -14,10 +14,10 @@ struct DetectorConfig {
     float periodWindowS = 1.0f;  ///< K: autocorrelation window of frame RMS values
     float lagMinMs = 28.0f;      ///< lag band of f_peak = max rho(tau): 10-35.7 Hz
     float lagMaxMs = 100.0f;
-    float snrOnDb = 2.0f;        ///< mu_on  (SNR_dB = 10 log10 of an RMS ratio, as printed)
-    float snrOffDb = -1.0f;      ///< mu_off
-    float periodOn = 0.22f;      ///< gamma_on
-    float periodOff = 0.12f;     ///< gamma_off
+    float snrOnDb = 2.0f;     ///< mu_on  (SNR_dB = 10 log10 of an RMS ratio, as printed)
+    float snrOffDb = -1.0f;   ///< mu_off
+    float periodOn = 0.22f;   ///< gamma_on
+    float periodOff = 0.12f;  ///< gamma_off
     float onDelayMs = 180.0f;
     float offDelayMs = 400.0f;
     float faultTimeoutMs = 100.0f;   ///< continuous fault time before the fail-safe forces ON

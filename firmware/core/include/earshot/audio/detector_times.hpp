@@ -15,8 +15,7 @@ struct DetectorTimes {
 
     template <class Config>
     [[nodiscard]] static DetectorTimes of(const Config& config) {
-        return {config.floorWindowS, config.onDelayMs, config.offDelayMs, config.faultTimeoutMs,
-                config.faultRecoverMs};
+        return {config.floorWindowS, config.onDelayMs, config.offDelayMs, config.faultTimeoutMs, config.faultRecoverMs};
     }
 };
 

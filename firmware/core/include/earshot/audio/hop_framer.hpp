@@ -27,9 +27,9 @@ public:
 
 protected:
     struct HopStatus {
-        bool fault;         ///< the hop saw invalid or missing input
-        bool frameReady;    ///< a frame of frameHops valid hops ends with this hop
-        float framePower;   ///< its mean power (when frameReady)
+        bool fault;        ///< the hop saw invalid or missing input
+        bool frameReady;   ///< a frame of frameHops valid hops ends with this hop
+        float framePower;  ///< its mean power (when frameReady)
     };
     HopFramer(int sampleRateHz, float hopMs, float frameMs)
         : timing_(HopTiming::make(sampleRateHz, hopMs, frameMs)), valid_(timing_.valid) {
@@ -66,10 +66,10 @@ protected:
 
     // Widest members first, the flags last: no padding inside (the firmware's RAM is tight).
     std::uint64_t samples_ = 0;
-    HopReport last_{};  ///< cues of the last analysed frame (held through fault hops)
+    HopReport last_{};                      ///< cues of the last analysed frame (held through fault hops)
     Ring<float, kMaxFrameHops> hopEnergy_;  // last frameHops hop energies
     HopTiming timing_;
-    int hopFill_ = 0;  // samples of the hop being filled
+    int hopFill_ = 0;           // samples of the hop being filled
     int hopsSinceInvalid_ = 0;  // valid hops since the last fault hop (frames need frameHops)
     DelayedHysteresis gate_;
     FailSafe failSafe_;

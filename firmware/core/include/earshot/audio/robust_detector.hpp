@@ -36,7 +36,7 @@ private:
     float envMean_ = 0.0f;
     bool envMeanInit_ = false;
     float corrAlpha_ = 0.01f;
-    Ring<float, kMaxLagHops> history_;  // detrended envelope
+    Ring<float, kMaxLagHops> history_;           // detrended envelope
     std::array<float, kMaxLagHops + 1> corr_{};  // exponentially weighted sum d_t d_{t-tau}
     int lagMin_ = 7;
     int lagMax_ = 18;

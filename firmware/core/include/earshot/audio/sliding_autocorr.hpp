@@ -95,8 +95,8 @@ public:
         }
         const float a = s.s1 - tail;  // sum over t = 0 .. n-tau-1
         const float b = s.s1 - head;  // sum over t = tau .. n-1
-        const float num = s.c[static_cast<std::size_t>(tau)] - mean * (a + b) +
-                          static_cast<float>(n - tau) * mean * mean;
+        const float num =
+            s.c[static_cast<std::size_t>(tau)] - mean * (a + b) + static_cast<float>(n - tau) * mean * mean;
         return num / denom;
     }
 

@@ -23,16 +23,16 @@ struct BarrierEvaluation {
 ///   h2    = c1 h1 + v g_along + h1Rate
 ///   Lf h2 = c1 v g_along + v^2 e^T H e + c1 h1Rate + 2 v gradRate . e + h1RateRate
 /// (Lf here is the full drift of dh2/dt, time included). cosTheta/sinTheta of the heading.
-[[nodiscard]] BarrierEvaluation evaluate(const BarrierGeometry& geometry, const UnicycleState& state,
-                                         float cosTheta, float sinTheta, float c1, float c2);
+[[nodiscard]] BarrierEvaluation evaluate(const BarrierGeometry& geometry, const UnicycleState& state, float cosTheta,
+                                         float sinTheta, float c1, float c2);
 
 /// Evaluates h1, h2 and the CBF constraint row for a unicycle state (Appendix A of the paper,
 /// for any symmetric Q). cosTheta/sinTheta are passed in so that many barriers share one sin/cos.
-[[nodiscard]] BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state,
-                                         float cosTheta, float sinTheta, float c1, float c2);
+[[nodiscard]] BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state, float cosTheta,
+                                         float sinTheta, float c1, float c2);
 
 /// Convenience overload computing cos/sin of the state heading itself.
-[[nodiscard]] BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state,
-                                         float c1, float c2);
+[[nodiscard]] BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state, float c1,
+                                         float c2);
 
 }  // namespace earshot::cbf

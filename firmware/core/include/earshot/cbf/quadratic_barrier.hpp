@@ -17,13 +17,12 @@ struct QuadraticBarrier {
 
 /// Ellipse with semi-axis `semiMajor` along direction phi [rad] and `semiMinor` across it:
 /// Q = R(phi) diag(1/A^2, 1/B^2) R(phi)^T. Both semi-axes must be > 0.
-[[nodiscard]] QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor,
-                                           float phi);
+[[nodiscard]] QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor, float phi);
 
 /// Geometry of a quadratic barrier; qRate is dQ/dt and qRateRate d2Q/dt2 at fixed p (the time
 /// terms of a growing barrier).
-[[nodiscard]] BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position,
-                                         const Mat2f& qRate, const Mat2f& qRateRate);
+[[nodiscard]] BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position, const Mat2f& qRate,
+                                         const Mat2f& qRateRate);
 /// The same for a static barrier (time terms zero).
 [[nodiscard]] BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position);
 

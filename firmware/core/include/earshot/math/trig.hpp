@@ -22,7 +22,7 @@ struct SinCos {
     }
     // Cody-Waite reduction by pi/2 with a three-part constant, exact for |k| < 2^12.
     constexpr float kTwoOverPi = 0.636619772367581343f;
-    constexpr float kPio2Hi = 1.5703125f;              // 8 significant bits: k*hi is exact
+    constexpr float kPio2Hi = 1.5703125f;  // 8 significant bits: k*hi is exact
     constexpr float kPio2Mid = 4.837512969970703125e-4f;
     constexpr float kPio2Lo = 7.54978995489188216e-8f;
     const float k = std::floor(x * kTwoOverPi + 0.5f);
@@ -30,8 +30,8 @@ struct SinCos {
     const float z = r * r;
     // Cephes minimax polynomials on [-pi/4, pi/4].
     const float s = ((-1.9515295891e-4f * z + 8.3321608736e-3f) * z - 1.6666654611e-1f) * z * r + r;
-    const float c = ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f) * z * z -
-                    0.5f * z + 1.0f;
+    const float c =
+        ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f) * z * z - 0.5f * z + 1.0f;
     // Quadrant from k mod 4 (k is an exact integer-valued float).
     const float quarter = k - 4.0f * std::floor(k * 0.25f);
     const int quadrant = static_cast<int>(quarter);
@@ -61,8 +61,8 @@ struct SinCos {
         a = (a - 1.0f) / (a + 1.0f);
     }
     const float z = a * a;
-    const float p = (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
-                     3.33329491539e-1f) * z * a + a;
+    const float p =
+        (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z - 3.33329491539e-1f) * z * a + a;
     const float result = offset + p;
     return negative ? -result : result;
 }

@@ -39,12 +39,12 @@ struct HalfPlane {
 template <int Capacity>
 struct BasicProblem {
     static_assert(Capacity > 0 && Capacity <= kMaxSupportedRows, "at most 32 rows");
-    Vec2f target = Vec2f::Zero();       ///< u_nom
-    Vec2f weight = Vec2f::Ones();       ///< diagonal of W, each > 0
+    Vec2f target = Vec2f::Zero();  ///< u_nom
+    Vec2f weight = Vec2f::Ones();  ///< diagonal of W, each > 0
     Vec2f lower = Vec2f::Constant(-1.0f);
     Vec2f upper = Vec2f::Constant(1.0f);
     std::array<HalfPlane, Capacity> rows{};
-    int count = 0;                      ///< rows in use, 0..Capacity
+    int count = 0;  ///< rows in use, 0..Capacity
 };
 
 using Problem = BasicProblem<kMaxHalfPlanes>;

@@ -63,7 +63,7 @@ struct ObstacleBarrier {
 /// Evaluates every barrier of `world` at `inflationScale` of the inflation `in.risk` asks for
 /// (growing at in.riskRate) into out's reports and problem's rows, most critical (smallest h1)
 /// first; `order` maps rows back to barriers. Bounded: O(kMaxRows^2) for the ordering.
-void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in,
-                         float inflationScale, FilterOutputs& out, RowProblem& problem, RowOrder& order);
+void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
+                         FilterOutputs& out, RowProblem& problem, RowOrder& order);
 
 }  // namespace earshot::safety

@@ -19,9 +19,9 @@ enum class FilterStatus : std::uint8_t {
 
 /// Which level of the relaxation chain produced u (FilterParams::relax; docs/safety.md).
 enum class Relaxation : std::uint8_t {
-    None,              ///< every barrier at its full (inflated) size
-    InflationScaled,   ///< inflation scaled down to inflationScale (< 1) for this tick
-    RowsDropped,       ///< physical sizes, and even those infeasible: least critical rows dropped
+    None,             ///< every barrier at its full (inflated) size
+    InflationScaled,  ///< inflation scaled down to inflationScale (< 1) for this tick
+    RowsDropped,      ///< physical sizes, and even those infeasible: least critical rows dropped
 };
 
 /// Per-barrier report (index matches the obstacle or wall index in the World).
@@ -30,15 +30,15 @@ struct BarrierReport {
     float h2 = 0.0f;
     Vec2f lgH2 = Vec2f::Zero();  ///< constraint row: lgH2 . u >= rhs
     float rhs = 0.0f;
-    float semiMajorM = 0.0f;     ///< along phi (equals semiMinorM for circles)
+    float semiMajorM = 0.0f;  ///< along phi (equals semiMinorM for circles)
     float semiMinorM = 0.0f;
     float phiRad = 0.0f;
-    bool dropped = false;        ///< row dropped by the infeasible fallback
+    bool dropped = false;          ///< row dropped by the infeasible fallback
     Vec2f gradH1 = Vec2f::Zero();  ///< dh1/dp: the barrier's outward normal direction
 };
 
 struct FilterOutputs {
-    Vec2f u = Vec2f::Zero();     ///< [a m/s^2, omega rad/s], always finite and inside the box
+    Vec2f u = Vec2f::Zero();  ///< [a m/s^2, omega rad/s], always finite and inside the box
     Vec2f uNom = Vec2f::Zero();
     FilterStatus status = FilterStatus::Ok;
     qp::Status qpStatus = qp::Status::Optimal;
@@ -47,8 +47,8 @@ struct FilterOutputs {
     Relaxation relaxation = Relaxation::None;
     float inflationScale = 1.0f;  ///< fraction of the requested inflation actually enforced
     bool recovering = false;      ///< u_nom replaced by the recovery command (robot inside a barrier)
-    float vCommandMps = 0.0f;    ///< v + a dt, for robots that take first-order commands
-    float dtS = 0.1f;            ///< period the velocity command is meant for
+    float vCommandMps = 0.0f;     ///< v + a dt, for robots that take first-order commands
+    float dtS = 0.1f;             ///< period the velocity command is meant for
 };
 
 }  // namespace earshot::safety

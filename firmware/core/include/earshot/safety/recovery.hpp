@@ -11,7 +11,7 @@ namespace earshot::safety {
 
 /// The recovery command for this tick's barrier reports, written to `command`; false (and
 /// `command` untouched) when the robot is inside no barrier.
-[[nodiscard]] bool recoveryCommand(const FilterParams& params, const FilterOutputs& reports,
-                                   const UnicycleState& state, float dtS, Vec2f& command);
+[[nodiscard]] bool recoveryCommand(const FilterParams& params, const FilterOutputs& reports, const UnicycleState& state,
+                                   float dtS, Vec2f& command);
 
 }  // namespace earshot::safety

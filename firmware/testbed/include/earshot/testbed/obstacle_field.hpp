@@ -6,8 +6,8 @@
 // Pure and allocation-free: integer LCG, float +, *, compares only (bit-identical on both sides).
 #include <cstdint>
 
-#include "earshot/math/types.hpp"
 #include "earshot/container/vector.hpp"
+#include "earshot/math/types.hpp"
 #include "earshot/safety/world.hpp"
 
 namespace earshot::benchfield {
@@ -16,8 +16,8 @@ inline constexpr float kArenaWidthM = 10.0f;
 inline constexpr float kArenaHeightM = 5.5f;
 inline constexpr float kStartX = 1.0f;
 inline constexpr float kGoalX = 9.0f;
-inline constexpr float kDBaseM = 0.2f;       ///< inflation at full risk, as in paper-s2
-inline constexpr int kMaxAttempts = 400;    ///< rejection-sampling attempts per obstacle
+inline constexpr float kDBaseM = 0.2f;    ///< inflation at full risk, as in paper-s2
+inline constexpr int kMaxAttempts = 400;  ///< rejection-sampling attempts per obstacle
 
 /// One episode: start pose, one goal on the far side, m obstacles between them.
 struct Field {

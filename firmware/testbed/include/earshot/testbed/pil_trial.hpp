@@ -68,7 +68,8 @@ private:
         mixFloat(hop.score);
         mixFloat(hop.rms);
         mixFloat(hop.floorRms);
-        const std::uint32_t decision = static_cast<std::uint32_t>(hop.state) | (static_cast<std::uint32_t>(hop.fault) << 8);
+        const std::uint32_t decision =
+            static_cast<std::uint32_t>(hop.state) | (static_cast<std::uint32_t>(hop.fault) << 8);
         mixWord(decision);
         stateHash_ = (stateHash_ ^ decision) * 16777619u;
     }
@@ -81,20 +82,19 @@ private:
 struct TrialSummary {
     std::uint32_t ticks = 0;
     bool goalReached = false;
-    float minClearanceM = 1e9f;    ///< min over ticks and obstacles of |p - c| - r (physical radius)
+    float minClearanceM = 1e9f;  ///< min over ticks and obstacles of |p - c| - r (physical radius)
     std::uint32_t riskOnTicks = 0;
     std::uint32_t infeasibleTicks = 0;
     std::uint32_t filterInvalid = 0;
     std::uint32_t audioOverruns = 0;
     std::uint32_t detectorFaults = 0;
     std::uint32_t detectorHops = 0;
-    std::uint32_t cueHash = 0;     ///< HashedRobustDetector::cueHash over the whole run
-    std::uint32_t stateHash = 0;   ///< HashedRobustDetector::stateHash over the whole run
+    std::uint32_t cueHash = 0;    ///< HashedRobustDetector::cueHash over the whole run
+    std::uint32_t stateHash = 0;  ///< HashedRobustDetector::stateHash over the whole run
     UnicycleState finalState{};
     /// The trial passes: goal reached in time, never inside an obstacle, no faults.
     [[nodiscard]] bool passed() const {
-        return goalReached && minClearanceM > 0.0f && filterInvalid == 0 && audioOverruns == 0 &&
-               detectorFaults == 0;
+        return goalReached && minClearanceM > 0.0f && filterInvalid == 0 && audioOverruns == 0 && detectorFaults == 0;
     }
 };
 
@@ -110,8 +110,7 @@ struct TrialSummary {
 
 class PilTrial {
 public:
-    PilTrial(hal::AudioSource& audio, const hal::Clock& execClock, UnicyclePlant& plant,
-             hal::Telemetry& telemetry);
+    PilTrial(hal::AudioSource& audio, const hal::Clock& execClock, UnicyclePlant& plant, hal::Telemetry& telemetry);
 
     /// Drains the audio available now into the detector.
     void pumpAudio() { risk_ = audioRisk_.update(); }

@@ -4,6 +4,6 @@
 
 #include "board/uart.hpp"
 #include "earshot/app/loop.hpp"
+#include "field.hpp"
 #include "hal_host/sim_clock.hpp"
 #include "sim/scenario.hpp"
-#include "field.hpp"

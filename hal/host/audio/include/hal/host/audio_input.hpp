@@ -36,8 +36,8 @@ public:
     /// Opens a file. False (and error() set) if it is missing, empty, truncated or unsupported.
     [[nodiscard]] bool openFile(const std::string& path);
     /// Reads raw interleaved little-endian PCM from `stream` (not closed). `name` is used in errors.
-    [[nodiscard]] bool openRaw(std::FILE* stream, const std::string& name, RawSampleFormat format,
-                               int sampleRateHz, int channels);
+    [[nodiscard]] bool openRaw(std::FILE* stream, const std::string& name, RawSampleFormat format, int sampleRateHz,
+                               int channels);
 
     /// Reads up to maxFrames mono samples. Returns the count; 0 at the end (or on error: check ok()).
     int read(float* out, int maxFrames);

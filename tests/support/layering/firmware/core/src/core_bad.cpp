@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "board/uart.hpp"
 #include "earshot/app/loop.hpp"
 #include "earshot/math/types.hpp"
 #include "earshot/safety/filter.hpp"
 #include "hal/clock.hpp"
 #include "hal_host/sim_clock.hpp"
 #include "sim/scenario.hpp"
-#include "board/uart.hpp"
 // #include "sim/scenario.hpp"  (a comment is not an include)
