@@ -43,6 +43,8 @@ struct BasicProblem {
     Vec2f weight = Vec2f::Ones();  ///< diagonal of W, each > 0
     Vec2f lower = Vec2f::Constant(-1.0f);
     Vec2f upper = Vec2f::Constant(1.0f);
+    /// Rows and their count as plain data, not a Vector: the solver takes any capacity through a
+    /// ProblemView and treats the count as untrusted input (outside [0, capacity]: InvalidInput).
     std::array<HalfPlane, Capacity> rows{};
     int count = 0;  ///< rows in use, 0..Capacity
 };
