@@ -72,9 +72,10 @@ private:
     Vec2f u_ = Vec2f::Zero();
 };
 
-/// One filtered tick as the loop's filter saw it.
+/// One filtered tick as the loop's filter saw it: its inputs, and its world (an index into
+/// Corpus::worlds: an episode's world does not change, as in the loop, which keeps it in place).
 struct RecordedTick {
-    safety::World world;
+    std::size_t world = 0;
     safety::FilterInputs in;
     safety::BarrierMode mode = safety::BarrierMode::Elliptical;
 };
@@ -82,6 +83,7 @@ struct RecordedTick {
 /// Every filtered tick of a set of episodes, with the command the loop produced for it.
 struct Corpus {
     int m = 0;
+    std::vector<safety::World> worlds;  ///< one per episode
     std::vector<RecordedTick> inputs;
     std::vector<Vec2f> recordedU;
     int episodes = 0;
@@ -120,6 +122,7 @@ void recordEpisode(const app::LoopConfig& config, const hal::host::PlantState& s
     app::ControlLoop loop(config, clock, wall, plant, plant, &telemetry);
     const double dtS = static_cast<double>(config.period.us()) * 1e-6;
     bool reached = false;
+    bool worldRecorded = false;
     for (int k = 0; k <= ticks; ++k) {
         const float risk = static_cast<std::size_t>(k) < z.size() ? z[static_cast<std::size_t>(k)] : 0.0f;
         const app::TickOutcome outcome = loop.tick(app::RiskSample{risk, false});
@@ -129,8 +132,12 @@ void recordEpisode(const app::LoopConfig& config, const hal::host::PlantState& s
         }
         if (outcome == app::TickOutcome::Filtered) {
             const hal::TelemetryRecord& r = telemetry.record();
+            if (!worldRecorded) {
+                corpus.worlds.push_back(loop.filterStage().world());
+                worldRecorded = true;
+            }
             RecordedTick tick;
-            tick.world = loop.filterStage().world();
+            tick.world = corpus.worlds.size() - 1;
             tick.in.state = r.state;
             const int wp = std::min(r.waypointIndex, config.waypoints.size() - 1);
             tick.in.goal = config.waypoints[wp];
@@ -205,7 +212,7 @@ std::size_t replayMismatches(const Corpus& corpus, const safety::FilterParams& p
     infeasibleTicks = 0;
     for (std::size_t i = 0; i < corpus.inputs.size(); ++i) {
         const RecordedTick& tick = corpus.inputs[i];
-        filter(tick.mode).step(tick.world, tick.in, out);
+        filter(tick.mode).step(corpus.worlds[tick.world], tick.in, out);
         if (std::memcmp(&out.u, &corpus.recordedU[i], sizeof(Vec2f)) != 0) {
             ++bad;
         }
@@ -240,14 +247,13 @@ struct StepRow {
 bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks, long warmup,
                          const bench::TscTimer& tc, volatile float& sink) {
     Filters filters(params);
-    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     const std::size_t n = corpus.inputs.size();
     std::size_t j = 0;
     for (long i = 0; i < warmup; ++i) {
         const RecordedTick& tick = corpus.inputs[j];
-        world = tick.world;
+        const safety::World& world = corpus.worlds[tick.world];
         in = tick.in;
         safety::SafetyFilter& filter = filters(tick.mode);
         j = j + 1 == n ? 0 : j + 1;
@@ -257,7 +263,7 @@ bench::Summary timeSteps(const Corpus& corpus, const safety::FilterParams& param
     std::vector<double> samples(static_cast<std::size_t>(ticks));
     for (long i = 0; i < ticks; ++i) {
         const RecordedTick& tick = corpus.inputs[j];
-        world = tick.world;
+        const safety::World& world = corpus.worlds[tick.world];
         in = tick.in;
         safety::SafetyFilter& filter = filters(tick.mode);
         j = j + 1 == n ? 0 : j + 1;
@@ -281,14 +287,13 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
     const unsigned savedCsr = _mm_getcsr();
     if (flushSubnormals) _mm_setcsr(savedCsr | 0x8040u);
     Filters filters(params);
-    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     std::vector<double> best(corpus.inputs.size(), 1e300);
     for (int r = 0; r < repeats; ++r) {
         for (std::size_t j = 0; j < corpus.inputs.size(); ++j) {
             const RecordedTick& tick = corpus.inputs[j];
-            world = tick.world;
+            const safety::World& world = corpus.worlds[tick.world];
             in = tick.in;
             safety::SafetyFilter& filter = filters(tick.mode);
             const auto t0 = bench::ticksBegin();
@@ -309,7 +314,6 @@ bench::Summary timePerInputMinimum(const Corpus& corpus, const safety::FilterPar
 bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& params, long ticks,
                              std::size_t evictBytes, const bench::TscTimer& tc, volatile float& sink) {
     Filters filters(params);
-    safety::World world;
     safety::FilterInputs in;
     safety::FilterOutputs out;
     std::vector<unsigned char> evict(evictBytes, 1);
@@ -320,7 +324,7 @@ bench::Summary timeColdSteps(const Corpus& corpus, const safety::FilterParams& p
     for (long i = 0; i < ticks; ++i) {
         for (std::size_t k = 0; k < evict.size(); k += 64) evict[k] = static_cast<unsigned char>(evict[k] + 1);
         const RecordedTick& tick = corpus.inputs[j];
-        world = tick.world;
+        const safety::World& world = corpus.worlds[tick.world];
         in = tick.in;
         safety::SafetyFilter& filter = filters(tick.mode);
         j = (j + stride) % n;

@@ -36,14 +36,11 @@ struct ObstacleBarrier {
 /// Inline: the filter builds one per obstacle per evaluation, in place.
 [[nodiscard]] inline ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM,
                                                      float aspect, const Vec2f& goal, float goalClearanceM) {
-    ObstacleBarrier out;
+    // Each shape is built straight into the result (no copy of the quadratic form: a copy through
+    // memory costs a store-forwarding stall per barrier on x86).
     const float minor = obstacle.radiusM + inflationM;
     if (mode != BarrierMode::Elliptical) {
-        out.semiMajorM = minor;
-        out.semiMinorM = minor;
-        out.phiRad = 0.0f;
-        out.barrier = cbf::makeCircle(obstacle.center, minor);
-        return out;
+        return ObstacleBarrier{cbf::makeCircle(obstacle.center, minor), minor, minor, 0.0f};
     }
     // Goal-aligned: the major axis points from the obstacle to the robot's current target.
     float major = aspect * obstacle.radiusM + inflationM;
@@ -53,11 +50,7 @@ struct ObstacleBarrier {
         major = reach < major ? (reach > minor ? reach : minor) : major;
     }
     const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
-    out.semiMajorM = major;
-    out.semiMinorM = minor;
-    out.phiRad = phi;
-    out.barrier = cbf::makeEllipse(obstacle.center, major, minor, phi);
-    return out;
+    return ObstacleBarrier{cbf::makeEllipse(obstacle.center, major, minor, phi), major, minor, phi};
 }
 
 /// Evaluates every barrier of `world` at `inflationScale` of the inflation `in.risk` asks for
