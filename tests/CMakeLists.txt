@@ -67,7 +67,10 @@ endif()
 # once, in the plain Debug build (it reads that build's compile_commands.json).
 find_program(EARSHOT_CLANG_TIDY NAMES clang-tidy clang-tidy-14)
 if(EARSHOT_CLANG_TIDY AND CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT EARSHOT_SANITIZE AND NOT EARSHOT_FUZZ)
-  file(GLOB_RECURSE EARSHOT_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/*.cpp)
+  # The product code; firmware/testbed builds only in the cross and PIL builds, so this build's
+  # compile_commands.json does not describe it (the mcu presets compile it with -Werror).
+  file(GLOB_RECURSE EARSHOT_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp
+       ${PROJECT_SOURCE_DIR}/firmware/app/*.cpp)
   add_test(NAME clang_tidy_firmware
            COMMAND ${EARSHOT_CLANG_TIDY} -p ${CMAKE_BINARY_DIR} --quiet ${EARSHOT_FIRMWARE_SOURCES})
   set_tests_properties(clang_tidy_firmware PROPERTIES LABELS lint TIMEOUT 600)

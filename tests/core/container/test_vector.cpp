@@ -89,7 +89,7 @@ TEST_CASE("Vector: random push, resize, clear and writes equal the std::vector o
 TEST_CASE("Vector: push is refused when full and changes nothing, resize clamps to [0, N]") {
     earshot::Vector<int, 3> v;
     CHECK(v.capacity() == 3);
-    CHECK(earshot::Vector<int, 3>::kCapacity == 3);
+    CHECK(earshot::Vector<int, 3>::capacity() == 3);
     CHECK(v.empty());
     CHECK(v.push(1));
     CHECK(v.push(2));

@@ -8,7 +8,7 @@ qp::Result relaxInflation(const FilterParams& params, const World& world, const 
     // The physical sizes (and input bounds) stay hard; the inflated margin gives way, as little
     // as possible: the largest feasible fraction of it.
     assembleBarrierRows(params, world, in, 0.0f, out, problem, order);
-    const qp::Result physical = qp::solve(problem, params.tolerances);
+    qp::Result physical = qp::solve(problem, params.tolerances);
     if (physical.status != qp::Status::Optimal) {
         return physical;  // level 2: even the physical sizes conflict; drop the least critical
     }
