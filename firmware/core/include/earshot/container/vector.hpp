@@ -13,7 +13,6 @@ class Vector {
     static_assert(N > 0, "capacity must be positive");
 
 public:
-
     /// Appends `value`. False (and no change) when full.
     bool push(const T& value) {
         if (size_ >= N) {
