@@ -13,6 +13,7 @@
 #include "board/systick_clock.hpp"
 #include "earshot/testbed/pil_trial.hpp"
 #include "earshot/testbed/unicycle_plant.hpp"
+#include "earshot/timing/control_period.hpp"
 
 namespace {
 
@@ -23,7 +24,8 @@ constexpr std::uint32_t kDmaPeriodUs = 1000;
 
 AudioRing gRing;
 ClipDma gDma(trialClip(), trialClipSamples(), gRing,
-             static_cast<std::uint32_t>(trialSampleRateHz()) / (1000000u / kDmaPeriodUs));
+             static_cast<std::uint32_t>(earshot::samplesArrivedBy(kDmaPeriodUs,
+                                                                  static_cast<std::uint32_t>(trialSampleRateHz()))));
 SysTickClock gClock;
 
 }  // namespace
