@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -19,15 +20,34 @@
 using hal::host::AudioInput;
 
 namespace {
-std::string tempDir() {
-    static std::string dir;
-    if (dir.empty()) {
+/// The run's scratch folder, removed with everything in it when the test program exits: a test
+/// leaves nothing behind.
+class ScratchDir {
+public:
+    ScratchDir() {
         char pattern[] = "/tmp/earshot_audio_test_XXXXXX";
-        const char* d = ::mkdtemp(pattern);
-        REQUIRE(d != nullptr);
-        dir = d;
+        if (const char* d = ::mkdtemp(pattern)) {
+            path_ = d;
+        }
     }
-    return dir;
+    ~ScratchDir() {
+        if (!path_.empty()) {
+            std::error_code ignored;
+            std::filesystem::remove_all(path_, ignored);
+        }
+    }
+    ScratchDir(const ScratchDir&) = delete;
+    ScratchDir& operator=(const ScratchDir&) = delete;
+    [[nodiscard]] const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+};
+
+std::string tempDir() {
+    static ScratchDir dir;
+    REQUIRE(!dir.path().empty());
+    return dir.path();
 }
 
 double sourceSample(int i, int ch, int rate) {
