@@ -30,22 +30,10 @@ std::vector<int> lastHopPerTick(int hopCount, int hopSamples, int sampleRateHz, 
     return last;
 }
 
-std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz, int ticks,
-                            std::uint32_t periodUs) {
-    const std::vector<int> last =
-        lastHopPerTick(static_cast<int>(hopStates.size()), hopSamples, sampleRateHz, ticks, periodUs);
-    std::vector<float> z(last.size(), 0.0f);
-    for (std::size_t k = 0; k < last.size(); ++k) {
-        z[k] = last[k] >= 0 && hopStates[static_cast<std::size_t>(last[k])] != 0 ? 1.0f : 0.0f;
-    }
-    return z;
-}
-
 namespace {
 
 template <class Detector>
-void analyse(Detector& detector, const std::vector<std::int16_t>& samples, RiskTimeline& out,
-             std::vector<std::uint8_t>& states) {
+void analyse(Detector& detector, const std::vector<std::int16_t>& samples, RiskTimeline& out) {
     const double rate = detector.sampleRateHz();
     auto sink = [&](const earshot::audio::HopReport& hop) {
         HopCue cue;
@@ -57,7 +45,6 @@ void analyse(Detector& detector, const std::vector<std::int16_t>& samples, RiskT
         cue.state = hop.state;
         cue.fault = hop.fault;
         out.hops.push_back(cue);
-        states.push_back(hop.state);
     };
     detector.process(samples.data(), static_cast<int>(samples.size()), sink);
     out.detectorFaults = detector.faultCount();
@@ -65,15 +52,14 @@ void analyse(Detector& detector, const std::vector<std::int16_t>& samples, RiskT
 
 /// Runs a Detector made from `config` at the signal's rate over it; false if it cannot take the rate.
 template <class Detector, class Config>
-bool analyseWith(const char* name, Config config, RiskTimeline& out, std::vector<std::uint8_t>& states, int& hopSamples,
-                 std::string& error) {
+bool analyseWith(const char* name, Config config, RiskTimeline& out, int& hopSamples, std::string& error) {
     config.sampleRateHz = out.sampleRateHz;
     Detector detector(config);
     if (!detector.valid()) {
         error = std::string(name) + " detector: unsupported sample rate " + std::to_string(out.sampleRateHz) + " Hz";
         return false;
     }
-    analyse(detector, out.samples, out, states);
+    analyse(detector, out.samples, out);
     hopSamples = detector.hopSamples();
     return true;
 }
@@ -126,24 +112,27 @@ bool buildRiskTimeline(const Scenario& scenario, DetectorKind detectorKind, int 
     }
     out.usesDetector = true;
     out.description += std::string(", ") + detectorName(detectorKind) + " detector";
-    std::vector<std::uint8_t> states;
     int hopSamples = 0;
     const bool analysed = detectorKind == DetectorKind::Paper
                               ? analyseWith<earshot::audio::PaperDetector>("paper", earshot::audio::DetectorConfig{},
-                                                                           out, states, hopSamples, error)
+                                                                           out, hopSamples, error)
                               : analyseWith<earshot::audio::RobustDetector>("robust", earshot::audio::RobustConfig{},
-                                                                            out, states, hopSamples, error);
+                                                                            out, hopSamples, error);
     if (!analysed) {
         return false;
     }
-    out.zAtTick = zPerTick(states, hopSamples, out.sampleRateHz, ticks, periodUs);
-    // The detector's fail-safe (fault code 2: invalid or missing samples for its fault timeout)
-    // is what AudioRisk::faulted() reports to the loop at that tick.
+    // Tick k holds the last hop that ended by then: its state is z, and its fail-safe (fault code
+    // 2: invalid or missing samples for the fault timeout) is what AudioRisk::faulted() reports.
     const std::vector<int> last =
         lastHopPerTick(static_cast<int>(out.hops.size()), hopSamples, out.sampleRateHz, ticks, periodUs);
+    out.zAtTick.assign(last.size(), 0.0f);
     out.faultedAtTick.assign(last.size(), 0);
     for (std::size_t k = 0; k < last.size(); ++k) {
-        out.faultedAtTick[k] = last[k] >= 0 && out.hops[static_cast<std::size_t>(last[k])].fault == 2 ? 1 : 0;
+        if (last[k] >= 0) {
+            const HopCue& hop = out.hops[static_cast<std::size_t>(last[k])];
+            out.zAtTick[k] = hop.state != 0 ? 1.0f : 0.0f;
+            out.faultedAtTick[k] = hop.fault == 2 ? 1 : 0;
+        }
     }
     return true;
 }

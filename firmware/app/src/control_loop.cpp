@@ -44,18 +44,9 @@ inline void ControlLoop::noteTickStart(std::uint64_t startUs) {
 }
 
 inline void ControlLoop::brake(float speedMps) {
-    // Reset in place: a FilterOutputs temporary is 1.3 KB of stack on the MCU.
-    outputs_.status = safety::FilterStatus::Ok;
-    outputs_.qpStatus = qp::Status::Optimal;
-    outputs_.barriers.clear();
-    outputs_.walls.clear();
-    outputs_.relaxation = safety::Relaxation::None;
-    outputs_.inflationScale = 1.0f;
-    outputs_.recovering = false;
+    safety::resetOutputs(outputs_, dtS_);
     outputs_.u = safety::brakingCommand(speedMps, dtS_, config_.filter.nominal.aMax);
     outputs_.uNom = outputs_.u;
-    outputs_.vCommandMps = 0.0f;
-    outputs_.dtS = dtS_;
 }
 
 inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom) {

@@ -50,8 +50,4 @@ struct RiskTimeline {
 [[nodiscard]] std::vector<int> lastHopPerTick(int hopCount, int hopSamples, int sampleRateHz, int ticks,
                                               std::uint32_t periodUs);
 
-/// z of tick k from per-hop states: the last hop ending at or before k*periodUs.
-[[nodiscard]] std::vector<float> zPerTick(const std::vector<std::uint8_t>& hopStates, int hopSamples, int sampleRateHz,
-                                          int ticks, std::uint32_t periodUs);
-
 }  // namespace sim

@@ -16,25 +16,14 @@
 #include "earshot/audio/energy_detector.hpp"
 #include "earshot/audio/paper_detector.hpp"
 #include "earshot/audio/robust_detector.hpp"
+#include "lcg.hpp"
 
 namespace audio = earshot::audio;
 using reference::medianOf;
 using reference::rhoDirect;
 
 namespace {
-struct Lcg {
-    std::uint64_t s;
-    double uniform() {
-        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        return static_cast<double>(s >> 11) * (1.0 / 9007199254740992.0);
-    }
-    double normal() {  // Box-Muller
-        const double u1 = std::max(uniform(), 1e-12);
-        const double u2 = uniform();
-        return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-    }
-};
-
+using support::Lcg;
 constexpr int kRate = 16000;
 
 // Background noise of rms `noise` plus, inside [onS, offS), a train of short decaying noise
@@ -94,6 +83,37 @@ bool allFinite(const std::vector<audio::HopReport>& r) {
         }
     }
     return true;
+}
+
+/// The three detectors over the same input in 160-sample chunks; every cue of every report must
+/// be finite.
+struct AllDetectors {
+    explicit AllDetectors(const std::vector<float>& x)
+        : paperHops(runChunks(paper, x, 160)),
+          robustHops(runChunks(robust, x, 160)),
+          energyHops(runChunks(energy, x, 160)) {
+        CHECK(allFinite(paperHops));
+        CHECK(allFinite(robustHops));
+        CHECK(allFinite(energyHops));
+    }
+    audio::PaperDetector paper;
+    audio::RobustDetector robust;
+    audio::EnergyDetector energy;
+    std::vector<audio::HopReport> paperHops;
+    std::vector<audio::HopReport> robustHops;
+    std::vector<audio::HopReport> energyHops;
+};
+
+/// Detector fed in chunks of each size gives bit-for-bit the reports of one whole call.
+template <class Detector>
+void checkChunkInvariant(const std::vector<float>& x, const int* chunks, int chunkCount, const char* name) {
+    Detector whole;
+    const auto ref = runChunks(whole, x, static_cast<int>(x.size()));
+    REQUIRE(ref.size() == x.size() / static_cast<std::size_t>(whole.hopSamples()));
+    for (int i = 0; i < chunkCount; ++i) {
+        Detector d;
+        CHECK_MESSAGE(sameReports(runChunks(d, x, chunks[i]), ref), name << ", chunk " << chunks[i]);
+    }
 }
 }  // namespace
 
@@ -262,31 +282,10 @@ TEST_CASE("Frame lengths of 1 sample to the whole file give identical hop output
     x[81000] = std::numeric_limits<float>::infinity();
     x[82000] = 1e30f;  // finite but absurd: its square would overflow the sums
     const int chunks[] = {1, 7, 64, 160, 441, 3 * kRate};
-    {
-        audio::PaperDetector whole;
-        const auto ref = runChunks(whole, x, static_cast<int>(x.size()));
-        REQUIRE(ref.size() == x.size() / 64);
-        for (int c : chunks) {
-            audio::PaperDetector d;
-            CHECK_MESSAGE(sameReports(runChunks(d, x, c), ref), "paper, chunk " << c);
-        }
-    }
-    {
-        audio::RobustDetector whole;
-        const auto ref = runChunks(whole, x, static_cast<int>(x.size()));
-        for (int c : chunks) {
-            audio::RobustDetector d;
-            CHECK_MESSAGE(sameReports(runChunks(d, x, c), ref), "robust, chunk " << c);
-        }
-    }
-    {
-        audio::EnergyDetector whole;
-        const auto ref = runChunks(whole, x, static_cast<int>(x.size()));
-        for (int c : chunks) {
-            audio::EnergyDetector d;
-            CHECK_MESSAGE(sameReports(runChunks(d, x, c), ref), "energy, chunk " << c);
-        }
-    }
+    const int count = static_cast<int>(sizeof chunks / sizeof chunks[0]);
+    checkChunkInvariant<audio::PaperDetector>(x, chunks, count, "paper");
+    checkChunkInvariant<audio::RobustDetector>(x, chunks, count, "robust");
+    checkChunkInvariant<audio::EnergyDetector>(x, chunks, count, "energy");
 }
 
 TEST_CASE("Digital silence, DC offset and clipping: finite cues, no faults, robust stays OFF") {
@@ -302,19 +301,11 @@ TEST_CASE("Digital silence, DC offset and clipping: finite cues, no faults, robu
         inputs.push_back(clip);
     }
     for (const auto& x : inputs) {
-        audio::PaperDetector paper;
-        audio::RobustDetector robust;
-        audio::EnergyDetector energy;
-        const auto rp = runChunks(paper, x, 160);
-        const auto rr = runChunks(robust, x, 160);
-        const auto re = runChunks(energy, x, 160);
-        CHECK(allFinite(rp));
-        CHECK(allFinite(rr));
-        CHECK(allFinite(re));
-        CHECK(paper.faultCount() == 0);
-        CHECK(robust.faultCount() == 0);
+        const AllDetectors all(x);
+        CHECK(all.paper.faultCount() == 0);
+        CHECK(all.robust.faultCount() == 0);
         int on = 0;
-        for (const auto& h : rr) {
+        for (const auto& h : all.robustHops) {
             on += h.state;
         }
         CHECK(on == 0);
@@ -366,19 +357,11 @@ TEST_CASE("Absurd finite samples (1e30) are faults like NaN and never poison the
     auto x = scene(4.0, 0.02, 0.05, 20.0, 1.0, 3.0, 23);
     x[20000] = 1e30f;
     x[30000] = -3e38f;
-    audio::PaperDetector paper;
-    audio::RobustDetector robust;
-    audio::EnergyDetector energy;
-    const auto rp = runChunks(paper, x, 160);
-    const auto rr = runChunks(robust, x, 160);
-    const auto re = runChunks(energy, x, 160);
-    CHECK(allFinite(rp));
-    CHECK(allFinite(rr));
-    CHECK(allFinite(re));
-    CHECK(paper.faultCount() == 2);
-    CHECK(robust.faultCount() == 2);
-    CHECK(energy.faultCount() == 2);
-    CHECK(rr[20000 / 64].fault == 1);
+    const AllDetectors all(x);
+    CHECK(all.paper.faultCount() == 2);
+    CHECK(all.robust.faultCount() == 2);
+    CHECK(all.energy.faultCount() == 2);
+    CHECK(all.robustHops[20000 / 64].fault == 1);
 }
 
 TEST_CASE("noteMissing: time advances exactly, a stopped stream forces ON after the timeout") {

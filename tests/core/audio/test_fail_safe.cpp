@@ -6,16 +6,10 @@
 #include <cstdint>
 
 #include "earshot/audio/fail_safe.hpp"
+#include "lcg.hpp"
 
 namespace {
-struct Lcg {
-    std::uint64_t s;
-    int below(int n) {
-        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        return static_cast<int>((s >> 33) % static_cast<std::uint64_t>(n));
-    }
-};
-
+using support::Lcg;
 struct CounterModel {
     int timeout;
     int recover;

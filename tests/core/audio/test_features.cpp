@@ -12,21 +12,13 @@
 #include "earshot/audio/delayed_hysteresis.hpp"
 #include "earshot/audio/sliding_autocorr.hpp"
 #include "earshot/audio/sliding_quantile.hpp"
+#include "lcg.hpp"
 
 namespace audio = earshot::audio;
 using reference::medianOf;
 using reference::rhoDirect;
 
-namespace {
-// Small deterministic generator (the tests must not depend on <random>'s implementation).
-struct Lcg {
-    std::uint64_t s;
-    double uniform() {
-        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        return static_cast<double>(s >> 11) * (1.0 / 9007199254740992.0);
-    }
-};
-}  // namespace
+using support::Lcg;
 
 TEST_CASE("SlidingQuantile: rolling median and quantile equal a sort of the last window values") {
     for (int window : {1, 2, 7, 750}) {

@@ -6,16 +6,10 @@
 #include <deque>
 
 #include "earshot/container/ring.hpp"
+#include "lcg.hpp"
 
 namespace {
-struct Lcg {
-    std::uint64_t s;
-    int below(int n) {
-        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        return static_cast<int>((s >> 33) % static_cast<std::uint64_t>(n));
-    }
-};
-
+using support::Lcg;
 // The last `window` values pushed, oldest at the front.
 struct DequeRing {
     int window;

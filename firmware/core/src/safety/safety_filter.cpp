@@ -52,17 +52,7 @@ SafetyFilter::SafetyFilter(const FilterParams& params, ControlPeriod period)
 void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOutputs& out) const {
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond the barrier counts are stale and not part of the result.
-    out.u = Vec2f::Zero();
-    out.uNom = Vec2f::Zero();
-    out.status = FilterStatus::Ok;
-    out.qpStatus = qp::Status::Optimal;
-    out.barriers.clear();
-    out.walls.clear();
-    out.relaxation = Relaxation::None;
-    out.inflationScale = 1.0f;
-    out.recovering = false;
-    out.vCommandMps = 0.0f;
-    out.dtS = dtS_;
+    resetOutputs(out, dtS_);
     const control::NominalGains& gains = params_.nominal;
 
     if (!validInputs(world, in, params_.mode)) {

@@ -51,4 +51,21 @@ struct FilterOutputs {
     float dtS = 0.1f;             ///< period the velocity command is meant for
 };
 
+/// Resets every scalar of `out` to its start-of-tick value and empties the reports, in place (a
+/// FilterOutputs temporary is 1.3 KB of stack on the MCU); the report entries themselves keep
+/// stale values that are no longer part of the result.
+inline void resetOutputs(FilterOutputs& out, float dtS) {
+    out.u = Vec2f::Zero();
+    out.uNom = Vec2f::Zero();
+    out.status = FilterStatus::Ok;
+    out.qpStatus = qp::Status::Optimal;
+    out.barriers.clear();
+    out.walls.clear();
+    out.relaxation = Relaxation::None;
+    out.inflationScale = 1.0f;
+    out.recovering = false;
+    out.vCommandMps = 0.0f;
+    out.dtS = dtS;
+}
+
 }  // namespace earshot::safety
