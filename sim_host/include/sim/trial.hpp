@@ -30,6 +30,10 @@ struct TrialMetrics {
     double deadlockStartS = -1.0;     ///< when the first deadlock began (-1: none)
     double finalGoalDistanceM = 0.0;  ///< distance to the last waypoint at the end
     int waypointsReached = 0;
+    /// The loop found no route to a waypoint ([route] on_unreachable) and stopped or skipped it.
+    bool unreachable = false;
+    double unreachableAtS = -1.0;  ///< when the first waypoint was declared unreachable (-1: never)
+    int waypointsSkipped = 0;      ///< waypoints given up as unreachable (on_unreachable = "skip")
     std::uint32_t qpInfeasibleSteps = 0;
     std::uint32_t invalidInputSteps = 0;
     std::uint32_t wallContacts = 0;  ///< times the robot came into contact with a wall
