@@ -54,6 +54,11 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
         config.governInflation = true;
         config.governor.maxRiskRatePerS = static_cast<float>(sc.controller.inflationRatePerS);
         config.resolveDeadlocks = true;
+        config.filter.nominal.law = earshot::control::NominalLaw::Scheduled;
+        config.planRoutes = true;
+        config.route.map.clearanceM = static_cast<float>(sc.routeClearanceM);
+        config.route.onUnreachable = sc.onUnreachable == UnreachablePolicy::Skip ? earshot::app::OnUnreachable::Skip
+                                                                                  : earshot::app::OnUnreachable::Stop;
         for (const Wall& w : sc.walls) {
             (void)config.walls.push(
                 safety::Wall{toVec(w.from), toVec(w.to), static_cast<float>(sc.controller.wallClearanceM)});

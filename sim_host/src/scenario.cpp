@@ -228,7 +228,8 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     }
     const auto* route = r.table(root, "route");
     r.require(route != nullptr, &root, "missing table [route] (waypoints)");
-    r.allowOnly(*route, {"waypoints", "reach_tolerance_m", "time_limit_s"}, "route.");
+    r.allowOnly(*route, {"waypoints", "reach_tolerance_m", "time_limit_s", "on_unreachable", "clearance_m"},
+                "route.");
     {
         const toml::node* n = route->get("waypoints");
         r.require(n != nullptr, route, "missing key 'route.waypoints'");
@@ -242,6 +243,14 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         s.timeLimitS = r.number(*route, "time_limit_s", s.timeLimitS, "route.");
         r.require(s.reachToleranceM > 0.0, route, "route.reach_tolerance_m must be > 0");
         r.require(s.timeLimitS > 0.0 && s.timeLimitS <= 3600.0, route, "route.time_limit_s must be in (0, 3600]");
+        std::string policy;
+        if (const toml::node* pn = r.optionalString(*route, "on_unreachable", policy, "route.")) {
+            r.require(policy == "stop" || policy == "skip", pn,
+                      "route.on_unreachable must be \"stop\" or \"skip\", not \"" + policy + "\"");
+            s.onUnreachable = policy == "skip" ? UnreachablePolicy::Skip : UnreachablePolicy::Stop;
+        }
+        s.routeClearanceM = r.number(*route, "clearance_m", s.routeClearanceM, "route.");
+        r.require(s.routeClearanceM >= 0.0 && s.routeClearanceM <= 1.0, route, "route.clearance_m must be in [0, 1]");
     }
     if (const auto* t = r.table(root, "controller")) {
         r.allowOnly(*t,

@@ -48,6 +48,7 @@ ControllerSummary summarise(const std::vector<TrialMetrics>& trials) {
         s.invalidInputSteps += t.invalidInputSteps;
         s.wallContacts += t.wallContacts;
         s.trialsWithViolation += t.violationTimeS > 0.0 ? 1 : 0;
+        s.unreachable += t.unreachable ? 1 : 0;
         if (t.success) {
             ++s.success;
             path.push_back(t.pathLengthM);
@@ -181,6 +182,7 @@ std::string toJson(const StudyResult& r) {
         j["qp_infeasible_steps"] = s.qpInfeasibleSteps;
         j["invalid_input_steps"] = s.invalidInputSteps;
         j["wall_contacts"] = s.wallContacts;
+        j["unreachable"] = s.unreachable;
         Json& per = j["per_trial"] = Json::array();
         for (const TrialMetrics& t : c.trials) {
             per.push_back(Json{{"trial", t.trial},
@@ -196,6 +198,9 @@ std::string toJson(const StudyResult& r) {
                                {"deadlock_start_s", number(t.deadlockStartS)},
                                {"final_goal_distance_m", number(t.finalGoalDistanceM)},
                                {"waypoints_reached", t.waypointsReached},
+                               {"unreachable", t.unreachable},
+                               {"unreachable_at_s", number(t.unreachableAtS)},
+                               {"waypoints_skipped", t.waypointsSkipped},
                                {"qp_infeasible_steps", t.qpInfeasibleSteps},
                                {"invalid_input_steps", t.invalidInputSteps},
                                {"wall_contacts", t.wallContacts},
@@ -249,7 +254,7 @@ bool trialBool(const Json& record, const char* key, bool& dst, std::string& erro
 }
 
 bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
-    double trial = 0, waypoints = 0, qp = 0, invalid = 0, walls = 0, ticks = 0;
+    double trial = 0, waypoints = 0, qp = 0, invalid = 0, walls = 0, ticks = 0, skipped = 0;
     if (!trialNumber(item, "trial", trial, error) || !trialBool(item, "success", t.success, error) ||
         !trialBool(item, "deadlock", t.deadlock, error) ||
         !trialNumber(item, "completion_time_s", t.completionTimeS, error) ||
@@ -263,7 +268,10 @@ bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
         !trialNumber(item, "waypoints_reached", waypoints, error) ||
         !trialNumber(item, "qp_infeasible_steps", qp, error) ||
         !trialNumber(item, "invalid_input_steps", invalid, error) ||
-        !trialNumber(item, "wall_contacts", walls, error) || !trialNumber(item, "ticks", ticks, error)) {
+        !trialNumber(item, "wall_contacts", walls, error) || !trialNumber(item, "ticks", ticks, error) ||
+        !trialBool(item, "unreachable", t.unreachable, error) ||
+        !trialNumber(item, "unreachable_at_s", t.unreachableAtS, error) ||
+        !trialNumber(item, "waypoints_skipped", skipped, error)) {
         return false;
     }
     const Json* seed = member(item, "seed", kUnsigned, "seed", error);
@@ -277,6 +285,7 @@ bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
     t.invalidInputSteps = static_cast<std::uint32_t>(invalid);
     t.wallContacts = static_cast<std::uint32_t>(walls);
     t.ticks = static_cast<std::uint32_t>(ticks);
+    t.waypointsSkipped = static_cast<int>(skipped);
     return true;
 }
 

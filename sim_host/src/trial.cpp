@@ -162,6 +162,15 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
             done = true;
             break;
         }
+        if (outcome == app::TickOutcome::Unreachable && !m.unreachable) {
+            m.unreachable = true;
+            m.unreachableAtS = k * dtS;
+        }
+        // Stopped at an unreachable waypoint for good: the trial has ended.
+        if (outcome == app::TickOutcome::Unreachable && loop.routeStage().status() == app::RouteStatus::Unreachable &&
+            std::fabs(plant.state().v) < 1e-3) {
+            break;
+        }
         // Deadlock: sampled at ticks on the true speed.
         if (std::fabs(plant.state().v) < sc.metrics.deadlockSpeedMps) {
             stillS += dtS;
@@ -208,7 +217,8 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
             m.minSignedDistanceInflatedM = std::min(m.minSignedDistanceInflatedM, prevInfl);
         }
     }
-    m.success = done;
+    m.waypointsSkipped = loop.routeStage().skipped();
+    m.success = done && m.waypointsSkipped == 0;
     m.ticks = loop.tickCount();
     m.completionTimeS = static_cast<double>(k) * dtS;
     m.pathLengthM = plant.pathLengthM();

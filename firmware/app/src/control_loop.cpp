@@ -18,6 +18,8 @@ ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, cons
       actuator_(actuator),
       telemetry_(telemetry),
       odometry_(config.odometry, config.filter.nominal.aMax, config.filter.nominal.omegaMax),
+      route_(config_.planRoutes, config_.route, config_.period, config_.obstacles.data(), config_.obstacles.size(),
+             config_.walls.data(), config_.walls.size()),
       filterStage_(config_) {
     (void)tracker_.load(config_.waypoints.data(), config_.waypoints.size(), config_.reachToleranceM);
 }
@@ -26,6 +28,7 @@ LoopFaults ControlLoop::faults() const {
     LoopFaults f;
     f.odometry = odometry_.faults();
     f.risk = riskFaults_;
+    f.route = route_.faults();
     f.filter = filterStage_.faults();
     f.actuatorError = actuatorErrors_;
     f.telemetryDropped = telemetryDropped_;
@@ -61,6 +64,7 @@ inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::Odo
         record.state = odom.state;
         record.risk = risk_;
         record.waypointIndex = tracker_.index();
+        record.routeStatus = static_cast<std::uint8_t>(route_.status());
         describeOutputs(outputs_, record);
         if (telemetry_->publish(record) != hal::Status::Ok) {
             math::saturatingAdd(telemetryDropped_);
@@ -81,7 +85,7 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     // 2. Risk: a faulted audio path or an invalid z means the hazard is assumed present.
     risk_ = enforceableRisk(risk, riskFaults_);
 
-    // 3. Tracker and 4. filter, or the braking command.
+    // 3. Tracker, 4. route and 5. filter, or the braking command.
     TickOutcome outcome = TickOutcome::Filtered;
     if (!verdict.usable) {
         const float v = odometry_.brakingSpeed(odom, verdict);
@@ -90,12 +94,18 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
         outcome = TickOutcome::Braked;
     } else if (tracker_.update(odom.state.position())) {
         brake(odom.state.v);
-        outcome = TickOutcome::GoalReached;
+        outcome = route_.skipped() > 0 ? TickOutcome::Unreachable : TickOutcome::GoalReached;
     } else {
-        filterStage_.run(odom.state, tracker_.current(), risk_, outputs_);
+        const RouteTarget target = route_.update(odom.state, tracker_, filterStage_.resolver().escaping());
+        if (target.unreachable) {
+            brake(odom.state.v);
+            outcome = TickOutcome::Unreachable;
+        } else {
+            filterStage_.run(odom.state, target.point, target.stop, risk_, outputs_);
+        }
     }
 
-    // 5. Actuator and telemetry.
+    // 6. Actuator and telemetry.
     actuateAndPublish(startUs, odom);
 
     const std::uint32_t execUs = elapsedUs(execStartUs, execClock_.nowUs());

@@ -19,9 +19,11 @@ FilterStage::FilterStage(const LoopConfig& config)
     }
 }
 
-void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, float risk, safety::FilterOutputs& outputs) {
+void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, bool stop, float risk,
+                      safety::FilterOutputs& outputs) {
     inputs_.state = state;
     inputs_.goal = waypoint;
+    inputs_.stopAtGoal = stop;
     if (config_.obstacles.size() > safety::kMaxObstacles) {
         // More obstacles than the filter holds: the most critical at the full target margin
         // are kept, the others counted.

@@ -67,6 +67,9 @@ struct MetricParams {
 
 enum class PlantIntegrator { Exact, SemiImplicitEuler };
 
+/// What the "-plus" controllers do at a waypoint that no route reaches ([route] on_unreachable).
+enum class UnreachablePolicy { Stop, Skip };
+
 struct Scenario {
     std::string path;  ///< file it was read from
     std::string name;
@@ -83,6 +86,8 @@ struct Scenario {
     std::vector<Point> waypoints;
     double reachToleranceM = 0.25;
     double timeLimitS = 60.0;
+    UnreachablePolicy onUnreachable = UnreachablePolicy::Stop;
+    double routeClearanceM = 0.1;  ///< planned routes keep this beyond the full margins ("-plus")
     ControllerParams controller;
     double perturbationFactor = 2.0;  ///< centres shift by U(-f r, f r) per axis per trial
     AudioSpec audio;

@@ -32,6 +32,7 @@ struct ControllerSummary {
     long long invalidInputSteps = 0;
     long long wallContacts = 0;
     int trialsWithViolation = 0;  ///< trials with any physical-radius violation
+    int unreachable = 0;          ///< trials where a waypoint was found to have no route
 };
 
 [[nodiscard]] ControllerSummary summarise(const std::vector<TrialMetrics>& trials);

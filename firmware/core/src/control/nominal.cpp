@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/control/nominal.hpp"
 
+#include <cmath>
+
 #include "earshot/math/scalar.hpp"
 #include "earshot/math/trig.hpp"
 
@@ -15,6 +17,45 @@ Vec2f nominalCommand(const UnicycleState& state, const Vec2f& target, const Nomi
     const float omega = -gains.k2 * math::wrapAngle(state.theta - thetaDes);
     return Vec2f(math::clampFinite(a, -gains.aMax, gains.aMax),
                  math::clampFinite(omega, -gains.omegaMax, gains.omegaMax));
+}
+
+Vec2f scheduledCommand(const UnicycleState& state, const Vec2f& target, const NominalGains& gains,
+                       const TargetKind& kind) {
+    if (!math::isFinite(state) || !math::isFinite(target)) {
+        return Vec2f::Zero();
+    }
+    const float dx = target.x() - state.x;
+    const float dy = target.y() - state.y;
+    const float d = std::sqrt(dx * dx + dy * dy);
+    const float error = math::wrapAngle(math::atan2(dy, dx) - state.theta);  // bearing error e
+    const float omega = math::clampFinite(gains.k2 * error, -gains.omegaMax, gains.omegaMax);
+    const float absError = std::fabs(error);
+
+    float vRef = 0.0f;
+    if (absError < math::kHalfPi) {
+        // The bearing of a fixed target turns at v sin(e) / d while the steering turns the
+        // heading at |omega|: keeping v sin|e| / d <= |omega| / 2 makes |e| shrink, so the target
+        // is never circled (pure pursuit's arc through the target has curvature 2 sin(e) / d).
+        vRef = gains.vDesMps;
+        const float sinError = math::sin(absError);
+        const float turn = std::fabs(omega) * d;
+        if (turn < 2.0f * vRef * sinError) {
+            vRef = turn / (2.0f * sinError);
+        }
+        if (kind.stop) {
+            const float vStop = std::sqrt(gains.aMax * d);  // braking at a_max / 2 stops at d
+            vRef = vStop < vRef ? vStop : vRef;
+        }
+    }
+    float a = 0.0f;
+    if (state.v > vRef) {
+        a = (vRef - state.v) / kind.dtS;  // reach the lower speed within the tick, within a_max
+    } else {
+        a = gains.k1 * (vRef - state.v);
+        const float deadbeat = (vRef - state.v) / kind.dtS;
+        a = deadbeat < a ? deadbeat : a;
+    }
+    return Vec2f(math::clampFinite(a, -gains.aMax, gains.aMax), omega);
 }
 
 }  // namespace earshot::control

@@ -63,7 +63,8 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
         return;
     }
 
-    out.uNom = control::nominalCommand(in.state, in.steerOverride ? in.steerTarget : in.goal, gains);
+    out.uNom = control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
+                                   control::TargetKind{in.stopAtGoal && !in.steerOverride, dtS_});
     RowProblem problem;
     problem.target = out.uNom;
     problem.weight = params_.qpWeight;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The control loop. Each tick is a straight pipeline (docs/architecture.md):
-//   odometry monitor -> risk -> waypoint tracker -> filter stage -> actuator and telemetry,
+//   odometry monitor -> risk -> waypoint tracker -> route stage -> filter stage -> actuator and
+//   telemetry,
 // then the loop statistics. Ports are passed by reference and owned by the caller (the
 // composition root: a board main or the SIL simulator). No heap, no exceptions, float.
 #include <cstdint>
@@ -24,6 +25,7 @@ namespace earshot::app {
 struct LoopFaults {
     OdometryFaults odometry{};           ///< odometry unusable: brake
     RiskFaults risk{};                   ///< audio faulted or risk invalid: z = 1 (full margin)
+    RouteFaults route{};                 ///< unreachable waypoints (braked or skipped), re-plans
     FilterStageFaults filter{};          ///< filter invalid input (braked), infeasible, obstacles left out
     std::uint32_t actuatorError = 0;     ///< write failed (the drive's watchdog takes over)
     std::uint32_t telemetryDropped = 0;  ///< publish failed: record lost, loop unaffected
@@ -33,6 +35,7 @@ enum class TickOutcome : std::uint8_t {
     Filtered,     ///< the safety filter produced the command
     Braked,       ///< odometry unusable: braking command, no steering
     GoalReached,  ///< all waypoints reached: braking command
+    Unreachable,  ///< no route to the current waypoint (RouteStage): braking command
 };
 
 class ControlLoop {
@@ -56,6 +59,7 @@ public:
     [[nodiscard]] LoopFaults faults() const;
     [[nodiscard]] const control::WaypointTracker& tracker() const { return tracker_; }
     [[nodiscard]] const FilterStage& filterStage() const { return filterStage_; }
+    [[nodiscard]] const RouteStage& routeStage() const { return route_; }
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filterStage_.filter(); }
     /// The risk this tick took in, after the fault checks (z = 1 when faulted or invalid).
     [[nodiscard]] float lastRisk() const { return risk_; }
@@ -80,6 +84,7 @@ private:
     hal::Telemetry* telemetry_;
     OdometryMonitor odometry_;
     control::WaypointTracker tracker_{};
+    RouteStage route_;
     FilterStage filterStage_;
     safety::FilterOutputs outputs_{};
     hal::ActuatorCommand command_{};

@@ -2,6 +2,7 @@
 #pragma once
 // Everything the control loop needs that does not change while it runs.
 #include "earshot/app/odometry_monitor.hpp"
+#include "earshot/app/route_stage.hpp"
 #include "earshot/container/vector.hpp"
 #include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/math/types.hpp"
@@ -36,6 +37,8 @@ struct LoopConfig {
     safety::GovernorParams governor{};
     bool resolveDeadlocks = false;  ///< escape sub-goals when stalled in front of a barrier
     safety::DeadlockParams deadlock{};
+    bool planRoutes = false;  ///< route planning around obstacles and walls (RouteStage)
+    RouteParams route{};
 };
 
 }  // namespace earshot::app

@@ -21,6 +21,11 @@ public:
     /// robot never skips a waypoint it did not pass). Returns true when all are reached.
     bool update(const Vec2f& position);
 
+    /// Gives the current waypoint up (no route to it): the next one is tracked.
+    void skip() {
+        if (index_ < waypoints_.size()) ++index_;
+    }
+
     /// The waypoint being tracked (the last one once all are reached; zero if none are loaded).
     [[nodiscard]] const Vec2f& current() const {
         const int count = waypoints_.size();

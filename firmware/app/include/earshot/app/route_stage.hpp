@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The route stage of a tick (docs/navigation.md): between the waypoint tracker and the filter
+// stage, it plans a route to the current waypoint through the known obstacles and walls and
+// hands the filter the next point of it. It re-plans on a new waypoint, after a deadlock
+// escape, and when the way to the next point stays blocked; a waypoint with no route is
+// unreachable, and then the robot stops or skips it (RouteParams::onUnreachable). Without
+// planning (the paper's controllers) the target is the waypoint itself.
+#include <cstdint>
+
+#include "earshot/control/waypoint_tracker.hpp"
+#include "earshot/math/types.hpp"
+#include "earshot/nav/planning_map.hpp"
+#include "earshot/nav/route_planner.hpp"
+#include "earshot/safety/world.hpp"
+#include "earshot/timing/control_period.hpp"
+
+namespace earshot::app {
+
+enum class OnUnreachable : std::uint8_t {
+    Stop,  ///< brake and stay stopped
+    Skip,  ///< give the waypoint up and go on to the next one (stop after the last)
+};
+
+struct RouteParams {
+    nav::MapParams map{};              ///< planning clearance beyond the full margins
+    float fallbackClearanceM = 0.01f;  ///< tried when no route keeps map.clearanceM
+    int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
+    float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
+    float blockedTimeS = 1.0f;         ///< re-plan once the way to the next point is blocked this long
+    OnUnreachable onUnreachable = OnUnreachable::Stop;
+};
+
+enum class RouteStatus : std::uint8_t {
+    Direct,       ///< no planning: the target is the waypoint
+    Planning,     ///< a plan is being searched (the target is the waypoint meanwhile)
+    Following,    ///< following a planned route
+    Unreachable,  ///< the waypoint has no route: stopped
+};
+
+/// Counted route events (saturating).
+struct RouteFaults {
+    std::uint32_t unreachable = 0;       ///< waypoints found to have no route
+    std::uint32_t exhausted = 0;         ///< searches that ran out of capacity (treated as no route)
+    std::uint32_t replans = 0;           ///< plans started after the first for a waypoint
+    std::uint32_t obstaclesIgnored = 0;  ///< plans that left obstacles out (world > planner capacity)
+};
+
+struct RouteTarget {
+    Vec2f point = Vec2f::Zero();
+    bool stop = false;         ///< the final goal: arrive to a stop
+    bool unreachable = false;  ///< no route to the current waypoint: brake
+};
+
+class RouteStage {
+public:
+    /// `obstacles` and `walls` are the loop's world (kept by pointer; they must outlive the
+    /// stage). Planning is on when `plan` is set.
+    RouteStage(bool plan, const RouteParams& params, ControlPeriod period, const safety::Obstacle* obstacles,
+               int obstacleCount, const safety::Wall* walls, int wallCount);
+
+    /// This tick's target for the robot at `state`, heading for tracker.current(). With
+    /// OnUnreachable::Skip the tracker is advanced past an unreachable waypoint. `escaping`:
+    /// the deadlock resolver is steering an escape (a re-plan follows its end).
+    RouteTarget update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping);
+
+    [[nodiscard]] RouteStatus status() const { return status_; }
+    [[nodiscard]] const nav::Route& route() const { return planner_.route(); }
+    [[nodiscard]] int routeIndex() const { return index_; }
+    [[nodiscard]] const RouteFaults& faults() const { return faults_; }
+    [[nodiscard]] const nav::RoutePlanner& planner() const { return planner_; }
+    /// Waypoints given up as unreachable (OnUnreachable::Skip).
+    [[nodiscard]] int skipped() const { return skipped_; }
+
+private:
+    void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
+    [[nodiscard]] bool wayBlocked(const Vec2f& from, const Vec2f& to) const;
+    [[nodiscard]] RouteTarget giveUp(const UnicycleState& state, control::WaypointTracker& tracker);
+
+    bool plan_;
+    RouteParams params_;
+    float dtS_;
+    safety::World world_;
+    nav::PlanningMap map_;
+    nav::RoutePlanner planner_;
+    RouteStatus status_;
+    RouteFaults faults_{};
+    int waypoint_ = -1;  ///< the tracker index the plan is for
+    int index_ = 0;      ///< next route point
+    float clearanceM_ = 0.0f;
+    float blockedS_ = 0.0f;
+    bool wasEscaping_ = false;
+    int skipped_ = 0;
+};
+
+}  // namespace earshot::app

@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/app/route_stage.hpp"
+
+#include "earshot/math/saturate.hpp"
+#include "earshot/math/scalar.hpp"
+
+namespace earshot::app {
+
+RouteStage::RouteStage(bool plan, const RouteParams& params, ControlPeriod period, const safety::Obstacle* obstacles,
+                       int obstacleCount, const safety::Wall* walls, int wallCount)
+    : plan_(plan), params_(params), dtS_(period.seconds()), status_(plan ? RouteStatus::Planning : RouteStatus::Direct) {
+    for (int i = 0; i < obstacleCount; ++i) {
+        if (!world_.obstacles.push(obstacles[i])) {
+            math::saturatingAdd(faults_.obstaclesIgnored);  // counted once: the world never changes
+            break;
+        }
+    }
+    for (int i = 0; i < wallCount; ++i) {
+        (void)world_.walls.push(walls[i]);
+    }
+}
+
+void RouteStage::startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM) {
+    clearanceM_ = clearanceM;
+    index_ = 0;
+    blockedS_ = 0.0f;
+    nav::MapParams map = params_.map;
+    map.clearanceM = clearanceM;
+    if (map_.build(world_, from, goal, map) != nav::MapStatus::Ok) {
+        status_ = RouteStatus::Unreachable;  // goal inside a margin (or bad input): no route
+        return;
+    }
+    (void)planner_.begin(map_);
+    status_ = RouteStatus::Planning;
+}
+
+bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
+    // At the full margins without the planning clearance: a robot that follows its route
+    // keeps this clear; one pushed off it by the filter may not.
+    for (const safety::Obstacle& o : world_.obstacles) {
+        if (nav::pointSegmentDistance(o.center, from, to) < o.radiusM + o.dBaseM &&
+            (from - o.center).norm() >= o.radiusM + o.dBaseM) {
+            return true;
+        }
+    }
+    for (const safety::Wall& w : world_.walls) {
+        if (nav::segmentSegmentDistance(from, to, w.a, w.b) < w.clearanceM &&
+            nav::pointSegmentDistance(from, w.a, w.b) >= w.clearanceM) {
+            return true;
+        }
+    }
+    return false;
+}
+
+RouteTarget RouteStage::giveUp(const UnicycleState& state, control::WaypointTracker& tracker) {
+    math::saturatingAdd(faults_.unreachable);
+    if (params_.onUnreachable == OnUnreachable::Skip && tracker.index() + 1 < tracker.count()) {
+        tracker.skip();
+        ++skipped_;
+        waypoint_ = -1;  // plan for the next one on the next tick
+        status_ = RouteStatus::Planning;
+        return RouteTarget{state.position(), false, true};
+    }
+    if (params_.onUnreachable == OnUnreachable::Skip) {
+        ++skipped_;
+    }
+    status_ = RouteStatus::Unreachable;
+    return RouteTarget{state.position(), false, true};
+}
+
+RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping) {
+    const Vec2f& waypoint = tracker.current();
+    const bool last = tracker.index() + 1 >= tracker.count();
+    if (!plan_) {
+        return RouteTarget{waypoint, false, false};
+    }
+    const Vec2f p = state.position();
+    if (!math::isFinite(p)) {
+        return RouteTarget{waypoint, last, false};  // the filter brakes on bad input
+    }
+    if (status_ == RouteStatus::Unreachable && waypoint_ == tracker.index()) {
+        return RouteTarget{p, false, true};  // stays stopped: the world does not change
+    }
+    // A new waypoint, or the end of an escape: plan from here.
+    const bool escapeEnded = wasEscaping_ && !escaping;
+    wasEscaping_ = escaping;
+    if (waypoint_ != tracker.index()) {
+        waypoint_ = tracker.index();
+        startPlan(p, waypoint, params_.map.clearanceM);
+    } else if (escapeEnded) {
+        math::saturatingAdd(faults_.replans);
+        startPlan(p, waypoint, params_.map.clearanceM);
+    }
+    if (status_ == RouteStatus::Planning) {
+        const nav::PlanStatus s = planner_.step(params_.expansionsPerTick);
+        if (s == nav::PlanStatus::Found) {
+            status_ = RouteStatus::Following;
+        } else if (s == nav::PlanStatus::Unreachable || s == nav::PlanStatus::Exhausted) {
+            if (s == nav::PlanStatus::Exhausted) {
+                math::saturatingAdd(faults_.exhausted);
+            }
+            if (clearanceM_ > params_.fallbackClearanceM) {
+                startPlan(p, waypoint, params_.fallbackClearanceM);  // a narrower way, if any
+            } else {
+                status_ = RouteStatus::Unreachable;
+            }
+        }
+    }
+    if (status_ == RouteStatus::Unreachable) {
+        return giveUp(state, tracker);
+    }
+    if (status_ == RouteStatus::Planning) {
+        return RouteTarget{waypoint, last, false};  // meanwhile straight for it; the filter keeps it safe
+    }
+
+    // Following: pass every point that is near, or behind the robot along the route.
+    const nav::Route& route = planner_.route();
+    const int count = route.points.size();
+    const float advance2 = params_.advanceRadiusM * params_.advanceRadiusM;
+    while (index_ + 1 < count) {
+        const Vec2f& here = route.points[index_];
+        const Vec2f& next = route.points[index_ + 1];
+        const bool near = (here - p).squaredNorm() <= advance2;
+        const bool behind = (next - here).dot(p - here) > 0.0f && (next - p).squaredNorm() < (next - here).squaredNorm();
+        if (!near && !behind) break;
+        ++index_;
+    }
+    if (index_ + 1 >= count && !route.complete) {
+        // A cut-off route ends short of the waypoint: plan the rest from its end.
+        if ((route.points[count - 1] - p).squaredNorm() <= advance2) {
+            math::saturatingAdd(faults_.replans);
+            startPlan(p, waypoint, clearanceM_);
+            return RouteTarget{waypoint, last, false};
+        }
+    }
+    const Vec2f& target = route.points[index_ < count ? index_ : count - 1];
+    blockedS_ = wayBlocked(p, target) ? blockedS_ + dtS_ : 0.0f;
+    if (blockedS_ >= params_.blockedTimeS) {
+        math::saturatingAdd(faults_.replans);
+        startPlan(p, waypoint, params_.map.clearanceM);
+        return RouteTarget{waypoint, last, false};
+    }
+    const bool final = last && index_ + 1 >= count && route.complete;
+    return RouteTarget{target, final, false};
+}
+
+}  // namespace earshot::app

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The free space a route may use: the world's obstacles as discs (physical radius, full risk
+// margin and a clearance) and its walls as capsules, plus a disc at every free wall end (door
+// jambs), which is where routes turn around walls. Built once per plan; answers the planner's
+// three questions: is a segment free, is an arc of one of its discs free, and can the start
+// reach the goal at all (docs/navigation.md).
+#include <cstdint>
+
+#include "earshot/container/vector.hpp"
+#include "earshot/math/types.hpp"
+#include "earshot/safety/world.hpp"
+
+namespace earshot::nav {
+
+struct Disc {
+    Vec2f center = Vec2f::Zero();
+    float radiusM = 0.0f;
+};
+
+struct Capsule {
+    Vec2f a = Vec2f::Zero();
+    Vec2f b = Vec2f::Zero();
+    float radiusM = 0.0f;
+};
+
+/// One disc per obstacle and up to two per wall (its free ends).
+inline constexpr int kMaxDiscs = safety::kMaxObstacles + 2 * safety::kMaxWalls;
+/// Discs and capsules that overlap one disc (an arc of that disc can only be blocked by these).
+inline constexpr int kMaxNeighbours = 16;
+
+struct MapParams {
+    float clearanceM = 0.1f;  ///< added to every obstacle's full margin and every wall's clearance
+};
+
+enum class MapStatus : std::uint8_t {
+    Ok,
+    GoalBlocked,  ///< the goal lies inside an obstacle's physical radius (or a wall's clearance)
+    Invalid,      ///< non-finite start, goal or world
+};
+
+class PlanningMap {
+public:
+    /// Builds the map of `world` at full risk for a route from `start` to `goal`. Shapes that
+    /// contain the start shrink to leave it just outside (a robot inside a margin plans its way
+    /// out); so do shapes that contain the goal, down to the physical radius (walls: their
+    /// clearance), inside which the goal is GoalBlocked. Bounded: O(kMaxDiscs^2).
+    MapStatus build(const safety::World& world, const Vec2f& start, const Vec2f& goal, const MapParams& params);
+
+    [[nodiscard]] int discCount() const { return discs_.size(); }
+    [[nodiscard]] const Disc& disc(int i) const { return discs_[i]; }
+    [[nodiscard]] int capsuleCount() const { return capsules_.size(); }
+    [[nodiscard]] const Capsule& capsule(int i) const { return capsules_[i]; }
+    [[nodiscard]] const Vec2f& start() const { return start_; }
+    [[nodiscard]] const Vec2f& goal() const { return goal_; }
+
+    /// True when segment p-q keeps out of every disc (except skipA and skipB, the discs it is
+    /// tangent to; -1 for none) and every capsule.
+    [[nodiscard]] bool segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const;
+
+    /// True when the arc of disc i from unit normal `from` turning `angle` [rad, >= 0] in
+    /// direction `dir` (+1 counter-clockwise, -1 clockwise) keeps out of every other disc and
+    /// capsule.
+    [[nodiscard]] bool arcFree(int i, const Vec2f& from, float angle, int dir) const;
+
+    /// True when point p on the circle of disc i lies outside every shape that overlaps disc i
+    /// (the only shapes that can contain it).
+    [[nodiscard]] bool boundaryPointFree(int i, const Vec2f& p) const;
+
+    /// True when the shapes separate the start from the goal: no route exists. Exact for unions
+    /// of discs and capsules (a parity union-find over the shapes' overlap skeleton).
+    [[nodiscard]] bool separated() const;
+
+private:
+    struct Neighbours {
+        Vector<std::int8_t, kMaxNeighbours> discs;
+        Vector<std::int8_t, kMaxNeighbours> capsules;
+        bool complete = true;  ///< false: more neighbours than kMaxNeighbours (arcs then check all)
+    };
+
+    Vector<Disc, kMaxDiscs> discs_;
+    Vector<Capsule, safety::kMaxWalls> capsules_;
+    Vector<Neighbours, kMaxDiscs> neighbours_;
+    Vec2f start_ = Vec2f::Zero();
+    Vec2f goal_ = Vec2f::Zero();
+};
+
+/// Distance from p to segment a-b.
+[[nodiscard]] float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b);
+/// Distance between segments p-q and a-b (0 when they cross).
+[[nodiscard]] float segmentSegmentDistance(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b);
+
+}  // namespace earshot::nav

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Shortest routes among discs and capsules (docs/navigation.md). A shortest route around
+// circles is made of common tangents and arcs, so the planner searches the tangent graph: its
+// nodes are the points where a tangent arrives on a disc (turning one way or the other), its
+// edges an arc on that disc and the next tangent. A* with the straight-line distance to the
+// goal, lazily: a candidate's arc and tangent are checked for collisions only when it is
+// taken from the open list. Before searching, PlanningMap::separated() answers "no route" at
+// once. Fixed capacities, no recursion, and the search runs a bounded number of expansions per
+// call, so a plan can be spread over control ticks.
+#include <cstdint>
+
+#include "earshot/container/vector.hpp"
+#include "earshot/nav/planning_map.hpp"
+#include "earshot/nav/route.hpp"
+#include "earshot/nav/tangent.hpp"
+
+namespace earshot::nav {
+
+inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
+inline constexpr int kMaxOpen = 384;      ///< candidates waiting in the open list
+
+enum class PlanStatus : std::uint8_t {
+    Idle,         ///< no search started
+    Searching,    ///< call step() again
+    Found,        ///< route() holds the shortest route
+    Unreachable,  ///< no route exists (the shapes separate start and goal, or the goal is inside one)
+    Exhausted,    ///< the search ran out of capacity before finding a route (counted; treated as no route)
+};
+
+class RoutePlanner {
+public:
+    /// Starts a search on `map`, which must stay unchanged until the search ends. A goal in
+    /// straight view, or a separated one, is answered here.
+    PlanStatus begin(const PlanningMap& map);
+    /// Runs up to maxExpansions expansions of the search.
+    PlanStatus step(int maxExpansions);
+
+    [[nodiscard]] PlanStatus status() const { return status_; }
+    [[nodiscard]] const Route& route() const { return route_; }
+    /// Expansions and the open list's peak size of the last search (for the capacity figures).
+    [[nodiscard]] int expansions() const { return expanded_.size(); }
+    [[nodiscard]] int peakOpen() const { return peakOpen_; }
+
+private:
+    struct Node {
+        Vec2f normal = Vec2f::Zero();  ///< arrival normal on the disc
+        float g = 0.0f;                ///< route length to the arrival point
+        std::int16_t parent = -1;      ///< index into expanded_, -1 for the start
+        std::int8_t disc = -1;         ///< disc index; -1 the start, discCount() the goal
+        std::int8_t dir = 1;
+    };
+    struct Candidate {
+        float f = 0.0f;
+        float g = 0.0f;
+        std::int16_t parent = 0;
+        std::int8_t disc = 0;
+        std::int8_t dir = 1;
+    };
+    static constexpr int kMaxIds = 4 * (kMaxDiscs + 1) * (kMaxDiscs + 1);
+
+    [[nodiscard]] int idOf(int parent, int disc, int dir) const;
+    [[nodiscard]] bool closed(int id) const { return (closed_[id >> 5] >> (id & 31)) & 1u; }
+    void close(int id) { closed_[id >> 5] |= 1u << (id & 31); }
+    /// The tangent from expanded node `parent` to (disc, dir); false if none.
+    [[nodiscard]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
+    void push(const Candidate& c);
+    [[nodiscard]] Candidate pop();
+    void expand(int node);
+    void finish(int goalNode);
+
+    const PlanningMap* map_ = nullptr;
+    PlanStatus status_ = PlanStatus::Idle;
+    Vector<Node, kMaxExpanded> expanded_;
+    Vector<Candidate, kMaxOpen> open_;  ///< binary min-heap on f
+    std::uint32_t closed_[(kMaxIds + 31) / 32]{};
+    Route route_{};
+    int peakOpen_ = 0;
+    bool overflowed_ = false;
+};
+
+}  // namespace earshot::nav

@@ -1,0 +1,359 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/nav/planning_map.hpp"
+
+#include <cmath>
+
+#include "earshot/math/scalar.hpp"
+#include "earshot/math/trig.hpp"
+
+namespace earshot::nav {
+namespace {
+
+/// How far inside a shape a start (or goal) is left when its shape shrinks around it [m].
+constexpr float kPointGapM = 1e-3f;
+/// Geometric slack of the free-space tests [m]: a route may touch a shape's boundary.
+constexpr float kTouchM = 1e-4f;
+/// Samples per disc circle for the coverage test, and per radian of arc for the capsule test.
+constexpr int kCoverageSamples = 24;
+constexpr float kArcSamplesPerRad = 6.0f;
+
+float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+    const Vec2f ab = b - a;
+    const float len2 = ab.squaredNorm();
+    float t = len2 > 0.0f ? (p - a).dot(ab) / len2 : 0.0f;
+    t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+    return a + ab * t;
+}
+
+bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
+    const float d1 = cross(b - a, p - a);
+    const float d2 = cross(b - a, q - a);
+    const float d3 = cross(q - p, a - p);
+    const float d4 = cross(q - p, b - p);
+    return ((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f)) &&
+           ((d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f));
+}
+
+/// Closest points of two segments (their crossing point when they cross).
+void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b, Vec2f& onPq, Vec2f& onAb) {
+    if (segmentsIntersect(p, q, a, b)) {
+        const float t = cross(a - p, b - a) / cross(q - p, b - a);
+        onPq = p + (q - p) * t;
+        onAb = onPq;
+        return;
+    }
+    const Vec2f candidates[4][2] = {{p, closestOnSegment(p, a, b)},
+                                    {q, closestOnSegment(q, a, b)},
+                                    {closestOnSegment(a, p, q), a},
+                                    {closestOnSegment(b, p, q), b}};
+    float best = 1e30f;
+    for (const auto& c : candidates) {
+        const float d = (c[0] - c[1]).squaredNorm();
+        if (d < best) {
+            best = d;
+            onPq = c[0];
+            onAb = c[1];
+        }
+    }
+}
+
+/// Signed depth of p inside a disc (> 0 inside).
+float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
+float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
+
+/// Union-find over the skeleton's vertices with each vertex's crossing parity to its root.
+class ParityForest {
+public:
+    explicit ParityForest(int n) : n_(n) {
+        for (int i = 0; i < n_; ++i) {
+            parent_[i] = static_cast<std::int8_t>(i);
+            parity_[i] = 0;
+        }
+    }
+    /// Joins u and v by a path of crossing parity `odd`; true when that closes a cycle whose
+    /// parity is odd (the cycle separates the start from the goal).
+    bool join(int u, int v, bool odd) {
+        int pu = 0;
+        int pv = 0;
+        const int ru = find(u, pu);
+        const int rv = find(v, pv);
+        const int cycle = pu ^ pv ^ (odd ? 1 : 0);
+        if (ru == rv) {
+            return cycle != 0;
+        }
+        parent_[ru] = static_cast<std::int8_t>(rv);
+        parity_[ru] = static_cast<std::uint8_t>(cycle);
+        return false;
+    }
+
+private:
+    int find(int v, int& parity) const {
+        parity = 0;
+        for (int guard = 0; guard < n_ && parent_[v] != v; ++guard) {  // depth < n
+            parity ^= parity_[v];
+            v = parent_[v];
+        }
+        return v;
+    }
+    int n_;
+    std::int8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
+    std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
+};
+
+}  // namespace
+
+float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+    return (p - closestOnSegment(p, a, b)).norm();
+}
+
+float segmentSegmentDistance(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
+    Vec2f onPq;
+    Vec2f onAb;
+    closestPoints(p, q, a, b, onPq, onAb);
+    return (onPq - onAb).norm();
+}
+
+MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, const Vec2f& goal,
+                             const MapParams& params) {
+    discs_.clear();
+    capsules_.clear();
+    neighbours_.clear();
+    start_ = start;
+    goal_ = goal;
+    if (!math::isFinite(start) || !math::isFinite(goal) || !math::isFinite(params.clearanceM)) {
+        return MapStatus::Invalid;
+    }
+    const float clearance = params.clearanceM > 0.0f ? params.clearanceM : 0.0f;
+    // A shape keeps the start just outside, and the goal too unless the goal is inside the
+    // physical obstacle or the wall's clearance (then no route can end there). A goal inside an
+    // inflated margin stays reachable: the filter lets the robot in as the risk falls.
+    auto fit = [&](float radius, float margin, float startDistance, float goalDistance, bool& goalBlocked) {
+        if (goalDistance < margin) {
+            goalBlocked = true;
+        }
+        const float keepStart = startDistance - kPointGapM;
+        const float keepGoal = goalDistance - kPointGapM;
+        radius = keepStart < radius ? keepStart : radius;
+        radius = keepGoal < radius ? keepGoal : radius;
+        return radius > 0.0f ? radius : 0.0f;
+    };
+    bool goalBlocked = false;
+    for (const safety::Obstacle& o : world.obstacles) {
+        if (!math::isFinite(o.center) || !math::isFinite(o.radiusM) || !math::isFinite(o.dBaseM)) {
+            return MapStatus::Invalid;
+        }
+        const float margin = o.radiusM + (o.dBaseM > 0.0f ? o.dBaseM : 0.0f);
+        const float r = fit(margin + clearance, o.radiusM, (start - o.center).norm(), (goal - o.center).norm(),
+                            goalBlocked);
+        if (r > 0.0f) {
+            (void)discs_.push(Disc{o.center, r});
+        }
+    }
+    for (const safety::Wall& w : world.walls) {
+        if (!math::isFinite(w.a) || !math::isFinite(w.b) || !math::isFinite(w.clearanceM)) {
+            return MapStatus::Invalid;
+        }
+        const float r = fit(w.clearanceM + clearance, w.clearanceM, pointSegmentDistance(start, w.a, w.b),
+                            pointSegmentDistance(goal, w.a, w.b), goalBlocked);
+        if (r > 0.0f) {
+            (void)capsules_.push(Capsule{w.a, w.b, r});
+        }
+    }
+    if (goalBlocked) {
+        return MapStatus::GoalBlocked;
+    }
+    // Wall ends: routes turn around a wall at its ends, so each end is a disc of the wall's
+    // radius; an end shared by two walls gets one disc.
+    for (int w = 0; w < capsules_.size(); ++w) {
+        const Capsule& c = capsules_[w];
+        for (const Vec2f& end : {c.a, c.b}) {
+            bool duplicate = false;
+            for (int v = 0; v < w && !duplicate; ++v) {
+                duplicate = (capsules_[v].a - end).squaredNorm() < kTouchM * kTouchM ||
+                            (capsules_[v].b - end).squaredNorm() < kTouchM * kTouchM;
+            }
+            if (!duplicate) {
+                (void)discs_.push(Disc{end, c.radiusM});
+            }
+        }
+    }
+    // A disc whose whole circle lies inside other shapes (a room corner, an obstacle inside
+    // another) can never carry a route: dropped. Compacted in place, order kept.
+    int kept = 0;
+    for (int i = 0; i < discs_.size(); ++i) {
+        const Disc d = discs_[i];
+        bool covered = d.radiusM > 0.0f;
+        for (int s = 0; s < kCoverageSamples && covered; ++s) {
+            const math::SinCos sc = math::sinCos(math::kTwoPi * static_cast<float>(s) / kCoverageSamples);
+            const Vec2f p = d.center + Vec2f(sc.cos, sc.sin) * d.radiusM;
+            const float needed = 0.15f * d.radiusM;  // covered with room to spare between samples
+            bool inside = false;
+            for (int k = 0; k < discs_.size() && !inside; ++k) {
+                inside = k != i && depthIn(discs_[k], p) > needed;
+            }
+            for (int k = 0; k < capsules_.size() && !inside; ++k) {
+                inside = depthIn(capsules_[k], p) > needed;
+            }
+            covered = inside;
+        }
+        if (!covered) {
+            discs_[kept++] = d;
+        }
+    }
+    discs_.resize(kept);
+    for (int i = 0; i < discs_.size(); ++i) {
+        Neighbours n;
+        for (int k = 0; k < discs_.size(); ++k) {
+            const float reach = discs_[i].radiusM + discs_[k].radiusM;
+            if (k != i && (discs_[k].center - discs_[i].center).squaredNorm() < reach * reach) {
+                n.complete = n.discs.push(static_cast<std::int8_t>(k)) && n.complete;
+            }
+        }
+        for (int k = 0; k < capsules_.size(); ++k) {
+            const Capsule& c = capsules_[k];
+            if (pointSegmentDistance(discs_[i].center, c.a, c.b) < discs_[i].radiusM + c.radiusM) {
+                n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
+            }
+        }
+        (void)neighbours_.push(n);
+    }
+    return MapStatus::Ok;
+}
+
+bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
+    for (int k = 0; k < discs_.size(); ++k) {
+        if (k == skipA || k == skipB) continue;
+        const Disc& d = discs_[k];
+        if (pointSegmentDistance(d.center, p, q) < d.radiusM - kTouchM) {
+            return false;
+        }
+    }
+    for (const Capsule& c : capsules_) {
+        if (segmentSegmentDistance(p, q, c.a, c.b) < c.radiusM - kTouchM) {
+            return false;
+        }
+    }
+    return true;
+}
+
+bool PlanningMap::boundaryPointFree(int i, const Vec2f& p) const {
+    const Neighbours& n = neighbours_[i];
+    if (!n.complete) {
+        for (int k = 0; k < discs_.size(); ++k) {
+            if (k != i && depthIn(discs_[k], p) > kTouchM) return false;
+        }
+        for (const Capsule& c : capsules_) {
+            if (depthIn(c, p) > kTouchM) return false;
+        }
+        return true;
+    }
+    for (const std::int8_t k : n.discs) {
+        if (depthIn(discs_[k], p) > kTouchM) return false;
+    }
+    for (const std::int8_t k : n.capsules) {
+        if (depthIn(capsules_[k], p) > kTouchM) return false;
+    }
+    return true;
+}
+
+bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const {
+    const Disc& d = discs_[i];
+    const Neighbours& n = neighbours_[i];
+    const float s = dir > 0 ? 1.0f : -1.0f;
+    // Discs: the part of circle i inside disc k is an angular interval around the direction
+    // to k's centre, of half-width w (law of cosines); the arc is blocked if it meets it.
+    auto blockedBy = [&](const Disc& k) {
+        const Vec2f toK = k.center - d.center;
+        const float l = toK.norm();
+        if (!(l > 0.0f) || d.radiusM <= 0.0f) return false;
+        const float cosW = (d.radiusM * d.radiusM + l * l - k.radiusM * k.radiusM) / (2.0f * d.radiusM * l);
+        if (cosW >= 1.0f) return false;
+        // acos through the core's atan2 (libm's acosf differs between host and MCU).
+        const float w = cosW <= -1.0f ? math::kPi : math::atan2(std::sqrt(1.0f - cosW * cosW), cosW);
+        const Vec2f u = toK / l;
+        float beta = math::atan2(s * cross(from, u), from.dot(u));  // angle from `from` to u along dir
+        beta = beta < 0.0f ? beta + math::kTwoPi : beta;
+        const float slack = kTouchM / d.radiusM;
+        return beta - w < angle - slack || beta + w > math::kTwoPi + slack;
+    };
+    if (n.complete) {
+        for (const std::int8_t k : n.discs) {
+            if (blockedBy(discs_[k])) return false;
+        }
+    } else {
+        for (int k = 0; k < discs_.size(); ++k) {
+            if (k != i && blockedBy(discs_[k])) return false;
+        }
+    }
+    // Capsules: sampled along the arc (a wall's straight side is not a circle).
+    if (n.capsules.empty() && n.complete) {
+        return true;
+    }
+    const int samples = 2 + static_cast<int>(angle * kArcSamplesPerRad);
+    const math::SinCos step = math::sinCos(s * angle / static_cast<float>(samples));
+    Vec2f normal = from;
+    for (int j = 0; j <= samples; ++j) {
+        const Vec2f p = d.center + normal * d.radiusM;
+        for (int k = 0; k < capsules_.size(); ++k) {
+            if (depthIn(capsules_[k], p) > kTouchM) return false;
+        }
+        normal = Vec2f(normal.x() * step.cos - normal.y() * step.sin, normal.x() * step.sin + normal.y() * step.cos);
+    }
+    return true;
+}
+
+bool PlanningMap::separated() const {
+    // The shapes' union contains a skeleton: disc centres, capsule segments, and a straight
+    // link between any two overlapping shapes. The union separates start and goal exactly when
+    // some cycle of the skeleton crosses the segment start-goal an odd number of times. Each
+    // capsule is one vertex (its end a); a link reaching it at q adds the crossings of a-q.
+    const Vec2f& s = start_;
+    const Vec2f& g = goal_;
+    const Vec2f sg = g - s;
+    auto side = [&](const Vec2f& p) { return cross(sg, p - s) >= 0.0f; };  // ties: one side
+    auto crosses = [&](const Vec2f& p, const Vec2f& q) {
+        if (side(p) == side(q)) return false;
+        const float ds = cross(q - p, s - p);
+        const float dg = cross(q - p, g - p);
+        return (ds > 0.0f && dg < 0.0f) || (ds < 0.0f && dg > 0.0f);
+    };
+    const int n = discs_.size();
+    ParityForest forest(n + capsules_.size());
+    for (int i = 0; i < n; ++i) {
+        for (int k = i + 1; k < n; ++k) {
+            const float reach = discs_[i].radiusM + discs_[k].radiusM;
+            if ((discs_[k].center - discs_[i].center).squaredNorm() < reach * reach &&
+                forest.join(i, k, crosses(discs_[i].center, discs_[k].center))) {
+                return true;
+            }
+        }
+        for (int w = 0; w < capsules_.size(); ++w) {
+            const Capsule& c = capsules_[w];
+            const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
+            if ((q - discs_[i].center).norm() < discs_[i].radiusM + c.radiusM &&
+                forest.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
+                return true;
+            }
+        }
+    }
+    for (int w = 0; w < capsules_.size(); ++w) {
+        for (int v = w + 1; v < capsules_.size(); ++v) {
+            const Capsule& cw = capsules_[w];
+            const Capsule& cv = capsules_[v];
+            Vec2f qw;
+            Vec2f qv;
+            closestPoints(cw.a, cw.b, cv.a, cv.b, qw, qv);
+            if ((qw - qv).norm() < cw.radiusM + cv.radiusM) {
+                const bool odd = crosses(cw.a, qw) != crosses(qw, qv);
+                if (forest.join(n + w, n + v, odd != crosses(qv, cv.a))) {
+                    return true;
+                }
+            }
+        }
+    }
+    return false;
+}
+
+}  // namespace earshot::nav

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: MIT
+#include "earshot/nav/route_planner.hpp"
+
+#include <cmath>
+
+#include "earshot/math/scalar.hpp"
+#include "earshot/math/trig.hpp"
+#include "earshot/nav/tangent.hpp"
+
+namespace earshot::nav {
+namespace {
+
+/// Arcs are followed through the corners of a circumscribed polygon with sides of at most this
+/// angle (its corners stand 1/cos(15 deg) - 1 = 3.5 % of the radius outside the circle).
+constexpr float kArcStepRad = math::kPi / 6.0f;
+/// Longest route the reconstruction follows back (tangents), bounded like everything else.
+constexpr int kMaxLegs = 64;
+
+}  // namespace
+
+int RoutePlanner::idOf(int parent, int disc, int dir) const {
+    const int n = map_->discCount();
+    const Node& p = expanded_[parent];
+    const int src = p.disc < 0 ? n : p.disc;
+    const int srcDir = p.disc < 0 ? dir : p.dir;
+    return (((src * 2 + (srcDir > 0 ? 1 : 0)) * (n + 1) + disc) * 2) + (dir > 0 ? 1 : 0);
+}
+
+bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
+    const Node& p = expanded_[parent];
+    const bool fromStart = p.disc < 0;
+    const Vec2f& from = fromStart ? map_->start() : map_->disc(p.disc).center;
+    const float fromR = fromStart ? 0.0f : map_->disc(p.disc).radiusM;
+    const int fromDir = fromStart ? dir : p.dir;
+    if (disc == map_->discCount()) {
+        return tangent(from, fromR, fromDir, map_->goal(), 0.0f, fromDir, leg);
+    }
+    const Disc& to = map_->disc(disc);
+    return tangent(from, fromR, fromDir, to.center, to.radiusM, dir, leg);
+}
+
+void RoutePlanner::push(const Candidate& c) {
+    if (open_.full()) {
+        overflowed_ = true;
+        return;
+    }
+    int k = open_.size();
+    (void)open_.push(c);
+    while (k > 0) {
+        const int up = (k - 1) / 2;
+        if (!(c.f < open_[up].f)) break;
+        open_[k] = open_[up];
+        k = up;
+    }
+    open_[k] = c;
+    peakOpen_ = open_.size() > peakOpen_ ? open_.size() : peakOpen_;
+}
+
+RoutePlanner::Candidate RoutePlanner::pop() {
+    const Candidate top = open_[0];
+    const Candidate last = open_[open_.size() - 1];
+    open_.resize(open_.size() - 1);
+    const int n = open_.size();
+    int k = 0;
+    while (true) {
+        int child = 2 * k + 1;
+        if (child >= n) break;
+        if (child + 1 < n && open_[child + 1].f < open_[child].f) ++child;
+        if (!(open_[child].f < last.f)) break;
+        open_[k] = open_[child];
+        k = child;
+    }
+    if (n > 0) {
+        open_[k] = last;
+    }
+    return top;
+}
+
+void RoutePlanner::expand(int node) {
+    const Node& p = expanded_[node];
+    const int n = map_->discCount();
+    const Vec2f& goal = map_->goal();
+    const float fromR = p.disc < 0 ? 0.0f : map_->disc(p.disc).radiusM;
+    Tangent leg;
+    auto offer = [&](int disc, int dir) {
+        if (!legOf(node, disc, dir, leg) || closed(idOf(node, disc, dir))) return;
+        if (disc < n && !map_->boundaryPointFree(disc, leg.arrive)) return;
+        const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
+        Candidate c;
+        c.g = p.g + arc + leg.lengthM;
+        c.f = c.g + (goal - leg.arrive).norm();
+        c.parent = static_cast<std::int16_t>(node);
+        c.disc = static_cast<std::int8_t>(disc);
+        c.dir = static_cast<std::int8_t>(dir);
+        push(c);
+    };
+    for (int k = 0; k < n; ++k) {
+        if (k == p.disc) continue;
+        offer(k, 1);
+        offer(k, -1);
+    }
+    if (p.disc >= 0) {
+        offer(n, p.dir);  // from the start, the straight line was tried by begin()
+    }
+}
+
+PlanStatus RoutePlanner::begin(const PlanningMap& map) {
+    map_ = &map;
+    expanded_.clear();
+    open_.clear();
+    for (std::uint32_t& word : closed_) word = 0u;
+    route_ = Route{};
+    peakOpen_ = 0;
+    overflowed_ = false;
+    if (map.discCount() + 1 > kMaxDiscs + 1) {
+        status_ = PlanStatus::Exhausted;
+        return status_;
+    }
+    if (map.segmentFree(map.start(), map.goal(), -1, -1)) {
+        (void)route_.points.push(map.goal());
+        route_.lengthM = (map.goal() - map.start()).norm();
+        route_.complete = true;
+        status_ = PlanStatus::Found;
+        return status_;
+    }
+    if (map.separated()) {
+        status_ = PlanStatus::Unreachable;
+        return status_;
+    }
+    (void)expanded_.push(Node{});
+    expand(0);
+    status_ = PlanStatus::Searching;
+    return status_;
+}
+
+PlanStatus RoutePlanner::step(int maxExpansions) {
+    if (status_ != PlanStatus::Searching) {
+        return status_;
+    }
+    const int n = map_->discCount();
+    for (int work = 0; work < maxExpansions;) {
+        if (open_.empty()) {
+            status_ = overflowed_ ? PlanStatus::Exhausted : PlanStatus::Unreachable;
+            return status_;
+        }
+        const Candidate c = pop();
+        const int id = idOf(c.parent, c.disc, c.dir);
+        if (closed(id)) continue;  // a shorter way to this point was settled (cheap: not counted)
+        ++work;
+        Tangent leg;
+        if (!legOf(c.parent, c.disc, c.dir, leg)) continue;
+        const Node& p = expanded_[c.parent];
+        if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
+            continue;
+        }
+        if (!map_->segmentFree(leg.depart, leg.arrive, p.disc, c.disc < n ? c.disc : -1)) {
+            continue;
+        }
+        close(id);
+        if (expanded_.full()) {
+            status_ = PlanStatus::Exhausted;
+            return status_;
+        }
+        (void)expanded_.push(Node{leg.arriveNormal, c.g, c.parent, c.disc, c.dir});
+        const int node = expanded_.size() - 1;
+        if (c.disc == n) {
+            finish(node);
+            status_ = PlanStatus::Found;
+            return status_;
+        }
+        expand(node);
+    }
+    return status_;
+}
+
+void RoutePlanner::finish(int goalNode) {
+    std::int16_t path[kMaxLegs];
+    int legs = 0;
+    for (int k = goalNode; k > 0 && legs < kMaxLegs; k = expanded_[k].parent) {
+        path[legs++] = static_cast<std::int16_t>(k);
+    }
+    route_ = Route{};
+    route_.lengthM = expanded_[goalNode].g;
+    route_.complete = true;
+    auto add = [&](const Vec2f& point) {
+        if (!route_.points.push(point)) route_.complete = false;
+    };
+    for (int i = legs - 1; i >= 0; --i) {
+        const Node& node = expanded_[path[i]];
+        const Node& p = expanded_[node.parent];
+        Tangent leg;
+        (void)legOf(node.parent, node.disc, node.dir, leg);
+        if (p.disc >= 0) {
+            const Disc& d = map_->disc(p.disc);
+            const float angle = turnAngle(p.normal, leg.departNormal, p.dir);
+            if (angle > 1e-3f) {
+                const int steps = static_cast<int>(std::ceil(angle / kArcStepRad));
+                const float step = angle / static_cast<float>(steps);
+                const float outward = d.radiusM / math::cos(0.5f * step);
+                const float s = p.dir > 0 ? 1.0f : -1.0f;
+                for (int k = 0; k < steps; ++k) {
+                    const math::SinCos r = math::sinCos(s * step * (static_cast<float>(k) + 0.5f));
+                    const Vec2f normal(p.normal.x() * r.cos - p.normal.y() * r.sin,
+                                       p.normal.x() * r.sin + p.normal.y() * r.cos);
+                    add(d.center + normal * outward);
+                }
+                add(leg.depart);
+            }
+        }
+        add(leg.arrive);
+    }
+}
+
+}  // namespace earshot::nav
