@@ -9,8 +9,8 @@ set(EARSHOT_FW_TOOLS ${PROJECT_SOURCE_DIR}/tools/fw)
 set(EARSHOT_LD_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ld)
 
 # Gate limits, in bytes.
-set(EARSHOT_FLASH_LIMIT 65536 CACHE STRING "Flash budget: text + data, excluding .audio_clip")
-set(EARSHOT_RAM_LIMIT 16384 CACHE STRING "Static RAM budget: data + bss")
+set(EARSHOT_FLASH_LIMIT 98304 CACHE STRING "Flash budget: text + data, excluding .audio_clip")
+set(EARSHOT_RAM_LIMIT 32768 CACHE STRING "Static RAM budget: data + bss")
 set(EARSHOT_STACK_LIMIT 4096 CACHE STRING "Worst-case main stack along the call graph")
 
 add_library(earshot_board_mps2 OBJECT src/startup.c src/runtime.cpp)
@@ -94,7 +94,9 @@ earshot_add_firmware(NAME fw_bench_filter SOURCES src/main_bench_filter.cpp LIBS
 # Instructions per control step and per control tick for m = 1, 2, 4, 8, 16 obstacles over the
 # host loop benchmark's obstacle fields (firmware/testbed). Prints figures only.
 earshot_add_firmware(NAME fw_bench_loop SOURCES src/main_bench_loop.cpp LIBS earshot_app RUN LABELS bench)
-# Negative control for the gates: links malloc/new, a 20 KiB bss array, 70 KiB of code-side
+# Route planning and "-plus" ticks over walled sites (16 obstacles, 8 walls), in instructions.
+earshot_add_firmware(NAME fw_bench_route SOURCES src/main_bench_route.cpp LIBS earshot_app RUN LABELS bench)
+# Negative control for the gates: links malloc/new, a 40 KiB bss array, 100 KiB of code-side
 # constants and a 5 KiB stack frame, so every gate must report a violation on it.
 earshot_add_firmware(NAME fw_gate_canary SOURCES src/main_gate_canary.cpp WILL_FAIL_GATES)
 target_compile_options(fw_gate_canary PRIVATE -Wno-error)

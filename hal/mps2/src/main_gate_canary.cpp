@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
 // Deliberately violates every gate so the gate tests are shown to catch what they should:
-// heap and abort symbols (malloc, operator new/delete), 70 KiB of constants in flash, 20 KiB of
+// heap and abort symbols (malloc, operator new/delete), 100 KiB of constants in flash, 40 KiB of
 // .bss and a 5 KiB stack frame. Never run; only inspected by the gates.
 #include <cstdint>
 #include <cstdlib>
 #include <new>
 
 extern "C" {
-__attribute__((used)) std::uint8_t earshotCanaryBss[20 * 1024];
-__attribute__((used)) const std::uint32_t earshotCanaryTable[70 * 1024 / 4] = {1u, 2u, 3u};
+__attribute__((used)) std::uint8_t earshotCanaryBss[40 * 1024];
+__attribute__((used)) const std::uint32_t earshotCanaryTable[100 * 1024 / 4] = {1u, 2u, 3u};
 }
 
 namespace {

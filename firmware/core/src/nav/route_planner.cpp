@@ -40,12 +40,22 @@ bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
 }
 
 void RoutePlanner::push(const Candidate& c) {
-    if (open_.full()) {
-        overflowed_ = true;
-        return;
-    }
     int k = open_.size();
-    (void)open_.push(c);
+    if (open_.full()) {
+        // Full: the worst candidate (a leaf of the heap) makes room for a better one, so the
+        // search keeps its most promising options. Either way one is lost: counted.
+        overflowed_ = true;
+        int worst = kMaxOpen / 2;
+        for (int i = worst + 1; i < kMaxOpen; ++i) {
+            worst = open_[i].f > open_[worst].f ? i : worst;
+        }
+        if (!(c.f < open_[worst].f)) {
+            return;
+        }
+        k = worst;
+    } else {
+        (void)open_.push(c);
+    }
     while (k > 0) {
         const int up = (k - 1) / 2;
         if (!(c.f < open_[up].f)) break;

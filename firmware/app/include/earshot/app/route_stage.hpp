@@ -24,7 +24,7 @@ enum class OnUnreachable : std::uint8_t {
 
 struct RouteParams {
     nav::MapParams map{};              ///< planning clearance beyond the full margins
-    float fallbackClearanceM = 0.01f;  ///< tried when no route keeps map.clearanceM
+    float fallbackClearanceM = 0.05f;  ///< tried when no route keeps map.clearanceM
     int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
     float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
     float blockedTimeS = 1.0f;         ///< re-plan once the way to the next point is blocked this long

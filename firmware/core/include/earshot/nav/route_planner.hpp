@@ -41,6 +41,9 @@ public:
     /// Expansions and the open list's peak size of the last search (for the capacity figures).
     [[nodiscard]] int expansions() const { return expanded_.size(); }
     [[nodiscard]] int peakOpen() const { return peakOpen_; }
+    /// The open list was full and dropped its worst candidates (the route may be longer than
+    /// the shortest, and an exhausted search is reported as Exhausted, not Unreachable).
+    [[nodiscard]] bool overflowed() const { return overflowed_; }
 
 private:
     struct Node {
@@ -76,7 +79,7 @@ private:
     std::uint32_t closed_[(kMaxIds + 31) / 32]{};
     Route route_{};
     int peakOpen_ = 0;
-    bool overflowed_ = false;
+    bool overflowed_ = false;  ///< the open list dropped candidates (the route may not be the shortest)
 };
 
 }  // namespace earshot::nav
