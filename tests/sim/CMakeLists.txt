@@ -50,6 +50,10 @@ endif()
 # earshot-sweep (tools/sweep: random obstacle fields through the simulator) and valgrind.
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/sweep)
 
+# The grid oracle against hand-worked geometry, and the sites sweep (earshot-sweep sites).
+earshot_add_doctest(NAME grid_oracle SOURCES test_grid_oracle.cpp LIBS earshot_sim)
+earshot_add_doctest(NAME sweep_sites SOURCES test_sites_sweep.cpp LIBS earshot_sweep)
+
 # Safety at scale: 1,000 random fields, gated on zero time inside a physical radius:
 #  - static obstacles (z = 0): every barrier controller;
 #  - a switching audio risk: the beyond-paper controllers (the paper's instant inflation does

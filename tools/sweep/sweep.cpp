@@ -13,6 +13,7 @@
 #include "sim/json.hpp"
 #include "sim/parallel.hpp"
 #include "sim/rng.hpp"
+#include "sites.hpp"
 
 namespace sweep {
 namespace {
@@ -202,9 +203,13 @@ std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals
 }  // namespace
 
 int sweepMain(int argc, char** argv) {
+    if (argc >= 2 && std::string(argv[1]) == "sites") {
+        return sitesMain(argc - 1, argv + 1);
+    }
     CLI::App app{
         "Safety at scale: random walled rooms with 1..16 static obstacles and a switching audio risk; "
-        "every barrier controller on each field. Exit 1 if any spent time inside a physical radius.",
+        "every barrier controller on each field. Exit 1 if any spent time inside a physical radius. "
+        "`earshot-sweep sites --help`: the sweep over what users set, with a solvability oracle.",
         "earshot-sweep"};
     SweepOptions options;
     std::string controllers = "barrier";

@@ -64,7 +64,8 @@ struct SweepOptions {
 [[nodiscard]] std::vector<ControllerTotals> runSweep(const SweepOptions& options);
 
 /// `earshot-sweep` command line; returns the exit code (1: a barrier controller entered a
-/// physical radius, 2: bad usage or output file).
+/// physical radius, 2: bad usage or output file). `earshot-sweep sites ...` runs sitesMain
+/// (sites.hpp).
 int sweepMain(int argc, char** argv);
 
 }  // namespace sweep
