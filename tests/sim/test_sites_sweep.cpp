@@ -208,11 +208,15 @@ TEST_CASE("sites: a small run writes JSON that adds up, the same on 1 and 2 thre
         const double median = c["path_ratio_median"].get<double>();
         const double p90 = c["path_ratio_p90"].get<double>();
         if (successes > 0) {
-            CHECK(median > 0.9);  // no route is shorter than the oracle's, less its grid error
+            // Shorter than the oracle only by its grid error, the 0.25 m reach tolerance per
+            // waypoint and margins below full under a low risk.
+            CHECK(median > 0.8);
             CHECK(p90 >= median);
             CHECK(c["time_to_goal_median_s"].get<double>() > 0.0);
         }
         CHECK(static_cast<long>(c["worst_failures"].size()) == std::min(5L, solvable - successes));
+        CHECK(static_cast<long>(c["worst_violations"].size()) ==
+              std::min(5L, c["violating_static"].get<long>()) + std::min(5L, c["violating_switching"].get<long>()));
         const bool plus = c["name"].get<std::string>() == "circular-plus";
         gate = gate || c["violating_static"].get<long>() > 0 || (plus && c["violating_switching"].get<long>() > 0);
     }

@@ -87,12 +87,26 @@ int drawInteriorWalls(sim::Rng& rng, int maxWalls, sim::Scenario& s) {
     return static_cast<int>(placed.size());
 }
 
+/// Points every 2 cm along the straight stop from the start state (v0^2 / (2 a_max) along the
+/// heading), the start included: kept as clear as the route points, so a collision is never
+/// inevitable from the start.
+std::vector<sim::Point> brakingPath(const sim::Scenario& s) {
+    const double lengthM = s.startVMps * s.startVMps / (2.0 * s.controller.aMax);
+    const int steps = static_cast<int>(std::ceil(lengthM / 0.02));
+    std::vector<sim::Point> path;
+    for (int k = 0; k <= steps; ++k) {
+        const double u = steps > 0 ? lengthM * k / steps : 0.0;
+        path.push_back({s.startX + u * std::cos(s.startThetaRad), s.startY + u * std::sin(s.startThetaRad)});
+    }
+    return path;
+}
+
 /// 1..16 obstacles; about half attach to an earlier one at a centre distance from 0.8 (r1 + r2)
 /// (overlapping) to r1 + r2 + d1 + d2 + 0.4 m, so clusters overlap, leave gaps narrower than the
 /// margins, or leave a passable gap.
 void drawObstacles(sim::Rng& rng, sim::Scenario& s) {
     const int count = drawCount(rng, 1, 16);
-    std::vector<sim::Point> route{{s.startX, s.startY}};
+    std::vector<sim::Point> route = brakingPath(s);
     route.insert(route.end(), s.waypoints.begin(), s.waypoints.end());
     for (int i = 0; i < count; ++i) {
         for (int draw = 0; draw < kMaxDraws; ++draw) {
@@ -174,8 +188,21 @@ Site makeSite(const SiteOptions& options, std::uint64_t seed) {
     (void)drawRoutePoint(rng, s, nullptr, start);
     s.startX = start.x;
     s.startY = start.y;
-    s.startThetaRad = rng.uniform(-M_PI, M_PI);
-    s.startVMps = rng.uniform(0.0, 1.5 * c.vDesMps);
+    // Any heading and speed whose straight stop keeps clear of the walls (at rest if none is found).
+    const double wallKeep = c.wallClearanceM + kPointClearM;
+    bool stoppable = false;
+    for (int draw = 0; draw < kMaxDraws && !stoppable; ++draw) {
+        s.startThetaRad = rng.uniform(-M_PI, M_PI);
+        s.startVMps = rng.uniform(0.0, 1.5 * c.vDesMps);
+        const std::vector<sim::Point> stop = brakingPath(s);
+        stoppable = std::all_of(stop.begin(), stop.end(), [&](const sim::Point& p) {
+            return std::all_of(s.walls.begin(), s.walls.end(),
+                               [&](const sim::Wall& wall) { return segmentDistance(p, wall) >= wallKeep; });
+        });
+    }
+    if (!stoppable) {
+        s.startVMps = 0.0;
+    }
     const int waypoints = drawCount(rng, 1, 5);
     sim::Point previous = start;
     for (int k = 0; k < waypoints; ++k) {
@@ -357,6 +384,7 @@ SitesReport runSites(const SitesOptions& options) {
     std::vector<std::vector<double>> ratios(nc);
     std::vector<std::vector<double>> times(nc);
     std::vector<std::vector<FailedSite>> failures(nc);
+    std::vector<std::vector<ViolatingSite>> violations(nc);
     for (std::size_t t = 0; t < count; ++t) {  // site order: independent of the thread count
         const SiteInfo& site = infos[t];
         const bool staticRisk = site.risk != SiteRisk::Switching;
@@ -384,6 +412,9 @@ SitesReport runSites(const SitesOptions& options) {
             ++a.sites;
             const bool violating = m.violationTimeS > 0.0;
             (staticRisk ? a.violatingStatic : a.violatingSwitching) += violating ? 1 : 0;
+            if (violating) {
+                violations[c].push_back({site.seed, !staticRisk, m.minSignedDistanceM});
+            }
             if (m.minSignedDistanceM < a.minSignedDistanceM) {
                 a.minSignedDistanceM = m.minSignedDistanceM;
                 a.minSignedDistanceSeed = site.seed;
@@ -420,8 +451,19 @@ SitesReport runSites(const SitesOptions& options) {
         std::stable_sort(f.begin(), f.end(), [](const FailedSite& x, const FailedSite& y) {
             return x.finalGoalDistanceM > y.finalGoalDistanceM;
         });
-        f.resize(std::min(f.size(), static_cast<std::size_t>(std::max(0, options.worstFailures))));
+        const auto keep = static_cast<std::size_t>(std::max(0, options.worstFailures));
+        f.resize(std::min(f.size(), keep));
         a.worstFailures = f;
+        auto& v = violations[c];  // static-risk sites first, each group deepest first
+        std::stable_sort(v.begin(), v.end(), [](const ViolatingSite& x, const ViolatingSite& y) {
+            return x.switchingRisk != y.switchingRisk ? !x.switchingRisk : x.minSignedDistanceM < y.minSignedDistanceM;
+        });
+        std::size_t kept[2] = {0, 0};
+        for (const ViolatingSite& one : v) {
+            if (kept[one.switchingRisk ? 1 : 0]++ < keep) {
+                a.worstViolations.push_back(one);
+            }
+        }
     }
     return report;
 }
@@ -448,6 +490,12 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
                                   {"waypoints_reached", f.waypointsReached},
                                   {"waypoints", f.waypoints}});
         }
+        Json violating = Json::array();
+        for (const auto& v : a.worstViolations) {
+            violating.push_back(Json{{"seed", v.seed},
+                                     {"risk", v.switchingRisk ? "switching" : "static"},
+                                     {"min_signed_distance_m", sim::json::rounded(v.minSignedDistanceM, 9)}});
+        }
         controllers.push_back(
             Json{{"name", std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name)},
                  {"sites", a.sites},
@@ -465,7 +513,8 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
                                           {"unreachable_within_30s", a.unsolvableUnreachable30},
                                           {"unreachable_later", a.unsolvableUnreachableLater},
                                           {"time_limit", a.unsolvableTimeLimit}}},
-                 {"worst_failures", failed}});
+                 {"worst_failures", failed},
+                 {"worst_violations", violating}});
     }
     return sim::json::text(doc);
 }
@@ -583,6 +632,18 @@ int sitesMain(int argc, char** argv) {
         for (const auto& f : a.worstFailures) {
             std::printf(" %llu (%.2f m, %d/%d)", static_cast<unsigned long long>(f.seed), f.finalGoalDistanceM,
                         f.waypointsReached, f.waypoints);
+        }
+        std::printf("\n");
+    }
+    for (const auto& a : r.controllers) {
+        if (a.worstViolations.empty()) {
+            continue;
+        }
+        std::printf("%s: sites inside a physical radius (static risk, then switching; deepest first):",
+                    std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name).c_str());
+        for (const auto& v : a.worstViolations) {
+            std::printf(" %llu (%s, %.3f m)", static_cast<unsigned long long>(v.seed),
+                        v.switchingRisk ? "switching" : "static", v.minSignedDistanceM);
         }
         std::printf("\n");
     }

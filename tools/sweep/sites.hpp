@@ -36,7 +36,8 @@ struct Site {
 
 /// Deterministic in (options, seed). Start and waypoints are outside r + d_base + 0.1 m of every
 /// obstacle and at least wall clearance + 0.1 m from every wall; consecutive points (start
-/// included) are at least 1 m apart. Time limit max(60 s, 3 L / v_des + 20 s), L the oracle's
+/// included) are at least 1 m apart. So is the straight stop from the start state (v0^2 / (2
+/// a_max) along the heading): a collision is never inevitable. Time limit max(60 s, 3 L / v_des + 20 s), L the oracle's
 /// route length (straight-line distance for legs without a route), at most 3600 s.
 [[nodiscard]] Site makeSite(const SiteOptions& options, std::uint64_t seed);
 
@@ -50,6 +51,13 @@ struct FailedSite {
     double finalGoalDistanceM = 0.0;
     int waypointsReached = 0;
     int waypoints = 0;
+};
+
+/// A site where a controller entered a physical radius, to replay.
+struct ViolatingSite {
+    std::uint64_t seed = 0;
+    bool switchingRisk = false;
+    double minSignedDistanceM = 0.0;
 };
 
 struct SiteControllerTotals {
@@ -69,8 +77,9 @@ struct SiteControllerTotals {
     long unsolvableReached = 0;        ///< reached anyway (e.g. margins below full under low risk)
     long unsolvableUnreachable30 = 0;  ///< declared unreachable within 30 s
     long unsolvableUnreachableLater = 0;
-    long unsolvableTimeLimit = 0;           ///< ran to the time limit, never declared unreachable
-    std::vector<FailedSite> worstFailures;  ///< largest final goal distance first
+    long unsolvableTimeLimit = 0;                ///< ran to the time limit, never declared unreachable
+    std::vector<FailedSite> worstFailures;       ///< largest final goal distance first
+    std::vector<ViolatingSite> worstViolations;  ///< static-risk sites, then switching; deepest first in each
 };
 
 struct SitesReport {
@@ -91,7 +100,7 @@ struct SitesOptions {
     std::vector<int> controllers;  ///< indices into sim::kControllers
     SiteOptions site;
     std::vector<std::uint64_t> replaySeeds;  ///< non-empty: run exactly these site seeds
-    int worstFailures = 5;                   ///< failing seeds kept per controller
+    int worstFailures = 5;                   ///< failing, and violating per risk kind, seeds kept per controller
     bool progress = true;                    ///< progress lines on stderr
 };
 
