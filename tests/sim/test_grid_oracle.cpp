@@ -161,6 +161,22 @@ TEST_CASE("grid oracle: a goal enclosed by overlapping discs or by walls has no 
     }
 }
 
+TEST_CASE("grid oracle: no corner cutting through a wall thinner than a cell") {
+    // A wall along the grid's diagonal, kept at 1 cm: only the cells it runs through are
+    // blocked, and their diagonal neighbours either side are free. A diagonal or knight move
+    // between those would cross the wall; the continuous free set is split in two.
+    sim::GridWorld world = room(6.0, 6.0);
+    world.wallClearanceM = 0.01;
+    world.clearanceM = 0.0;
+    world.walls.push_back({{0.0, 0.0}, {6.0, 6.0}});
+    const sim::GridOracle oracle(world);
+    CHECK(oracle.isFreeCell(41, 40));
+    CHECK(oracle.isFreeCell(40, 41));
+    CHECK_FALSE(oracle.isFreeCell(40, 40));
+    CHECK_FALSE(oracle.connected({4.0, 2.0}, {2.0, 4.0}));
+    CHECK(oracle.connected({4.0, 2.0}, {5.0, 1.0}));
+}
+
 TEST_CASE("grid oracle: a gap just narrower than the two margins is blocked, just wider is open") {
     // A chain of overlapping discs across the room at y = 3 with one gap: centres D apart.
     const double r = 0.3;
