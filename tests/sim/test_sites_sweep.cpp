@@ -197,6 +197,10 @@ TEST_CASE("sites: a small run writes JSON that adds up, the same on 1 and 2 thre
         CHECK(c["solvable"].get<long>() == solvable);
         const long successes = c["successes"].get<long>();
         CHECK((successes >= 0 && successes <= solvable));
+        const long walled = c["solvable_with_interior_walls"].get<long>();
+        CHECK((walled >= 0 && walled <= solvable));
+        CHECK((c["successes_with_interior_walls"].get<long>() >= 0 &&
+               c["successes_with_interior_walls"].get<long>() <= std::min(walled, successes)));
         const auto& ends = c["unsolvable_ends"];
         long ended = 0;
         for (const auto& [key, n] : ends.items()) {

@@ -421,8 +421,10 @@ SitesReport runSites(const SitesOptions& options) {
             }
             if (site.solvable) {
                 ++a.solvable;
+                a.solvableWalled += site.interiorWalls > 0 ? 1 : 0;
                 if (m.success) {
                     ++a.successes;
+                    a.successesWalled += site.interiorWalls > 0 ? 1 : 0;
                     ratios[c].push_back((m.pathLengthM - site.brakingM) / site.oracleLengthM);
                     times[c].push_back(m.completionTimeS);
                 } else {
@@ -501,6 +503,8 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
                  {"sites", a.sites},
                  {"solvable", a.solvable},
                  {"successes", a.successes},
+                 {"solvable_with_interior_walls", a.solvableWalled},
+                 {"successes_with_interior_walls", a.successesWalled},
                  {"path_ratio_median", sim::json::rounded(a.pathRatioMedian, 9)},
                  {"path_ratio_p90", sim::json::rounded(a.pathRatioP90, 9)},
                  {"time_to_goal_median_s", sim::json::rounded(a.timeToGoalMedianS, 9)},
@@ -605,14 +609,16 @@ int sitesMain(int argc, char** argv) {
         "%ld static-risk, %ld switching-risk, %ld with interior walls, %ld waypoints\n",
         r.sites, static_cast<unsigned long long>(options.seed), r.solvable, r.sites - r.solvable, options.site.cellM,
         options.site.clearanceM, r.staticRiskSites, r.switchingRiskSites, r.interiorWallSites, r.waypoints);
-    std::printf("%-16s %9s %9s %11s %11s %10s %11s %11s %11s\n", "controller", "solvable", "success%", "ratio_med",
-                "ratio_p90", "t_med_s", "viol_static", "viol_switch", "min_dist_m");
+    std::printf("%-16s %9s %9s %10s %10s %11s %11s %10s %11s %11s %11s\n", "controller", "solvable", "success%",
+                "walled%", "open%", "ratio_med", "ratio_p90", "t_med_s", "viol_static", "viol_switch", "min_dist_m");
     bool unsafe = false;
     for (const auto& a : r.controllers) {
         const auto& spec = sim::kControllers[static_cast<std::size_t>(a.controller)];
-        std::printf("%-16s %9ld %9.2f %11.3f %11.3f %10.2f %11ld %11ld %11.6f\n", std::string(spec.name).c_str(),
-                    a.solvable, pct(a.successes, a.solvable), a.pathRatioMedian, a.pathRatioP90, a.timeToGoalMedianS,
-                    a.violatingStatic, a.violatingSwitching, a.minSignedDistanceM);
+        std::printf("%-16s %9ld %9.2f %10.2f %10.2f %11.3f %11.3f %10.2f %11ld %11ld %11.6f\n",
+                    std::string(spec.name).c_str(), a.solvable, pct(a.successes, a.solvable),
+                    pct(a.successesWalled, a.solvableWalled),
+                    pct(a.successes - a.successesWalled, a.solvable - a.solvableWalled), a.pathRatioMedian,
+                    a.pathRatioP90, a.timeToGoalMedianS, a.violatingStatic, a.violatingSwitching, a.minSignedDistanceM);
         unsafe = unsafe || breaksGate(a);
     }
     std::printf("unsolvable sites ended as:\n%-16s %11s %9s %14s %14s %11s\n", "controller", "violation", "reached",

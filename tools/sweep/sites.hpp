@@ -64,7 +64,9 @@ struct SiteControllerTotals {
     int controller = 0;  ///< index into sim::kControllers
     long sites = 0;
     long solvable = 0;
-    long successes = 0;            ///< solvable sites reached
+    long successes = 0;       ///< solvable sites reached
+    long solvableWalled = 0;  ///< of those solvable, the sites with interior walls
+    long successesWalled = 0;
     double pathRatioMedian = 0.0;  ///< (path - v0^2 / a_max) / oracle length, successful solvable sites
     double pathRatioP90 = 0.0;
     double timeToGoalMedianS = 0.0;
