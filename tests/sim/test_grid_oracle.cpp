@@ -213,19 +213,28 @@ TEST_CASE("grid oracle: a 12 m room with 16 discs solves a leg in tens of millis
     for (int k = 0; k < 16; ++k) {
         world.obstacles.push_back({{rng.uniform(2.0, 10.0), rng.uniform(2.0, 10.0)}, rng.uniform(0.1, 0.8), 0.3});
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    using Clock = std::chrono::steady_clock;
+    const auto ms = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    const auto t0 = Clock::now();
     const sim::GridOracle oracle(world);
+    const auto t1 = Clock::now();
     double length = 0.0;
     const bool ok = oracle.route({0.5, 0.5}, {11.5, 11.5}, length);
+    const auto t2 = Clock::now();
     // The worst case: a goal walled in, so the search exhausts the start's whole component.
     world.walls.push_back({{11.0, 11.0}, {11.0, 12.0}});
     world.walls.push_back({{11.0, 11.0}, {12.0, 11.0}});
-    const bool unreachable = sim::GridOracle(world).connected({0.5, 0.5}, {11.7, 11.7});
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const sim::GridOracle walled(world);
+    const auto t3 = Clock::now();
+    const bool unreachable = walled.connected({0.5, 0.5}, {11.7, 11.7});
+    const auto t4 = Clock::now();
     CHECK(ok);
     CHECK_FALSE(unreachable);
-    MESSAGE("grid 240 x 240: build, one leg corner to corner, build, one exhaustive search: " << ms << " ms");
+    MESSAGE("grid 240 x 240: build " << ms(t0, t1) << " ms, corner-to-corner leg " << ms(t1, t2)
+                                     << " ms, exhaustive search " << ms(t3, t4) << " ms");
 #if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-    CHECK(ms < 400.0);  // generous: the figure is about 20 ms, on a loaded machine too
+    CHECK(ms(t0, t4) < 400.0);  // generous: the figure is about 20 ms, on a loaded machine too
 #endif
 }
