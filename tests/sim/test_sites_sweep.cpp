@@ -39,6 +39,13 @@ int runMain(std::vector<std::string> args) {
     return sweep::sitesMain(static_cast<int>(argv.size()), argv.data());
 }
 
+// Optimised builds draw 300 sites; Debug and sanitizer builds 100 of the same (same assertions).
+#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
+constexpr int kSites = 300;
+#else
+constexpr int kSites = 100;
+#endif
+
 }  // namespace
 
 TEST_CASE("sites: deterministic in the seed and inside the documented parameter space") {
@@ -48,7 +55,7 @@ TEST_CASE("sites: deterministic in the seed and inside the documented parameter 
     int risks[3] = {0, 0, 0};
     int withWalls = 0;
     int unsolvable = 0;
-    for (std::uint64_t i = 0; i < 300; ++i) {
+    for (std::uint64_t i = 0; i < kSites; ++i) {
         const std::uint64_t seed = sim::trialSeed(9, i);
         const sweep::Site site = sweep::makeSite(options, seed);
         const sim::Scenario& s = site.scenario;
@@ -107,11 +114,11 @@ TEST_CASE("sites: deterministic in the seed and inside the documented parameter 
     }
     // Every kind of site occurs often.
     for (const int r : risks) {
-        CHECK(r > 60);
+        CHECK(r > kSites / 5);
     }
-    CHECK(withWalls > 150);
-    CHECK(unsolvable > 10);
-    CHECK(unsolvable < 150);
+    CHECK(withWalls > kSites / 2);
+    CHECK(unsolvable > kSites / 30);
+    CHECK(unsolvable < kSites / 2);
 }
 
 TEST_CASE("sites: --dump-toml reads back as the same scenario, risk per tick and trial") {
