@@ -9,7 +9,8 @@ earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_d
                     audio/test_fail_safe.cpp LIBS earshot_core
                     EMBEDDED)
 set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_relaxation.cpp safety/test_recovery.cpp
-    safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp)
+    safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp
+    safety/test_physical_fallback.cpp)
 earshot_add_doctest(NAME core_safety SOURCES ${_safety} safety/test_noalloc.cpp LIBS earshot_core EMBEDDED)
 # Long double-precision reference loops (the QP oracle sweep is 1.7 M instances): optimise them
 # even in Debug so ctest stays quick.

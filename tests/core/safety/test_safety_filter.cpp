@@ -260,6 +260,8 @@ TEST_CASE("an optimal filter output satisfies every reported constraint row") {
         CHECK(std::fabs(out.u.x()) <= 2.5f);
         CHECK(std::fabs(out.u.y()) <= 1.0f);
         REQUIRE(out.barriers.size() == world.obstacles.size());
+        // The paper modes' physical fallback commands no QP point (test_physical_fallback.cpp).
+        if (out.relaxation == safety::Relaxation::PhysicalFallback) continue;
         for (const auto& b : out.barriers) {
             if (b.dropped) continue;
             const double lhs = double(b.lgH2.x()) * out.u.x() + double(b.lgH2.y()) * out.u.y();
@@ -272,8 +274,10 @@ TEST_CASE("an optimal filter output satisfies every reported constraint row") {
 }
 
 TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault counted") {
+    // The QP's fallback, as the relaxation chain's last level uses it (relax on).
     safety::FilterParams params;
     params.mode = safety::BarrierMode::Circular;
+    params.relax = true;
     safety::SafetyFilter filter(params);
     safety::FilterInputs in;
     // At rest inside two overlapping obstacles: one demands braking, the other speeding up.
@@ -284,6 +288,7 @@ TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault cou
     REQUIRE(world.obstacles.push({Vec2f(0.25f, 0.0f), 0.5f, 0.0f}));  // h1 = -0.75: needs a <= -1.125
     const auto out = support::step(filter, world, in);
     CHECK(out.status == safety::FilterStatus::Infeasible);
+    CHECK(out.relaxation == safety::Relaxation::RowsDropped);
     CHECK(filter.faults().infeasible == 1);
     CHECK(filter.faults().droppedRows == 1);
     CHECK(out.barriers[1].h1 < out.barriers[0].h1);
@@ -291,5 +296,20 @@ TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault cou
     CHECK(out.barriers[0].dropped);
     // The optimum over the box and the kept row: a = -c1 c2 h1 / |dh1/dx| = -2.25 / 2.
     CHECK(out.u.x() == doctest::Approx(-1.125).epsilon(1e-5));
-    CHECK(out.u.y() == doctest::Approx(0.0));
+
+    // The paper's filter (relax off) drops no row: its physical fallback holds the robot, since
+    // the two outward normals are opposite and no straight line leads away from both.
+    params.relax = false;
+    safety::SafetyFilter paper(params);
+    const auto held = support::step(paper, world, in);
+    CHECK(held.status == safety::FilterStatus::Infeasible);
+    CHECK(held.relaxation == safety::Relaxation::PhysicalFallback);
+    CHECK(paper.faults().infeasible == 1);
+    CHECK(paper.faults().physicalFallback == 1);
+    CHECK(paper.faults().droppedRows == 0);
+    CHECK_FALSE(held.barriers[0].dropped);
+    CHECK_FALSE(held.barriers[1].dropped);
+    CHECK(held.u.x() == 0.0f);
+    CHECK(held.u.y() == 0.0f);
+    CHECK(paper.fallbackEngaged());
 }

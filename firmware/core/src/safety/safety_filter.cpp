@@ -5,6 +5,7 @@
 #include "earshot/math/scalar.hpp"
 #include "earshot/safety/barrier_rows.hpp"
 #include "earshot/safety/braking.hpp"
+#include "earshot/safety/physical_fallback.hpp"
 #include "earshot/safety/recovery.hpp"
 #include "earshot/safety/relaxation.hpp"
 
@@ -93,6 +94,18 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     }
     out.qpStatus = r.status;
     out.u = r.u;
+    if (!params_.relax && r.status != qp::Status::InvalidInput &&
+        (r.status == qp::Status::Infeasible ||
+         (insideOwnBarrier(out) && (fallbackEngaged_ || approachesPhysical(world, in.state, r.u, dtS_))))) {
+        // The paper modes' fallback: no dropped rows, only motions that never bring the robot
+        // closer to a physical radius except while braking straight (docs/safety.md). Once
+        // engaged it holds until the robot is outside every barrier and the QP is feasible.
+        out.status = r.status == qp::Status::Infeasible ? FilterStatus::Infeasible : FilterStatus::Ok;
+        out.relaxation = Relaxation::PhysicalFallback;
+        out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
+        out.vCommandMps = in.state.v + out.u.x() * dtS_;
+        return;
+    }
     if (r.status == qp::Status::Infeasible) {
         out.status = FilterStatus::Infeasible;
         if (params_.relax) {
@@ -111,6 +124,10 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
 
 void SafetyFilter::step(const World& world, const FilterInputs& in, FilterOutputs& out) {
     evaluate(world, in, out);
+    fallbackEngaged_ = out.relaxation == Relaxation::PhysicalFallback;
+    if (fallbackEngaged_) {
+        math::saturatingAdd(faults_.physicalFallback);
+    }
     switch (out.status) {
         case FilterStatus::InvalidInput: math::saturatingAdd(faults_.invalidInput); break;
         case FilterStatus::Infeasible: {

@@ -17,11 +17,15 @@ enum class FilterStatus : std::uint8_t {
     InvalidInput,  ///< non-finite or out-of-range input: braking command, no steering
 };
 
-/// Which level of the relaxation chain produced u (FilterParams::relax; docs/safety.md).
+/// Which level of the relaxation chain produced u (FilterParams::relax; docs/safety.md), or the
+/// paper modes' physical fallback.
 enum class Relaxation : std::uint8_t {
     None,             ///< every barrier at its full (inflated) size
     InflationScaled,  ///< inflation scaled down to inflationScale (< 1) for this tick
     RowsDropped,      ///< physical sizes, and even those infeasible: least critical rows dropped
+    /// Relax off (the paper modes): u from the physical fallback (physical_fallback.hpp), for an
+    /// infeasible QP (status Infeasible) or a robot inside a barrier (status Ok).
+    PhysicalFallback,
 };
 
 /// Per-barrier report (index matches the obstacle or wall index in the World).

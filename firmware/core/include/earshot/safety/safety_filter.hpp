@@ -20,6 +20,9 @@ struct FilterFaults {
     std::uint32_t droppedRows = 0;
     std::uint32_t inflationScaled = 0;  ///< ticks the relaxation chain scaled the inflation down
     std::uint32_t recovering = 0;       ///< ticks spent recovering from inside a barrier
+    /// Paper modes (relax off): ticks commanded by the physical fallback (physical_fallback.hpp).
+    /// Its infeasible ticks are also in `infeasible`; it drops no rows.
+    std::uint32_t physicalFallback = 0;
 };
 
 class SafetyFilter {
@@ -27,24 +30,29 @@ public:
     explicit SafetyFilter(const FilterParams& params = FilterParams{}, ControlPeriod period = ControlPeriod{});
 
     /// One control tick, written into `outputs` in place (no 1.3 KB temporary on the MCU).
+    /// With relax off, a tick commanded by the physical fallback latches it: the next ticks keep
+    /// it while the robot is inside a barrier (docs/safety.md, "The paper modes' fallback").
     /// Invalid input (any non-finite field, non-positive radius or clearance, negative dBase,
     /// risk outside [0, 1] or NaN, an unknown mode) gives status InvalidInput and the braking
     /// command a = clamp(-v/dt) (0 if v is not finite), omega = 0, vCommand = 0, and is counted.
     void step(const World& world, const FilterInputs& inputs, FilterOutputs& outputs);
 
-    /// The same computation without touching the fault counters (look-ahead, e.g. the
-    /// inflation governor probing a candidate rate on a copy of the inputs).
+    /// The same computation without touching the fault counters or the fallback latch
+    /// (look-ahead, e.g. the inflation governor probing a candidate rate on a copy of the inputs).
     void evaluate(const World& world, const FilterInputs& inputs, FilterOutputs& outputs) const;
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] ControlPeriod period() const { return period_; }
     [[nodiscard]] const FilterFaults& faults() const { return faults_; }
+    /// True when the last step() was commanded by the paper modes' physical fallback.
+    [[nodiscard]] bool fallbackEngaged() const { return fallbackEngaged_; }
 
 private:
     FilterParams params_;
     ControlPeriod period_;
     float dtS_;
     FilterFaults faults_{};
+    bool fallbackEngaged_ = false;
 };
 
 }  // namespace earshot::safety
