@@ -164,9 +164,12 @@ def discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1):
         "by d_base at once, and a robot already closer than r + d_base is inside the new margin by construction "
         f"(the paper says so). Minimum signed distance to the inflated margin: {inflc:.3f} m (circular), "
         f"{infl:.3f} m (elliptical). The filter then has rows it cannot satisfy with the actuator limits: "
-        f"{qp} QP-infeasible ticks (elliptical, scenario 2, summed over 1000 trials); it drops the least "
-        "critical rows as documented, and the physical radius is still never entered. The paper reports "
-        "that its QP stayed feasible; its scenario-2 timing is not given.")
+        f"{qp} QP-infeasible ticks (elliptical, scenario 2, summed over 1000 trials). There, and inside a "
+        "margin whenever the QP's command would close in on a physical radius, the filter drops no rows: its "
+        "physical fallback brakes straight, turns in place and leaves the margin along a ray that leads away "
+        "from every obstacle (docs/safety.md, which lists the scenario-2 rows this changes against dropping "
+        "rows), and the physical radius is still never entered. The paper reports that its QP stayed "
+        "feasible; its scenario-2 timing is not given.")
     if s2r_1k:
         lines.append(
             "- **Detector.** The paper's detector, run literally over our synthetic jackhammer (seed 1), switches ON 0.2 s "
