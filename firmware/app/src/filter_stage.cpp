@@ -5,6 +5,39 @@
 #include "earshot/safety/obstacle_selection.hpp"
 
 namespace earshot::app {
+namespace {
+
+/// Barriers this close (h1 below it) and facing the way to the target turn the aim.
+constexpr float kTouchingH1 = 0.1f;
+
+/// If the way to `target` leads into a barrier the robot touches, the aim turned along that
+/// barrier (its tangent, on the target's side) is written to `aim` and true is returned.
+bool alongBarrier(const UnicycleState& state, const Vec2f& target, const safety::FilterOutputs& reports, Vec2f& aim) {
+    const Vec2f p = state.position();
+    const Vec2f way = target - p;
+    const float distance = way.norm();
+    if (!(distance > 1e-3f)) return false;
+    const safety::BarrierReport* touching = nullptr;
+    int count = 0;
+    auto consider = [&](const safety::BarrierReport& b) {
+        if (b.h1 < kTouchingH1 && b.gradH1.dot(way) < 0.0f) {
+            ++count;
+            if (touching == nullptr || b.h1 < touching->h1) touching = &b;
+        }
+    };
+    for (const safety::BarrierReport& b : reports.barriers) consider(b);
+    for (const safety::BarrierReport& b : reports.walls) consider(b);
+    const float gradNorm = touching != nullptr ? touching->gradH1.norm() : 0.0f;
+    if (count != 1 || !(gradNorm > 0.0f)) return false;  // none, or a corner: leave it to the resolver
+    const Vec2f n = touching->gradH1 / gradNorm;
+    const Vec2f along = way / distance - n * (way.dot(n) / distance);
+    const float alongNorm = along.norm();
+    if (!(alongNorm > 1e-3f)) return false;
+    aim = p + along * (distance / alongNorm);
+    return true;
+}
+
+}  // namespace
 
 FilterStage::FilterStage(const LoopConfig& config)
     : config_(config),
@@ -37,6 +70,11 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, bool st
         // Uses last tick's barrier reports; only the nominal command's target changes.
         inputs_.steerTarget = resolver_.update(world_, inputs_, outputs, config_.reachToleranceM);
         inputs_.steerOverride = resolver_.escaping();
+    }
+    if (config_.planRoutes && !inputs_.steerOverride) {
+        // Along a route the target may lie just beyond a barrier the robot is touching; aiming
+        // along the barrier instead keeps the robot moving (at v = 0 a barrier cannot steer).
+        inputs_.steerOverride = alongBarrier(state, waypoint, outputs, inputs_.steerTarget);
     }
     if (config_.governInflation) {
         const safety::RiskCommand governed = governor_.update(risk, world_, inputs_, filter_, outputs);

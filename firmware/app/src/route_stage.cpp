@@ -36,20 +36,41 @@ void RouteStage::startPlan(const Vec2f& from, const Vec2f& goal, float clearance
 
 bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
     // At the full margins without the planning clearance: a robot that follows its route
-    // keeps this clear; one pushed off it by the filter may not.
+    // keeps this clear; one pushed off it by the filter may not. A robot already within a
+    // margin is blocked when the way leads deeper than it is (by more than kDeeperM).
+    constexpr float kDeeperM = 0.01f;
     for (const safety::Obstacle& o : world_.obstacles) {
-        if (nav::pointSegmentDistance(o.center, from, to) < o.radiusM + o.dBaseM &&
-            (from - o.center).norm() >= o.radiusM + o.dBaseM) {
+        const float margin = o.radiusM + o.dBaseM;
+        const float here = (from - o.center).norm();
+        const float limit = here < margin ? here - kDeeperM : margin;
+        if (nav::pointSegmentDistance(o.center, from, to) < limit) {
             return true;
         }
     }
     for (const safety::Wall& w : world_.walls) {
-        if (nav::segmentSegmentDistance(from, to, w.a, w.b) < w.clearanceM &&
-            nav::pointSegmentDistance(from, w.a, w.b) >= w.clearanceM) {
+        const float here = nav::pointSegmentDistance(from, w.a, w.b);
+        const float limit = here < w.clearanceM ? here - kDeeperM : w.clearanceM;
+        if (nav::segmentSegmentDistance(from, to, w.a, w.b) < limit) {
             return true;
         }
     }
     return false;
+}
+
+bool RouteStage::inView(const Vec2f& from, const Vec2f& to, float c) const {
+    // In view: the straight way keeps clearance c beyond every full margin (shapes the robot is
+    // already within count from where it is).
+    for (const safety::Obstacle& o : world_.obstacles) {
+        const float margin = o.radiusM + o.dBaseM + c;
+        const float here = (from - o.center).norm();
+        if (nav::pointSegmentDistance(o.center, from, to) < (here < margin ? here : margin)) return false;
+    }
+    for (const safety::Wall& w : world_.walls) {
+        const float margin = w.clearanceM + c;
+        const float here = nav::pointSegmentDistance(from, w.a, w.b);
+        if (nav::segmentSegmentDistance(from, to, w.a, w.b) < (here < margin ? here : margin)) return false;
+    }
+    return true;
 }
 
 RouteTarget RouteStage::giveUp(const UnicycleState& state, control::WaypointTracker& tracker) {
@@ -113,16 +134,14 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         return RouteTarget{waypoint, last, false};  // meanwhile straight for it; the filter keeps it safe
     }
 
-    // Following: pass every point that is near, or behind the robot along the route.
+    // Following: pass the current point when it is near, and skip ahead while the point after
+    // it is in clear view (never past one the robot could not drive to straight).
     const nav::Route& route = planner_.route();
     const int count = route.points.size();
     const float advance2 = params_.advanceRadiusM * params_.advanceRadiusM;
-    while (index_ + 1 < count) {
-        const Vec2f& here = route.points[index_];
-        const Vec2f& next = route.points[index_ + 1];
-        const bool near = (here - p).squaredNorm() <= advance2;
-        const bool behind = (next - here).dot(p - here) > 0.0f && (next - p).squaredNorm() < (next - here).squaredNorm();
-        if (!near && !behind) break;
+    for (int guard = 0; guard < nav::kMaxRoutePoints && index_ + 1 < count; ++guard) {
+        const bool near = (route.points[index_] - p).squaredNorm() <= advance2;
+        if (!inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
         ++index_;
     }
     if (index_ + 1 >= count && !route.complete) {
@@ -134,7 +153,10 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         }
     }
     const Vec2f& target = route.points[index_ < count ? index_ : count - 1];
-    blockedS_ = wayBlocked(p, target) ? blockedS_ + dtS_ : 0.0f;
+    // Blocked, or stalled short of the target (the filter holds the robot at a barrier): after
+    // blockedTimeS, plan again from here.
+    const bool stalled = state.v < params_.stallSpeedMps && state.v > -params_.stallSpeedMps;
+    blockedS_ = (wayBlocked(p, target) || stalled) ? blockedS_ + dtS_ : 0.0f;
     if (blockedS_ >= params_.blockedTimeS) {
         math::saturatingAdd(faults_.replans);
         startPlan(p, waypoint, params_.map.clearanceM);

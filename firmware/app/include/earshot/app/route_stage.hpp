@@ -27,7 +27,8 @@ struct RouteParams {
     float fallbackClearanceM = 0.05f;  ///< tried when no route keeps map.clearanceM
     int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
     float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
-    float blockedTimeS = 1.0f;         ///< re-plan once the way to the next point is blocked this long
+    float blockedTimeS = 1.5f;         ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
+    float stallSpeedMps = 0.02f;       ///< slower than this counts as stalled
     OnUnreachable onUnreachable = OnUnreachable::Stop;
 };
 
@@ -75,6 +76,7 @@ public:
 private:
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
     [[nodiscard]] bool wayBlocked(const Vec2f& from, const Vec2f& to) const;
+    [[nodiscard]] bool inView(const Vec2f& from, const Vec2f& to, float clearanceM) const;
     [[nodiscard]] RouteTarget giveUp(const UnicycleState& state, control::WaypointTracker& tracker);
 
     bool plan_;
