@@ -52,11 +52,12 @@ FilterStage::FilterStage(const LoopConfig& config)
     }
 }
 
-void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, bool stop, float risk,
+void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, float risk,
                       safety::FilterOutputs& outputs) {
     inputs_.state = state;
-    inputs_.goal = waypoint;
+    inputs_.goal = config_.planRoutes ? aim : waypoint;
     inputs_.stopAtGoal = stop;
+    inputs_.steerOverride = false;
     if (config_.obstacles.size() > safety::kMaxObstacles) {
         // More obstacles than the filter holds: the most critical at the full target margin
         // are kept, the others counted.
@@ -70,11 +71,17 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, bool st
         // Uses last tick's barrier reports; only the nominal command's target changes.
         inputs_.steerTarget = resolver_.update(world_, inputs_, outputs, config_.reachToleranceM);
         inputs_.steerOverride = resolver_.escaping();
+        inputs_.stopAtGoal = stop && !inputs_.steerOverride;
     }
     if (config_.planRoutes && !inputs_.steerOverride) {
-        // Along a route the target may lie just beyond a barrier the robot is touching; aiming
+        // Along a route the aim may lie just beyond a barrier the robot is touching; aiming
         // along the barrier instead keeps the robot moving (at v = 0 a barrier cannot steer).
-        inputs_.steerOverride = alongBarrier(state, waypoint, outputs, inputs_.steerTarget);
+        inputs_.steerTarget = aim;
+        inputs_.steerOverride = true;
+        Vec2f along;
+        if (alongBarrier(state, aim, outputs, along)) {
+            inputs_.steerTarget = along;
+        }
     }
     if (config_.governInflation) {
         const safety::RiskCommand governed = governor_.update(risk, world_, inputs_, filter_, outputs);

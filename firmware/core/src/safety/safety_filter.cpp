@@ -65,7 +65,7 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     }
 
     out.uNom = control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
-                                   control::TargetKind{in.stopAtGoal && !in.steerOverride, dtS_});
+                                   control::TargetKind{in.stopAtGoal, dtS_});
     RowProblem problem;
     problem.target = out.uNom;
     problem.weight = params_.qpWeight;
@@ -92,6 +92,32 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     qp::Result r = qp::solve(problem, params_.tolerances);
     if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
         r = relaxInflation(params_, world, in, out, problem, order);
+    }
+    if (r.status == qp::Status::Infeasible && params_.relax) {
+        // The last levels of the chain never drop a row. Elliptical: the physical circles
+        // (an ellipse is larger than its obstacle). Then the physical fallback's motions.
+        if (params_.mode == BarrierMode::Elliptical) {
+            FilterParams circles = params_;
+            circles.mode = BarrierMode::Circular;
+            assembleBarrierRows(circles, world, in, 0.0f, out, problem, order);
+            const qp::Result physical = qp::solve(problem, params_.tolerances);
+            if (physical.status == qp::Status::Optimal) {
+                out.qpStatus = physical.status;
+                out.status = FilterStatus::Infeasible;
+                out.relaxation = Relaxation::PhysicalCircles;
+                out.u = physical.u;
+                out.vCommandMps = in.state.v + out.u.x() * dtS_;
+                return;
+            }
+        }
+        if (r.status != qp::Status::InvalidInput) {
+            out.qpStatus = r.status;
+            out.status = FilterStatus::Infeasible;
+            out.relaxation = Relaxation::PhysicalFallback;
+            out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
+            out.vCommandMps = in.state.v + out.u.x() * dtS_;
+            return;
+        }
     }
     out.qpStatus = r.status;
     out.u = r.u;

@@ -30,8 +30,11 @@ public:
 
     /// One filtered tick toward `waypoint` at risk z in [0, 1]. `outputs` holds last tick's
     /// result on entry (the resolver reads its barrier reports) and this tick's on return.
-    /// `stop`: the target is the final goal (the scheduled nominal law stops there).
-    void run(const UnicycleState& state, const Vec2f& waypoint, bool stop, float risk, safety::FilterOutputs& outputs);
+    /// `aim` is where the nominal command steers (a route point, or the waypoint itself); the
+    /// goal-aligned ellipses point at the waypoint. `stop`: the aim is the final goal (the
+    /// scheduled nominal law stops there).
+    void run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, float risk,
+             safety::FilterOutputs& outputs);
 
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filter_; }
     [[nodiscard]] const safety::InflationGovernor& governor() const { return governor_; }

@@ -13,7 +13,8 @@ struct FilterInputs {
     /// from DeadlockResolver); the barriers stay aligned to the waypoint, so they do not turn.
     bool steerOverride = false;
     Vec2f steerTarget = Vec2f::Zero();
-    /// The goal is the final one: the scheduled nominal law arrives there to a stop.
+    /// The nominal target (steerTarget when steerOverride is set) is the final goal: the
+    /// scheduled nominal law arrives there to a stop.
     bool stopAtGoal = false;
     float risk = 0.0f;  ///< audio risk z in [0, 1]: inflation d = dBase * z for every obstacle
     /// dz/dt [1/s] over the coming tick (a rate-limited inflation, InflationGovernor). Non-zero

@@ -23,9 +23,13 @@ enum class Relaxation : std::uint8_t {
     None,             ///< every barrier at its full (inflated) size
     InflationScaled,  ///< inflation scaled down to inflationScale (< 1) for this tick
     RowsDropped,      ///< physical sizes, and even those infeasible: least critical rows dropped
-    /// Relax off (the paper modes): u from the physical fallback (physical_fallback.hpp), for an
-    /// infeasible QP (status Infeasible) or a robot inside a barrier (status Ok).
+    /// u from the physical fallback (physical_fallback.hpp). Relax off (the paper modes): for an
+    /// infeasible QP (status Infeasible) or a robot inside a barrier (status Ok). Relax on: when
+    /// even the physical circles are infeasible (status Infeasible), instead of dropping rows.
     PhysicalFallback,
+    /// Relax on, elliptical: the ellipses at their physical size infeasible, the physical
+    /// circles (radius r plus the hold margin) feasible and enforced.
+    PhysicalCircles,
 };
 
 /// Per-barrier report (index matches the obstacle or wall index in the World).
