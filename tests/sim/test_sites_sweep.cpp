@@ -194,7 +194,8 @@ TEST_CASE("sites: a small run writes JSON that adds up, the same on 1 and 2 thre
     const long sites = doc["sites"].get<long>();
     const long solvable = doc["solvable"].get<long>();
     CHECK(sites == 40);
-    CHECK(solvable + doc["unsolvable"].get<long>() == sites);
+    const long borderline = doc["borderline"].get<long>();
+    CHECK(solvable + doc["unsolvable"].get<long>() + borderline == sites);
     CHECK(doc["static_risk_sites"].get<long>() + doc["switching_risk_sites"].get<long>() == sites);
     CHECK(solvable > 0);
     bool gate = false;
@@ -213,7 +214,7 @@ TEST_CASE("sites: a small run writes JSON that adds up, the same on 1 and 2 thre
         for (const auto& [key, n] : ends.items()) {
             ended += n.get<long>();
         }
-        CHECK(ended == sites - solvable);
+        CHECK(ended == sites - solvable - borderline);
         CHECK(c["violating_static"].get<long>() <= doc["static_risk_sites"].get<long>());
         CHECK(c["violating_switching"].get<long>() <= doc["switching_risk_sites"].get<long>());
         const double median = c["path_ratio_median"].get<double>();

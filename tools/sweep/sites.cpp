@@ -221,6 +221,10 @@ Site makeSite(const SiteOptions& options, std::uint64_t seed) {
 
     const sim::GridOracle oracle(sim::gridWorldOf(s, options.clearanceM, options.cellM));
     site.oracle = oracle.solve(start, s.waypoints);
+    if (!site.oracle.solvable) {
+        const sim::GridOracle open(sim::gridWorldOf(s, 0.0, options.cellM));
+        site.borderline = open.solve(start, s.waypoints).solvable;
+    }
     double lengthM = 0.0;
     sim::Point from = start;
     for (std::size_t k = 0; k < s.waypoints.size(); ++k) {
@@ -318,6 +322,7 @@ struct SiteInfo {
     std::uint64_t seed = 0;
     SiteRisk risk = SiteRisk::Off;
     bool solvable = false;
+    bool borderline = false;
     double oracleLengthM = 0.0;
     double brakingM = 0.0;  ///< v0^2 / a_max
     int waypoints = 0;
@@ -368,6 +373,7 @@ SitesReport runSites(const SitesOptions& options) {
         infos[t] = {seed,
                     site.risk,
                     site.oracle.solvable,
+                    site.borderline,
                     site.oracle.totalLengthM,
                     s.startVMps * s.startVMps / s.controller.aMax,
                     static_cast<int>(s.waypoints.size()),
@@ -390,6 +396,7 @@ SitesReport runSites(const SitesOptions& options) {
         const bool staticRisk = site.risk != SiteRisk::Switching;
         ++report.sites;
         report.solvable += site.solvable ? 1 : 0;
+        report.borderline += site.borderline ? 1 : 0;
         report.staticRiskSites += staticRisk ? 1 : 0;
         report.switchingRiskSites += staticRisk ? 0 : 1;
         report.interiorWallSites += site.interiorWalls > 0 ? 1 : 0;
@@ -430,6 +437,8 @@ SitesReport runSites(const SitesOptions& options) {
                 } else {
                     failures[c].push_back({site.seed, m.finalGoalDistanceM, m.waypointsReached, site.waypoints});
                 }
+            } else if (site.borderline) {
+                continue;  // neither class: no success or unreachable figure applies
             } else if (violating) {
                 ++a.unsolvableViolation;
             } else if (m.success) {
@@ -477,7 +486,8 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
     doc["seed"] = o.seed;
     doc["oracle"] = Json{{"cell_m", o.site.cellM}, {"clearance_m", o.site.clearanceM}};
     doc["solvable"] = r.solvable;
-    doc["unsolvable"] = r.sites - r.solvable;
+    doc["unsolvable"] = r.sites - r.solvable - r.borderline;
+    doc["borderline"] = r.borderline;
     doc["static_risk_sites"] = r.staticRiskSites;
     doc["switching_risk_sites"] = r.switchingRiskSites;
     doc["interior_wall_sites"] = r.interiorWallSites;
@@ -605,9 +615,10 @@ int sitesMain(int argc, char** argv) {
     }
     const SitesReport r = runSites(options);
     std::printf(
-        "sites: %ld (seed %llu), %ld solvable, %ld unsolvable (oracle: cell %.3f m, clearance %.3f m); "
+        "sites: %ld (seed %llu), %ld solvable, %ld unsolvable, %ld borderline (oracle: cell %.3f m, clearance %.3f m); "
         "%ld static-risk, %ld switching-risk, %ld with interior walls, %ld waypoints\n",
-        r.sites, static_cast<unsigned long long>(options.seed), r.solvable, r.sites - r.solvable, options.site.cellM,
+        r.sites, static_cast<unsigned long long>(options.seed), r.solvable, r.sites - r.solvable - r.borderline,
+        r.borderline, options.site.cellM,
         options.site.clearanceM, r.staticRiskSites, r.switchingRiskSites, r.interiorWallSites, r.waypoints);
     std::printf("%-16s %9s %9s %10s %10s %11s %11s %10s %11s %11s %11s\n", "controller", "solvable", "success%",
                 "walled%", "open%", "ratio_med", "ratio_p90", "t_med_s", "viol_static", "viol_switch", "min_dist_m");

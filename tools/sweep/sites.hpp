@@ -31,6 +31,9 @@ struct Site {
     std::vector<float> zAtTick;
     SiteRisk risk = SiteRisk::Off;
     sim::GridSolution oracle;
+    /// Unsolvable at the oracle's clearance but solvable with none: a passage in the band the
+    /// grid cannot decide (its error is a cell). Counted apart, in neither class.
+    bool borderline = false;
     int interiorWalls = 0;
 };
 
@@ -87,6 +90,7 @@ struct SiteControllerTotals {
 struct SitesReport {
     long sites = 0;
     long solvable = 0;
+    long borderline = 0;  ///< neither solvable nor unsolvable (Site::borderline)
     long staticRiskSites = 0;
     long switchingRiskSites = 0;
     long interiorWallSites = 0;

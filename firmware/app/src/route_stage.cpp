@@ -89,6 +89,25 @@ RouteTarget RouteStage::giveUp(const UnicycleState& state, control::WaypointTrac
     return RouteTarget{state.position(), false, true};
 }
 
+void RouteStage::checkNextLeg(const Vec2f& position, const control::WaypointTracker& tracker) {
+    if (legsChecked_ >= tracker.count() || legsChecked_ >= 32) {
+        return;
+    }
+    if (legsChecked_ == 0) {
+        legFrom_ = position;
+    }
+    const int k = legsChecked_++;
+    const Vec2f& waypoint = tracker.waypoint(k);
+    nav::MapParams map = params_.map;
+    map.clearanceM = params_.fallbackClearanceM;
+    const nav::MapStatus status = checkMap_.build(world_, legFrom_, waypoint, map);
+    if (status == nav::MapStatus::GoalBlocked || (status == nav::MapStatus::Ok && checkMap_.separated())) {
+        noRoute_ |= 1u << static_cast<unsigned>(k);
+    } else {
+        legFrom_ = waypoint;  // with "skip" the next leg starts from the last reachable waypoint
+    }
+}
+
 RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping) {
     const Vec2f& waypoint = tracker.current();
     const bool last = tracker.index() + 1 >= tracker.count();
@@ -101,6 +120,15 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     }
     if (status_ == RouteStatus::Unreachable && waypoint_ == tracker.index()) {
         return RouteTarget{p, false, true};  // stays stopped: the world does not change
+    }
+    checkNextLeg(p, tracker);
+    const bool stopForLater = params_.onUnreachable == OnUnreachable::Stop && noRoute_ != 0u;
+    const bool noRouteHere = tracker.index() < 32 && (noRoute_ >> static_cast<unsigned>(tracker.index()) & 1u) != 0u;
+    if (stopForLater || noRouteHere) {
+        // "stop": the route as a whole cannot be done, so the robot stops now; "skip": this
+        // waypoint is given up when it comes.
+        waypoint_ = tracker.index();
+        return giveUp(state, tracker);
     }
     // A new waypoint, or the end of an escape: plan from here.
     const bool escapeEnded = wasEscaping_ && !escaping;

@@ -24,7 +24,7 @@ enum class OnUnreachable : std::uint8_t {
 
 struct RouteParams {
     nav::MapParams map{};              ///< planning clearance beyond the full margins
-    float fallbackClearanceM = 0.05f;  ///< tried when no route keeps map.clearanceM
+    float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
     int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
     float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;         ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
@@ -75,6 +75,10 @@ public:
 
 private:
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
+    /// Checks one more leg of the waypoint list for a route at all (PlanningMap::separated), so
+    /// that a waypoint with none is known within a few ticks of the start, not when the robot
+    /// gets there.
+    void checkNextLeg(const Vec2f& position, const control::WaypointTracker& tracker);
     [[nodiscard]] bool wayBlocked(const Vec2f& from, const Vec2f& to) const;
     [[nodiscard]] bool inView(const Vec2f& from, const Vec2f& to, float clearanceM) const;
     [[nodiscard]] RouteTarget giveUp(const UnicycleState& state, control::WaypointTracker& tracker);
@@ -84,6 +88,7 @@ private:
     float dtS_;
     safety::World world_;
     nav::PlanningMap map_;
+    nav::PlanningMap checkMap_;
     nav::RoutePlanner planner_;
     RouteStatus status_;
     RouteFaults faults_{};
@@ -93,6 +98,9 @@ private:
     float blockedS_ = 0.0f;
     bool wasEscaping_ = false;
     int skipped_ = 0;
+    int legsChecked_ = 0;
+    Vec2f legFrom_ = Vec2f::Zero();  ///< where the next leg to check starts
+    std::uint32_t noRoute_ = 0;     ///< waypoints (bit k) found to have no route
 };
 
 }  // namespace earshot::app

@@ -33,6 +33,8 @@ public:
         return waypoints_[i];
     }
     [[nodiscard]] int index() const { return index_; }
+    /// Waypoint i, i in [0, count()).
+    [[nodiscard]] const Vec2f& waypoint(int i) const { return waypoints_[i]; }
     [[nodiscard]] int count() const { return waypoints_.size(); }
     [[nodiscard]] bool done() const { return index_ >= waypoints_.size(); }
     [[nodiscard]] float reachTolerance() const { return reachToleranceM_; }
