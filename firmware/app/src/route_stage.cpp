@@ -168,8 +168,10 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     const int count = route.points.size();
     const float advance2 = params_.advanceRadiusM * params_.advanceRadiusM;
     for (int guard = 0; guard < nav::kMaxRoutePoints && index_ + 1 < count; ++guard) {
-        const bool near = (route.points[index_] - p).squaredNorm() <= advance2;
-        if (!inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
+        const float d2 = (route.points[index_] - p).squaredNorm();
+        const bool reached = d2 <= 0.25f * advance2;  // at the point: on to the next, seen or not
+        const bool near = d2 <= advance2;
+        if (!reached && !inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
         ++index_;
     }
     if (index_ + 1 >= count && !route.complete) {
