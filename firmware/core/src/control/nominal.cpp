@@ -28,19 +28,25 @@ Vec2f scheduledCommand(const UnicycleState& state, const Vec2f& target, const No
     const float dy = target.y() - state.y;
     const float d = std::sqrt(dx * dx + dy * dy);
     const float error = math::wrapAngle(math::atan2(dy, dx) - state.theta);  // bearing error e
-    const float omega = math::clampFinite(gains.k2 * error, -gains.omegaMax, gains.omegaMax);
     const float absError = std::fabs(error);
+    const float sinError = math::sin(error);
+    // The bearing of a fixed target turns at v sin(e) / d as the robot moves; steering adds
+    // twice that (pure pursuit's arc through the target) to the paper's k2 e, so that e decays
+    // at k2 whatever the speed, until omega saturates.
+    const float v = state.v > 0.0f ? state.v : 0.0f;
+    const float feedForward = d > 1e-3f ? 2.0f * v * sinError / d : 0.0f;
+    const float omega = math::clampFinite(gains.k2 * error + feedForward, -gains.omegaMax, gains.omegaMax);
 
     float vRef = 0.0f;
     if (absError < math::kHalfPi) {
-        // The bearing of a fixed target turns at v sin(e) / d while the steering turns the
-        // heading at |omega|: keeping v sin|e| / d <= |omega| / 2 makes |e| shrink, so the target
-        // is never circled (pure pursuit's arc through the target has curvature 2 sin(e) / d).
+        // Saturated steering still shrinks |e| (at omega_max / 2 or faster) while
+        // v sin|e| / d <= omega_max / 2: a target inside the turning circle is approached
+        // slowly, never circled.
         vRef = gains.vDesMps;
-        const float sinError = math::sin(absError);
-        const float turn = std::fabs(omega) * d;
-        if (turn < 2.0f * vRef * sinError) {
-            vRef = turn / (2.0f * sinError);
+        const float turn = gains.omegaMax * d;
+        const float absSin = std::fabs(sinError);
+        if (turn < 2.0f * vRef * absSin) {
+            vRef = turn / (2.0f * absSin);
         }
         if (kind.stop) {
             const float vStop = std::sqrt(gains.aMax * d);  // braking at a_max / 2 stops at d

@@ -32,11 +32,13 @@ struct TargetKind {
 /// target, both saturated to the box. A non-finite state or target gives (0, 0).
 [[nodiscard]] Vec2f nominalCommand(const UnicycleState& state, const Vec2f& target, const NominalGains& gains);
 
-/// The scheduled law. Steering as the paper's; the speed target is v_des, lowered so that the
-/// arc through the target fits the turn rate the steering gives (v <= w d / (2 sin|e|), e the
-/// bearing error, d the distance), zero while the target is more than 90 deg off the heading
-/// (turn in place), and, for a stop, sqrt(a_max d) so the robot arrives slowly. Speeding up
-/// follows k1; slowing down brakes at up to a_max. A non-finite state or target gives (0, 0).
+/// The scheduled law. Steering: omega = k2 e + 2 v sin(e) / d (e the bearing error, d the
+/// distance: the paper's term plus pure pursuit's feed-forward), saturated. Speed target: v_des,
+/// lowered to omega_max d / (2 sin|e|) so that the target never falls inside the turning circle,
+/// zero while the target is more than 90 deg off the heading (turn in place), and, for a stop,
+/// at most sqrt(a_max d) so the robot arrives slowly. Speeding up follows k1 (never past the
+/// target speed within a tick); slowing down brakes at up to a_max. A non-finite state or
+/// target gives (0, 0).
 [[nodiscard]] Vec2f scheduledCommand(const UnicycleState& state, const Vec2f& target, const NominalGains& gains,
                                      const TargetKind& kind);
 
