@@ -100,8 +100,8 @@ void RouteStage::checkNextLeg(const Vec2f& position, const control::WaypointTrac
     const Vec2f& waypoint = tracker.waypoint(k);
     nav::MapParams map = params_.map;
     map.clearanceM = params_.fallbackClearanceM;
-    const nav::MapStatus status = checkMap_.build(world_, legFrom_, waypoint, map);
-    if (status == nav::MapStatus::GoalBlocked || (status == nav::MapStatus::Ok && checkMap_.separated())) {
+    const nav::MapStatus status = map_.build(world_, legFrom_, waypoint, map);
+    if (status == nav::MapStatus::GoalBlocked || (status == nav::MapStatus::Ok && map_.separated())) {
         noRoute_ |= 1u << static_cast<unsigned>(k);
     } else {
         legFrom_ = waypoint;  // with "skip" the next leg starts from the last reachable waypoint
@@ -121,7 +121,12 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (status_ == RouteStatus::Unreachable && waypoint_ == tracker.index()) {
         return RouteTarget{p, false, true};  // stays stopped: the world does not change
     }
-    checkNextLeg(p, tracker);
+    if (legsChecked_ < tracker.count() && legsChecked_ < 32) {
+        checkNextLeg(p, tracker);
+        if (noRoute_ == 0u || params_.onUnreachable == OnUnreachable::Skip) {
+            return RouteTarget{waypoint, last, false};  // meanwhile straight for it; the filter keeps it safe
+        }
+    }
     const bool stopForLater = params_.onUnreachable == OnUnreachable::Stop && noRoute_ != 0u;
     const bool noRouteHere = tracker.index() < 32 && (noRoute_ >> static_cast<unsigned>(tracker.index()) & 1u) != 0u;
     if (stopForLater || noRouteHere) {

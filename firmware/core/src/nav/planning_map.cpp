@@ -181,24 +181,37 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
     }
     // A disc whose whole circle lies inside other shapes (a room corner, an obstacle inside
     // another) can never carry a route: dropped. Compacted in place, order kept.
+    // A disc whose circle only touches free space at the boundaries of other shapes is kept as
+    // an obstacle but never turned around (wrappable false, set below).
+    bool onlyTouching[kMaxDiscs];
     int kept = 0;
     for (int i = 0; i < discs_.size(); ++i) {
         const Disc d = discs_[i];
+        const float needed = 0.15f * d.radiusM;  // covered with room to spare between samples
         bool covered = d.radiusM > 0.0f;
-        for (int s = 0; s < kCoverageSamples && covered; ++s) {
+        bool touching = covered;
+        for (int s = 0; s < kCoverageSamples && (covered || touching); ++s) {
             const math::SinCos sc = math::sinCos(math::kTwoPi * static_cast<float>(s) / kCoverageSamples);
             const Vec2f p = d.center + Vec2f(sc.cos, sc.sin) * d.radiusM;
-            const float needed = 0.15f * d.radiusM;  // covered with room to spare between samples
-            bool inside = false;
-            for (int k = 0; k < discs_.size() && !inside; ++k) {
-                inside = k != i && depthIn(discs_[k], p) > needed;
+            float deepest = -1e30f;
+            for (int k = 0; k < discs_.size(); ++k) {
+                const float depth = k != i ? depthIn(discs_[k], p) : -1e30f;
+                deepest = depth > deepest ? depth : deepest;
             }
-            for (int k = 0; k < capsules_.size() && !inside; ++k) {
-                inside = depthIn(capsules_[k], p) > needed;
+            float deepestOther = deepest;  // without the walls this disc is the end of
+            for (int k = 0; k < capsules_.size(); ++k) {
+                const Capsule& c = capsules_[k];
+                const float depth = depthIn(c, p);
+                deepest = depth > deepest ? depth : deepest;
+                const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
+                                    (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
+                deepestOther = !ownEnd && depth > deepestOther ? depth : deepestOther;
             }
-            covered = inside;
+            covered = covered && deepest > needed;
+            touching = touching && deepestOther > -kTouchM;
         }
         if (!covered) {
+            onlyTouching[kept] = touching;
             discs_[kept++] = d;
         }
     }
@@ -217,6 +230,7 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
                 n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
             }
         }
+        n.wrappable = !onlyTouching[i];
         (void)neighbours_.push(n);
     }
     return MapStatus::Ok;
@@ -230,8 +244,18 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
             return false;
         }
     }
+    const float loX = p.x() < q.x() ? p.x() : q.x();
+    const float hiX = p.x() < q.x() ? q.x() : p.x();
+    const float loY = p.y() < q.y() ? p.y() : q.y();
+    const float hiY = p.y() < q.y() ? q.y() : p.y();
     for (const Capsule& c : capsules_) {
-        if (segmentSegmentDistance(p, q, c.a, c.b) < c.radiusM - kTouchM) {
+        // Bounding boxes first: most walls are nowhere near a given tangent.
+        const float r = c.radiusM;
+        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
+            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
+            continue;
+        }
+        if (segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM) {
             return false;
         }
     }

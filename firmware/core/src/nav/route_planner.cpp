@@ -105,7 +105,7 @@ void RoutePlanner::expand(int node) {
         push(c);
     };
     for (int k = 0; k < n; ++k) {
-        if (k == p.disc) continue;
+        if (k == p.disc || !map_->wrappable(k)) continue;
         offer(k, 1);
         offer(k, -1);
     }

@@ -75,9 +75,9 @@ public:
 
 private:
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
-    /// Checks one more leg of the waypoint list for a route at all (PlanningMap::separated), so
-    /// that a waypoint with none is known within a few ticks of the start, not when the robot
-    /// gets there.
+    /// Checks one more leg of the waypoint list for a route at all (PlanningMap::separated), one
+    /// leg per tick before the first plan, so that a waypoint with none is known within a few
+    /// ticks of the start, not when the robot gets there.
     void checkNextLeg(const Vec2f& position, const control::WaypointTracker& tracker);
     [[nodiscard]] bool wayBlocked(const Vec2f& from, const Vec2f& to) const;
     [[nodiscard]] bool inView(const Vec2f& from, const Vec2f& to, float clearanceM) const;
@@ -87,8 +87,7 @@ private:
     RouteParams params_;
     float dtS_;
     safety::World world_;
-    nav::PlanningMap map_;
-    nav::PlanningMap checkMap_;
+    nav::PlanningMap map_;  ///< the plan's map, or the leg check's before the first plan
     nav::RoutePlanner planner_;
     RouteStatus status_;
     RouteFaults faults_{};

@@ -48,6 +48,9 @@ public:
     MapStatus build(const safety::World& world, const Vec2f& start, const Vec2f& goal, const MapParams& params);
 
     [[nodiscard]] int discCount() const { return discs_.size(); }
+    /// False for a disc whose circle lies wholly within other shapes or on their boundary (a
+    /// room corner, a wall end against another wall): a route never turns around it.
+    [[nodiscard]] bool wrappable(int i) const { return neighbours_[i].wrappable; }
     [[nodiscard]] const Disc& disc(int i) const { return discs_[i]; }
     [[nodiscard]] int capsuleCount() const { return capsules_.size(); }
     [[nodiscard]] const Capsule& capsule(int i) const { return capsules_[i]; }
@@ -76,6 +79,7 @@ private:
         Vector<std::int8_t, kMaxNeighbours> discs;
         Vector<std::int8_t, kMaxNeighbours> capsules;
         bool complete = true;  ///< false: more neighbours than kMaxNeighbours (arcs then check all)
+        bool wrappable = true;
     };
 
     Vector<Disc, kMaxDiscs> discs_;
