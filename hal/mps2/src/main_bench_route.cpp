@@ -28,8 +28,8 @@ namespace nav = earshot::nav;
 namespace safety = earshot::safety;
 
 constexpr int kSites = 40;
-constexpr int kTickSites = 6;   ///< sites driven closed loop (3 elliptical-plus, 3 circular-plus)
-constexpr int kMaxTicks = 600;  ///< 60 s at 10 Hz
+constexpr int kTickSites = 4;   ///< sites driven closed loop (2 elliptical-plus, 2 circular-plus)
+constexpr int kMaxTicks = 500;  ///< 50 s at 10 Hz
 constexpr int kMaxSamples = kTickSites * kMaxTicks;
 
 std::uint32_t gPlan[kSites];

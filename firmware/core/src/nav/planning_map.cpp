@@ -179,43 +179,7 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
             }
         }
     }
-    // A disc whose whole circle lies inside other shapes (a room corner, an obstacle inside
-    // another) can never carry a route: dropped. Compacted in place, order kept.
-    // A disc whose circle only touches free space at the boundaries of other shapes is kept as
-    // an obstacle but never turned around (wrappable false, set below).
-    bool onlyTouching[kMaxDiscs];
-    int kept = 0;
-    for (int i = 0; i < discs_.size(); ++i) {
-        const Disc d = discs_[i];
-        const float needed = 0.15f * d.radiusM;  // covered with room to spare between samples
-        bool covered = d.radiusM > 0.0f;
-        bool touching = covered;
-        for (int s = 0; s < kCoverageSamples && (covered || touching); ++s) {
-            const math::SinCos sc = math::sinCos(math::kTwoPi * static_cast<float>(s) / kCoverageSamples);
-            const Vec2f p = d.center + Vec2f(sc.cos, sc.sin) * d.radiusM;
-            float deepest = -1e30f;
-            for (int k = 0; k < discs_.size(); ++k) {
-                const float depth = k != i ? depthIn(discs_[k], p) : -1e30f;
-                deepest = depth > deepest ? depth : deepest;
-            }
-            float deepestOther = deepest;  // without the walls this disc is the end of
-            for (int k = 0; k < capsules_.size(); ++k) {
-                const Capsule& c = capsules_[k];
-                const float depth = depthIn(c, p);
-                deepest = depth > deepest ? depth : deepest;
-                const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
-                                    (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
-                deepestOther = !ownEnd && depth > deepestOther ? depth : deepestOther;
-            }
-            covered = covered && deepest > needed;
-            touching = touching && deepestOther > -kTouchM;
-        }
-        if (!covered) {
-            onlyTouching[kept] = touching;
-            discs_[kept++] = d;
-        }
-    }
-    discs_.resize(kept);
+    // Overlaps first: only a disc's neighbours can block its arcs or cover its circle.
     for (int i = 0; i < discs_.size(); ++i) {
         Neighbours n;
         for (int k = 0; k < discs_.size(); ++k) {
@@ -230,8 +194,42 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
                 n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
             }
         }
-        n.wrappable = !onlyTouching[i];
         (void)neighbours_.push(n);
+    }
+    // A route never turns around a disc whose circle lies within other shapes or on their
+    // boundary (a room corner, a wall end against another wall, an obstacle inside others):
+    // it stays an obstacle but is not wrappable. A wall's own end cap does not count.
+    for (int i = 0; i < discs_.size(); ++i) {
+        Neighbours& n = neighbours_[i];
+        const Disc& d = discs_[i];
+        bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
+        for (int s = 0; s < kCoverageSamples && touching; ++s) {
+            const math::SinCos sc = math::sinCos(math::kTwoPi * static_cast<float>(s) / kCoverageSamples);
+            const Vec2f p = d.center + Vec2f(sc.cos, sc.sin) * d.radiusM;
+            float deepest = -1e30f;
+            auto overDisc = [&](int k) {
+                const float depth = depthIn(discs_[k], p);
+                deepest = depth > deepest ? depth : deepest;
+            };
+            auto overCapsule = [&](int k) {
+                const Capsule& c = capsules_[k];
+                const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
+                                    (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
+                const float depth = ownEnd ? -1e30f : depthIn(c, p);
+                deepest = depth > deepest ? depth : deepest;
+            };
+            if (n.complete) {
+                for (const std::int8_t k : n.discs) overDisc(k);
+                for (const std::int8_t k : n.capsules) overCapsule(k);
+            } else {
+                for (int k = 0; k < discs_.size(); ++k) {
+                    if (k != i) overDisc(k);
+                }
+                for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
+            }
+            touching = deepest > -kTouchM;
+        }
+        n.wrappable = !touching;
     }
     return MapStatus::Ok;
 }

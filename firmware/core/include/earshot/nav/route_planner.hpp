@@ -17,8 +17,8 @@
 
 namespace earshot::nav {
 
-inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
-inline constexpr int kMaxOpen = 384;      ///< candidates waiting in the open list
+inline constexpr int kMaxExpanded = 128;  ///< nodes the search can settle
+inline constexpr int kMaxOpen = 256;      ///< candidates waiting in the open list
 
 enum class PlanStatus : std::uint8_t {
     Idle,         ///< no search started
