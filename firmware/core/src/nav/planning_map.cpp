@@ -235,17 +235,26 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
 }
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
-    for (int k = 0; k < discs_.size(); ++k) {
-        if (k == skipA || k == skipB) continue;
-        const Disc& d = discs_[k];
-        if (pointSegmentDistance(d.center, p, q) < d.radiusM - kTouchM) {
-            return false;
-        }
-    }
     const float loX = p.x() < q.x() ? p.x() : q.x();
     const float hiX = p.x() < q.x() ? q.x() : p.x();
     const float loY = p.y() < q.y() ? p.y() : q.y();
     const float hiY = p.y() < q.y() ? q.y() : p.y();
+    const Vec2f pq = q - p;
+    const float len2 = pq.squaredNorm();
+    for (int k = 0; k < discs_.size(); ++k) {
+        if (k == skipA || k == skipB) continue;
+        const Disc& d = discs_[k];
+        const float r = d.radiusM - kTouchM;
+        const Vec2f& c = d.center;
+        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) continue;
+        // Squared distance from the centre to the segment (no square root).
+        const Vec2f pc = c - p;
+        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        if ((pc - pq * t).squaredNorm() < r * r) {
+            return false;
+        }
+    }
     for (const Capsule& c : capsules_) {
         // Bounding boxes first: most walls are nowhere near a given tangent.
         const float r = c.radiusM;
@@ -318,8 +327,14 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
     Vec2f normal = from;
     for (int j = 0; j <= samples; ++j) {
         const Vec2f p = d.center + normal * d.radiusM;
-        for (int k = 0; k < capsules_.size(); ++k) {
-            if (depthIn(capsules_[k], p) > kTouchM) return false;
+        if (n.complete) {
+            for (const std::int8_t k : n.capsules) {
+                if (depthIn(capsules_[k], p) > kTouchM) return false;
+            }
+        } else {
+            for (int k = 0; k < capsules_.size(); ++k) {
+                if (depthIn(capsules_[k], p) > kTouchM) return false;
+            }
         }
         normal = Vec2f(normal.x() * step.cos - normal.y() * step.sin, normal.x() * step.sin + normal.y() * step.cos);
     }
