@@ -167,9 +167,14 @@ def discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1):
         f"{qp} QP-infeasible ticks (elliptical, scenario 2, summed over 1000 trials). There, and inside a "
         "margin whenever the QP's command would close in on a physical radius, the filter drops no rows: its "
         "physical fallback brakes straight, turns in place and leaves the margin along a ray that leads away "
-        "from every obstacle (docs/safety.md, which lists the scenario-2 rows this changes against dropping "
-        "rows), and the physical radius is still never entered. The paper reports that its QP stayed "
-        "feasible; its scenario-2 timing is not given.")
+        "from every obstacle (docs/safety.md), and the physical radius is still never entered. The paper "
+        "reports that its QP stayed feasible; its scenario-2 timing is not given. Rows this fallback changes "
+        "against the QP's own fallback of dropping the least critical rows (1000 trials, seed 1): only "
+        "scenario 2's circular and elliptical rows, whose robots leave the margin instead of pushing on. "
+        "Success rises from 30.8 % to 43.1 % (circular) and from 39.6 % to 55.7 % (elliptical); paths grow "
+        "from 11.91 m to 12.25 m and 12.41 m; the elliptical robot touches a wall in 30 trials (28 with the "
+        "robust detector), because the paper's controllers are not given the walls. Scenario 1, the nominal "
+        "rows and the beyond-paper rows do not change.")
     if s2r_1k:
         lines.append(
             "- **Detector.** The paper's detector, run literally over our synthetic jackhammer (seed 1), switches ON 0.2 s "

@@ -42,17 +42,13 @@ bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
 void RoutePlanner::push(const Candidate& c) {
     int k = open_.size();
     if (open_.full()) {
-        // Full: the worst candidate (a leaf of the heap) makes room for a better one, so the
-        // search keeps its most promising options. Either way one is lost: counted.
+        // Full: the last leaf of the heap makes room for a better candidate (O(log n), no scan).
+        // Either way one is lost: counted, and the route may then not be the shortest.
         overflowed_ = true;
-        int worst = kMaxOpen / 2;
-        for (int i = worst + 1; i < kMaxOpen; ++i) {
-            worst = open_[i].f > open_[worst].f ? i : worst;
-        }
-        if (!(c.f < open_[worst].f)) {
+        k = kMaxOpen - 1;
+        if (!(c.f < open_[k].f)) {
             return;
         }
-        k = worst;
     } else {
         (void)open_.push(c);
     }
@@ -94,12 +90,13 @@ void RoutePlanner::expand(int node) {
     Tangent leg;
     auto offer = [&](int disc, int dir) {
         if (!legOf(node, disc, dir, leg) || closed(idOf(node, disc, dir))) return;
-        if (disc < n && !map_->boundaryPointFree(disc, leg.arrive)) return;
-        const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
+        // The arc on this disc (an atan2) is added only if the candidate comes up: without it
+        // f is a lower bound, and most candidates never leave the open list.
         Candidate c;
-        c.g = p.g + arc + leg.lengthM;
+        c.g = p.g + leg.lengthM;
         c.f = c.g + (goal - leg.arrive).norm();
-        c.parent = static_cast<std::int16_t>(node);
+        c.parent = static_cast<std::uint8_t>(node);
+        c.arcAdded = p.disc < 0 || fromR <= 0.0f ? 1 : 0;
         c.disc = static_cast<std::int8_t>(disc);
         c.dir = static_cast<std::int8_t>(dir);
         push(c);
@@ -153,13 +150,25 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
             status_ = overflowed_ ? PlanStatus::Exhausted : PlanStatus::Unreachable;
             return status_;
         }
-        const Candidate c = pop();
+        Candidate c = pop();
         const int id = idOf(c.parent, c.disc, c.dir);
         if (closed(id)) continue;  // a shorter way to this point was settled (cheap: not counted)
-        ++work;
         Tangent leg;
         if (!legOf(c.parent, c.disc, c.dir, leg)) continue;
         const Node& p = expanded_[c.parent];
+        if (c.arcAdded == 0u) {
+            // Its turn: add the arc and queue it again at its true cost.
+            const float arc = map_->disc(p.disc).radiusM * turnAngle(p.normal, leg.departNormal, p.dir);
+            c.g += arc;
+            c.f += arc;
+            c.arcAdded = 1u;
+            if (arc > 0.0f) {
+                push(c);
+                continue;
+            }
+        }
+        ++work;
+        if (c.disc < n && !map_->boundaryPointFree(c.disc, leg.arrive)) continue;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
             continue;
         }
@@ -171,7 +180,7 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
             status_ = PlanStatus::Exhausted;
             return status_;
         }
-        (void)expanded_.push(Node{leg.arriveNormal, c.g, c.parent, c.disc, c.dir});
+        (void)expanded_.push(Node{leg.arriveNormal, c.g, static_cast<std::int16_t>(c.parent), c.disc, c.dir});
         const int node = expanded_.size() - 1;
         if (c.disc == n) {
             finish(node);

@@ -56,10 +56,12 @@ private:
     struct Candidate {
         float f = 0.0f;
         float g = 0.0f;
-        std::int16_t parent = 0;
+        std::uint8_t parent = 0;  ///< index into expanded_ (kMaxExpanded <= 256)
+        std::uint8_t arcAdded = 0;  ///< 0: f and g leave out the arc on the parent disc (a lower bound)
         std::int8_t disc = 0;
         std::int8_t dir = 1;
     };
+    static_assert(kMaxExpanded <= 256, "a candidate's parent index is one byte");
     static constexpr int kMaxIds = 4 * (kMaxDiscs + 1) * (kMaxDiscs + 1);
 
     [[nodiscard]] int idOf(int parent, int disc, int dir) const;
