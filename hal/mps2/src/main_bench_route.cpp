@@ -33,6 +33,7 @@ constexpr int kMaxTicks = 500;  ///< 50 s at 10 Hz
 constexpr int kMaxSamples = kTickSites * kMaxTicks;
 
 std::uint32_t gPlan[kSites];
+std::uint32_t gBuild[kSites];
 std::uint16_t gTicks[kMaxSamples];
 earshot::sitefield::Site gSite;
 nav::PlanningMap gMap;
@@ -53,6 +54,10 @@ __attribute__((noinline)) void measurePlans(InstructionCounter& counter) {
     for (int i = 0; i < kSites; ++i) {
         earshot::sitefield::makeSite(static_cast<std::uint32_t>(i), safety::kMaxObstacles, gSite);
         nav::PlanStatus status = nav::PlanStatus::Idle;
+        gBuild[i] = earshot::mps2::countInstructions(counter, [&] {
+            nav::MapParams params;
+            (void)gMap.build(gSite.world, gSite.start.position(), gSite.goal, params);
+        });
         gPlan[i] = earshot::mps2::countInstructions(counter, [&] {
             nav::MapParams params;
             if (gMap.build(gSite.world, gSite.start.position(), gSite.goal, params) != nav::MapStatus::Ok) return;
@@ -66,6 +71,7 @@ __attribute__((noinline)) void measurePlans(InstructionCounter& counter) {
         maxOpen = o > maxOpen ? o : maxOpen;
     }
     sortSamples(gPlan, kSites);
+    sortSamples(gBuild, kSites);
     Line line;
     line.text("route-plan sites=")
         .u32(kSites)
@@ -77,6 +83,10 @@ __attribute__((noinline)) void measurePlans(InstructionCounter& counter) {
         .u32(gPlan[(kSites * 9) / 10])
         .text(" max=")
         .u32(gPlan[kSites - 1])
+        .text(" build_median=")
+        .u32(gBuild[kSites / 2])
+        .text(" build_max=")
+        .u32(gBuild[kSites - 1])
         .text(" max_expansions=")
         .u32(maxExpansions)
         .text(" max_open=")

@@ -13,8 +13,35 @@ namespace {
 constexpr float kPointGapM = 1e-3f;
 /// Geometric slack of the free-space tests [m]: a route may touch a shape's boundary.
 constexpr float kTouchM = 1e-4f;
-/// Samples per disc circle for the coverage test, and per radian of arc for the capsule test.
+/// Samples per disc circle for the coverage test (unit vectors every 15 deg, float literals so
+/// host and MCU agree), and per radian of arc for the capsule test.
 constexpr int kCoverageSamples = 24;
+constexpr float kCoverageDirections[kCoverageSamples][2] = {
+    {1.0f, 0.0f},
+    {0.965925813f, 0.258819044f},
+    {0.866025388f, 0.5f},
+    {0.707106769f, 0.707106769f},
+    {0.5f, 0.866025388f},
+    {0.258819044f, 0.965925813f},
+    {6.12323426e-17f, 1.0f},
+    {-0.258819044f, 0.965925813f},
+    {-0.5f, 0.866025388f},
+    {-0.707106769f, 0.707106769f},
+    {-0.866025388f, 0.5f},
+    {-0.965925813f, 0.258819044f},
+    {-1.0f, 1.22464685e-16f},
+    {-0.965925813f, -0.258819044f},
+    {-0.866025388f, -0.5f},
+    {-0.707106769f, -0.707106769f},
+    {-0.5f, -0.866025388f},
+    {-0.258819044f, -0.965925813f},
+    {-1.83697015e-16f, -1.0f},
+    {0.258819044f, -0.965925813f},
+    {0.5f, -0.866025388f},
+    {0.707106769f, -0.707106769f},
+    {0.866025388f, -0.5f},
+    {0.965925813f, -0.258819044f},
+};
 constexpr float kArcSamplesPerRad = 6.0f;
 
 float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -204,19 +231,19 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
         const Disc& d = discs_[i];
         bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
         for (int s = 0; s < kCoverageSamples && touching; ++s) {
-            const math::SinCos sc = math::sinCos(math::kTwoPi * static_cast<float>(s) / kCoverageSamples);
-            const Vec2f p = d.center + Vec2f(sc.cos, sc.sin) * d.radiusM;
-            float deepest = -1e30f;
+            const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
+            // Inside or on the boundary of some shape: squared distances, no square roots.
+            bool within = false;
             auto overDisc = [&](int k) {
-                const float depth = depthIn(discs_[k], p);
-                deepest = depth > deepest ? depth : deepest;
+                const float reach = discs_[k].radiusM + kTouchM;
+                within = within || (p - discs_[k].center).squaredNorm() < reach * reach;
             };
             auto overCapsule = [&](int k) {
                 const Capsule& c = capsules_[k];
                 const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
                                     (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
-                const float depth = ownEnd ? -1e30f : depthIn(c, p);
-                deepest = depth > deepest ? depth : deepest;
+                const float reach = c.radiusM + kTouchM;
+                within = within || (!ownEnd && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
             };
             if (n.complete) {
                 for (const std::int8_t k : n.discs) overDisc(k);
@@ -227,7 +254,7 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
                 }
                 for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
             }
-            touching = deepest > -kTouchM;
+            touching = within;
         }
         n.wrappable = !touching;
     }
