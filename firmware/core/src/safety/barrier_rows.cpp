@@ -58,7 +58,7 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
         r.dropped = false;
         const float inflation = o.dBaseM * in.risk * inflationScale + params.holdMarginM;
         const ObstacleBarrier shape =
-            obstacleBarrier(o, params.mode, inflation, params.aspect, in.goal, params.goalClearanceM);
+            obstacleBarrier(o, params.mode, inflation, params.aspect, in.goal, params.goalClearanceM, params.majorCapM);
         r.semiMajorM = shape.semiMajorM;
         r.semiMinorM = shape.semiMinorM;
         r.phiRad = shape.phiRad;

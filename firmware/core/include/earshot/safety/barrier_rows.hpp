@@ -34,8 +34,10 @@ struct ObstacleBarrier {
 /// inflation along the direction to `goal` and r + inflation across; goalClearanceM > 0 shortens
 /// the major semi-axis so the ellipse ends that far before the goal (never below the minor one).
 /// Inline: the filter builds one per obstacle per evaluation, in place.
+/// majorBeyondMinorM > 0 caps the major semi-axis at the minor one plus that much.
 [[nodiscard]] inline ObstacleBarrier obstacleBarrier(const Obstacle& obstacle, BarrierMode mode, float inflationM,
-                                                     float aspect, const Vec2f& goal, float goalClearanceM) {
+                                                     float aspect, const Vec2f& goal, float goalClearanceM,
+                                                     float majorBeyondMinorM = 0.0f) {
     // Each shape is built straight into the result (no copy of the quadratic form: a copy through
     // memory costs a store-forwarding stall per barrier on x86).
     const float minor = obstacle.radiusM + inflationM;
@@ -48,6 +50,9 @@ struct ObstacleBarrier {
         // Never let the elongation cover the waypoint: end goalClearance short of it.
         const float reach = (goal - obstacle.center).norm() - goalClearanceM;
         major = reach < major ? (reach > minor ? reach : minor) : major;
+    }
+    if (majorBeyondMinorM > 0.0f && major > minor + majorBeyondMinorM) {
+        major = minor + majorBeyondMinorM;
     }
     const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
     return ObstacleBarrier{cbf::makeEllipse(obstacle.center, major, minor, phi), major, minor, phi};

@@ -40,6 +40,10 @@ struct FilterParams {
     /// while turning drifts up to ~0.3 mm inside it (measured over 100,000 random fields), so
     /// a few millimetres keep the physical radius clear. 0: the paper.
     float holdMarginM = 0.0f;
+    /// Beyond the paper: when > 0, an ellipse's major semi-axis reaches at most this far beyond
+    /// its minor one. With planned routes (docs/navigation.md) it is the planning clearance, so
+    /// an ellipse never covers a route that keeps that clearance from the circle. 0: the paper.
+    float majorCapM = 0.0f;
 };
 
 }  // namespace earshot::safety

@@ -101,6 +101,7 @@ inline void plusConfig(const Site& s, safety::BarrierMode mode, app::LoopConfig&
     config.filter.relax = true;
     config.filter.goalClearanceM = 0.25f;
     config.filter.holdMarginM = 0.003f;
+    config.filter.majorCapM = 0.1f;
     config.filter.nominal.law = control::NominalLaw::Scheduled;
     config.governInflation = true;
     config.resolveDeadlocks = true;
