@@ -12,10 +12,15 @@ set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_rela
     safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp
     safety/test_physical_fallback.cpp)
 earshot_add_doctest(NAME core_safety SOURCES ${_safety} safety/test_noalloc.cpp LIBS earshot_core EMBEDDED)
+# Route planning (tangents, the planning map, the planner) and the scheduled nominal law, against
+# double-precision oracles.
+set(_nav nav/test_tangent.cpp nav/test_planning_map.cpp nav/test_route_planner.cpp)
+earshot_add_doctest(NAME core_nav SOURCES ${_nav} LIBS earshot_core EMBEDDED)
+earshot_add_doctest(NAME core_control SOURCES control/test_scheduled_law.cpp LIBS earshot_core EMBEDDED)
 # Long double-precision reference loops (the QP oracle sweep is 1.7 M instances): optimise them
 # even in Debug so ctest stays quick.
 set_source_files_properties(qp/test_qp.cpp audio/test_features.cpp audio/test_detectors.cpp ${_safety}
-                            timing/test_control_period.cpp
+                            timing/test_control_period.cpp ${_nav} control/test_scheduled_law.cpp
                             PROPERTIES COMPILE_OPTIONS "-O2")
 
 # firmware/core stays pure: no HAL, host I/O, heap or exception machinery in its sources.
