@@ -53,6 +53,9 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/swe
 # The grid oracle against hand-worked geometry, and the sites sweep (earshot-sweep sites).
 earshot_add_doctest(NAME grid_oracle SOURCES test_grid_oracle.cpp LIBS earshot_sim)
 earshot_add_doctest(NAME sweep_sites SOURCES test_sites_sweep.cpp LIBS earshot_sweep)
+# The firmware route planner against the grid oracle, and routes in the loop (unreachable, skip).
+earshot_add_doctest(NAME route_oracle SOURCES test_route_planner_oracle.cpp LIBS earshot_sim)
+earshot_add_doctest(NAME sil_route SOURCES test_route_in_loop.cpp LIBS earshot_sim)
 
 # Safety at scale: 1,000 random fields, gated on zero time inside a physical radius:
 #  - static obstacles (z = 0): every barrier controller;
