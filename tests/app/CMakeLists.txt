@@ -7,3 +7,5 @@ earshot_add_doctest(NAME app SOURCES test_control_loop.cpp test_loop_faults.cpp
 # built with the firmware language subset like the code under test.
 earshot_add_doctest(NAME app_stages SOURCES test_odometry_monitor.cpp test_risk_sample.cpp test_filter_stage.cpp
                     test_tick_output.cpp LIBS earshot_app earshot_core EMBEDDED)
+# The route stage (planning, following, unreachable handling) with an ideal follower.
+earshot_add_doctest(NAME app_route SOURCES test_route_stage.cpp LIBS earshot_app earshot_core EMBEDDED)
