@@ -166,8 +166,10 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
             m.unreachable = true;
             m.unreachableAtS = k * dtS;
         }
-        // Stopped at an unreachable waypoint for good: the trial has ended.
-        if (outcome == app::TickOutcome::Unreachable && loop.routeStage().status() == app::RouteStatus::Unreachable &&
+        // Stopped for good at an unreachable waypoint, or after the last one with some skipped:
+        // the trial has ended.
+        if (outcome == app::TickOutcome::Unreachable &&
+            (loop.routeStage().status() == app::RouteStatus::Unreachable || loop.tracker().done()) &&
             std::fabs(plant.state().v) < 1e-3) {
             break;
         }

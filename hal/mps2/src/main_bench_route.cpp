@@ -6,7 +6,9 @@
 // (the paper-s2 jackhammer window), so the inflation governor works too. A benchmark: exit 0
 // whatever the figures, 2 only when the counter is not counting instructions.
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <new>
 
 #include "board/bench_episode.hpp"
 #include "board/console.hpp"
@@ -36,10 +38,17 @@ std::uint32_t gPlan[kSites];
 std::uint32_t gBuild[kSites];
 std::uint16_t gTicks[kMaxSamples];
 earshot::sitefield::Site gSite;
-nav::PlanningMap gMap;
-nav::RoutePlanner gPlanner;
 earshot::app::LoopConfig gConfig;
-earshot::mps2::LoopSlot gLoop;
+
+/// The plan measurement's map and planner and the tick measurement's loop never live at the
+/// same time: one static arena holds either (each has a trivial destructor).
+struct PlanPair {
+    nav::PlanningMap map;
+    nav::RoutePlanner planner;
+};
+constexpr std::size_t kArenaBytes =
+    sizeof(PlanPair) > sizeof(earshot::mps2::LoopSlot) ? sizeof(PlanPair) : sizeof(earshot::mps2::LoopSlot);
+alignas(PlanPair) alignas(earshot::mps2::LoopSlot) unsigned char gArena[kArenaBytes];
 
 template <class T>
 void sortSamples(T* v, std::uint32_t n) {
@@ -48,6 +57,9 @@ void sortSamples(T* v, std::uint32_t n) {
 }
 
 __attribute__((noinline)) void measurePlans(InstructionCounter& counter) {
+    PlanPair& pair = *new (gArena) PlanPair;
+    nav::PlanningMap& gMap = pair.map;
+    nav::RoutePlanner& gPlanner = pair.planner;
     std::uint32_t found = 0;
     std::uint32_t maxExpansions = 0;
     std::uint32_t maxOpen = 0;
@@ -96,6 +108,7 @@ __attribute__((noinline)) void measurePlans(InstructionCounter& counter) {
 }
 
 __attribute__((noinline)) void measureTicks(InstructionCounter& counter, bool planRoutes) {
+    earshot::mps2::LoopSlot& gLoop = *new (gArena) earshot::mps2::LoopSlot;
     std::uint32_t n = 0;
     std::uint32_t goals = 0;
     for (int i = 0; i < kTickSites; ++i) {

@@ -296,6 +296,29 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
     return true;
 }
 
+bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j) const {
+    auto discBlocks = [&](int k) {
+        if (k == i || k == j) return false;
+        const Disc& d = discs_[k];
+        const float r = d.radiusM - kTouchM;
+        return r > 0.0f && pointSegmentDistance(d.center, p, q) < r;
+    };
+    auto capsuleBlocks = [&](int k) {
+        const Capsule& c = capsules_[k];
+        return segmentSegmentDistance(p, q, c.a, c.b) < c.radiusM - kTouchM;
+    };
+    for (const int owner : {i, j}) {
+        if (owner < 0 || !neighbours_[owner].complete) continue;
+        for (const std::int8_t k : neighbours_[owner].discs) {
+            if (discBlocks(k)) return false;
+        }
+        for (const std::int8_t k : neighbours_[owner].capsules) {
+            if (capsuleBlocks(k)) return false;
+        }
+    }
+    return true;
+}
+
 bool PlanningMap::boundaryPointFree(int i, const Vec2f& p) const {
     const Neighbours& n = neighbours_[i];
     if (!n.complete) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/nav/route_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "earshot/math/scalar.hpp"
@@ -40,18 +41,19 @@ bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
 }
 
 void RoutePlanner::push(const Candidate& c) {
-    int k = open_.size();
     if (open_.full()) {
-        // Full: the last leaf of the heap makes room for a better candidate (O(log n), no scan).
-        // Either way one is lost: counted, and the route may then not be the shortest.
+        // Full: keep the better half (a linear-time selection, then the heap rebuilt), so the
+        // cost spread over the pushes that filled it stays O(1) each. Counted: the route may
+        // then not be the shortest.
         overflowed_ = true;
-        k = kMaxOpen - 1;
-        if (!(c.f < open_[k].f)) {
-            return;
-        }
-    } else {
-        (void)open_.push(c);
+        Candidate* first = open_.begin();
+        const auto byF = [](const Candidate& a, const Candidate& b) { return a.f < b.f; };
+        std::nth_element(first, first + kMaxOpen / 2, first + kMaxOpen, byF);
+        open_.resize(kMaxOpen / 2);
+        std::make_heap(first, first + kMaxOpen / 2, [](const Candidate& a, const Candidate& b) { return a.f > b.f; });
     }
+    int k = open_.size();
+    (void)open_.push(c);
     while (k > 0) {
         const int up = (k - 1) / 2;
         if (!(c.f < open_[up].f)) break;
@@ -90,13 +92,16 @@ void RoutePlanner::expand(int node) {
     Tangent leg;
     auto offer = [&](int disc, int dir) {
         if (!legOf(node, disc, dir, leg) || closed(idOf(node, disc, dir))) return;
-        // The arc on this disc (an atan2) is added only if the candidate comes up: without it
-        // f is a lower bound, and most candidates never leave the open list.
+        // Cheap local tests first, so the open list is not filled with blocked tangents: the
+        // arrival point and the shapes around both ends.
+        if (disc < n && !map_->boundaryPointFree(disc, leg.arrive)) return;
+        if (!map_->segmentFreeNear(leg.depart, leg.arrive, p.disc, disc < n ? disc : -1)) return;
+        const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
         Candidate c;
-        c.g = p.g + leg.lengthM;
+        c.g = p.g + arc + leg.lengthM;
         c.f = c.g + (goal - leg.arrive).norm();
         c.parent = static_cast<std::uint8_t>(node);
-        c.arcAdded = p.disc < 0 || fromR <= 0.0f ? 1 : 0;
+        c.arcAdded = 1;
         c.disc = static_cast<std::int8_t>(disc);
         c.dir = static_cast<std::int8_t>(dir);
         push(c);
@@ -168,7 +173,6 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
             }
         }
         ++work;
-        if (c.disc < n && !map_->boundaryPointFree(c.disc, leg.arrive)) continue;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
             continue;
         }
@@ -180,6 +184,9 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
             status_ = PlanStatus::Exhausted;
             return status_;
         }
+        if (c.disc < n && dominated(c.disc, c.dir, leg.arriveNormal, c.g)) {
+            continue;  // an earlier arrival on this disc reaches this point along the arc, no longer
+        }
         (void)expanded_.push(Node{leg.arriveNormal, c.g, static_cast<std::int16_t>(c.parent), c.disc, c.dir});
         const int node = expanded_.size() - 1;
         if (c.disc == n) {
@@ -190,6 +197,20 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
         expand(node);
     }
     return status_;
+}
+
+bool RoutePlanner::dominated(int disc, int dir, const Vec2f& normal, float g) const {
+    // Every way on from this arrival (turning dir) is also a way on from an earlier one that
+    // turns into it along a free arc: if that costs no more, this node adds nothing.
+    const float r = map_->disc(disc).radiusM;
+    for (const Node& e : expanded_) {
+        if (e.disc != disc || e.dir != dir || !(e.g < g)) continue;
+        const float angle = turnAngle(e.normal, normal, dir);
+        if (e.g + r * angle <= g && map_->arcFree(disc, e.normal, angle, dir)) {
+            return true;
+        }
+    }
+    return false;
 }
 
 void RoutePlanner::finish(int goalNode) {

@@ -70,6 +70,10 @@ public:
     /// (the only shapes that can contain it).
     [[nodiscard]] bool boundaryPointFree(int i, const Vec2f& p) const;
 
+    /// segmentFree against only the shapes that overlap disc i or disc j (-1: none): the likely
+    /// blockers of a tangent between them, cheap enough to test before queueing it.
+    [[nodiscard]] bool segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j) const;
+
     /// True when the shapes separate the start from the goal: no route exists. Exact for unions
     /// of discs and capsules (a parity union-find over the shapes' overlap skeleton).
     [[nodiscard]] bool separated() const;

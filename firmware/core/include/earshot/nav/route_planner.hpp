@@ -17,8 +17,8 @@
 
 namespace earshot::nav {
 
-inline constexpr int kMaxExpanded = 128;  ///< nodes the search can settle
-inline constexpr int kMaxOpen = 256;      ///< candidates waiting in the open list
+inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
+inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open list
 
 enum class PlanStatus : std::uint8_t {
     Idle,         ///< no search started
@@ -72,6 +72,7 @@ private:
     void push(const Candidate& c);
     [[nodiscard]] Candidate pop();
     void expand(int node);
+    [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
     void finish(int goalNode);
 
     const PlanningMap* map_ = nullptr;
