@@ -58,9 +58,10 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
         config.planRoutes = true;
         config.route.map.clearanceM = static_cast<float>(sc.routeClearanceM);
         // Ellipses never reach past the planning clearance, so they never cover a planned route.
-        config.filter.majorCapM = config.route.map.clearanceM > 0.0f ? config.route.map.clearanceM : config.route.fallbackClearanceM;
+        config.filter.majorCapM =
+            config.route.map.clearanceM > 0.0f ? config.route.map.clearanceM : config.route.fallbackClearanceM;
         config.route.onUnreachable = sc.onUnreachable == UnreachablePolicy::Skip ? earshot::app::OnUnreachable::Skip
-                                                                                  : earshot::app::OnUnreachable::Stop;
+                                                                                 : earshot::app::OnUnreachable::Stop;
         for (const Wall& w : sc.walls) {
             (void)config.walls.push(
                 safety::Wall{toVec(w.from), toVec(w.to), static_cast<float>(sc.controller.wallClearanceM)});

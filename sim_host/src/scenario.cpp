@@ -228,8 +228,7 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     }
     const auto* route = r.table(root, "route");
     r.require(route != nullptr, &root, "missing table [route] (waypoints)");
-    r.allowOnly(*route, {"waypoints", "reach_tolerance_m", "time_limit_s", "on_unreachable", "clearance_m"},
-                "route.");
+    r.allowOnly(*route, {"waypoints", "reach_tolerance_m", "time_limit_s", "on_unreachable", "clearance_m"}, "route.");
     {
         const toml::node* n = route->get("waypoints");
         r.require(n != nullptr, route, "missing key 'route.waypoints'");

@@ -618,8 +618,8 @@ int sitesMain(int argc, char** argv) {
         "sites: %ld (seed %llu), %ld solvable, %ld unsolvable, %ld borderline (oracle: cell %.3f m, clearance %.3f m); "
         "%ld static-risk, %ld switching-risk, %ld with interior walls, %ld waypoints\n",
         r.sites, static_cast<unsigned long long>(options.seed), r.solvable, r.sites - r.solvable - r.borderline,
-        r.borderline, options.site.cellM,
-        options.site.clearanceM, r.staticRiskSites, r.switchingRiskSites, r.interiorWallSites, r.waypoints);
+        r.borderline, options.site.cellM, options.site.clearanceM, r.staticRiskSites, r.switchingRiskSites,
+        r.interiorWallSites, r.waypoints);
     std::printf("%-16s %9s %9s %10s %10s %11s %11s %10s %11s %11s %11s\n", "controller", "solvable", "success%",
                 "walled%", "open%", "ratio_med", "ratio_p90", "t_med_s", "viol_static", "viol_switch", "min_dist_m");
     bool unsafe = false;

@@ -8,7 +8,10 @@ namespace earshot::app {
 
 RouteStage::RouteStage(bool plan, const RouteParams& params, ControlPeriod period, const safety::Obstacle* obstacles,
                        int obstacleCount, const safety::Wall* walls, int wallCount)
-    : plan_(plan), params_(params), dtS_(period.seconds()), status_(plan ? RouteStatus::Planning : RouteStatus::Direct) {
+    : plan_(plan),
+      params_(params),
+      dtS_(period.seconds()),
+      status_(plan ? RouteStatus::Planning : RouteStatus::Direct) {
     for (int i = 0; i < obstacleCount; ++i) {
         if (!world_.obstacles.push(obstacles[i])) {
             math::saturatingAdd(faults_.obstaclesIgnored);  // counted once: the world never changes

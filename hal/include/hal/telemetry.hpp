@@ -29,8 +29,8 @@ struct TelemetryRecord {
     earshot::UnicycleState state{};
     float risk = 0.0f;  ///< audio risk z used this tick
     int waypointIndex = 0;
-    std::uint8_t routeStatus = 0;  ///< app::RouteStatus: 0 direct, 1 planning, 2 following, 3 unreachable
-    earshot::Vec2f u = earshot::Vec2f::Zero();                     ///< command [a, omega]
+    std::uint8_t routeStatus = 0;               ///< app::RouteStatus: 0 direct, 1 planning, 2 following, 3 unreachable
+    earshot::Vec2f u = earshot::Vec2f::Zero();  ///< command [a, omega]
     earshot::Vec2f uNom = earshot::Vec2f::Zero();                  ///< nominal command before the filter
     std::uint8_t filterStatus = 0;                                 ///< the filter's status code (0: ok)
     int barrierCount = 0;                                          ///< valid entries of `barriers`

@@ -46,8 +46,9 @@ struct PlanPair {
     nav::PlanningMap map;
     nav::RoutePlanner planner;
 };
-constexpr std::size_t kArenaBytes =
-    sizeof(PlanPair) > sizeof(earshot::mps2::LoopSlot) ? sizeof(PlanPair) : sizeof(earshot::mps2::LoopSlot);
+constexpr std::size_t kArenaBytes = sizeof(PlanPair) > sizeof(earshot::mps2::LoopSlot)
+                                        ? sizeof(PlanPair)
+                                        : sizeof(earshot::mps2::LoopSlot);
 alignas(PlanPair) alignas(earshot::mps2::LoopSlot) unsigned char gArena[kArenaBytes];
 
 template <class T>
@@ -113,8 +114,8 @@ __attribute__((noinline)) void measureTicks(InstructionCounter& counter, bool pl
     std::uint32_t goals = 0;
     for (int i = 0; i < kTickSites; ++i) {
         earshot::sitefield::makeSite(static_cast<std::uint32_t>(i), safety::kMaxObstacles, gSite);
-        earshot::sitefield::plusConfig(gSite, i % 2 == 0 ? safety::BarrierMode::Elliptical
-                                                          : safety::BarrierMode::Circular, gConfig);
+        earshot::sitefield::plusConfig(
+            gSite, i % 2 == 0 ? safety::BarrierMode::Elliptical : safety::BarrierMode::Circular, gConfig);
         gConfig.planRoutes = planRoutes;
         earshot::testbed::TrialClock clock;
         earshot::testbed::UnicyclePlant plant(gSite.start, 0.1f);

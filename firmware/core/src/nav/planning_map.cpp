@@ -95,7 +95,7 @@ class ParityForest {
 public:
     explicit ParityForest(int n) : n_(n) {
         for (int i = 0; i < n_; ++i) {
-            parent_[i] = static_cast<std::int8_t>(i);
+            parent_[i] = static_cast<std::uint8_t>(i);
             parity_[i] = 0;
         }
     }
@@ -110,7 +110,7 @@ public:
         if (ru == rv) {
             return cycle != 0;
         }
-        parent_[ru] = static_cast<std::int8_t>(rv);
+        parent_[ru] = static_cast<std::uint8_t>(rv);
         parity_[ru] = static_cast<std::uint8_t>(cycle);
         return false;
     }
@@ -125,7 +125,7 @@ private:
         return v;
     }
     int n_;
-    std::int8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
+    std::uint8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
     std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
 };
 
@@ -172,8 +172,8 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
             return MapStatus::Invalid;
         }
         const float margin = o.radiusM + (o.dBaseM > 0.0f ? o.dBaseM : 0.0f);
-        const float r = fit(margin + clearance, o.radiusM, (start - o.center).norm(), (goal - o.center).norm(),
-                            goalBlocked);
+        const float r =
+            fit(margin + clearance, o.radiusM, (start - o.center).norm(), (goal - o.center).norm(), goalBlocked);
         if (r > 0.0f) {
             (void)discs_.push(Disc{o.center, r});
         }

@@ -153,7 +153,7 @@ Vec2f physicalFallbackCommand(const World& world, const UnicycleState& state, co
         return brakingCommand(state.v, dtS, gains.aMax);
     }
     // 3. At rest: turn in place (no displacement) toward the retreat ray, if there is one.
-    const Vec2f brake = brakingCommand(state.v, dtS, gains.aMax);
+    Vec2f brake = brakingCommand(state.v, dtS, gains.aMax);
     float target = 0.0f;
     if (!retreatHeading(world, p, target)) {
         return brake;

@@ -27,8 +27,8 @@ struct RouteParams {
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
     int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
     float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
-    float blockedTimeS = 1.5f;         ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
-    float stallSpeedMps = 0.02f;       ///< slower than this counts as stalled
+    float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
+    float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled
     OnUnreachable onUnreachable = OnUnreachable::Stop;
 };
 
@@ -99,7 +99,7 @@ private:
     int skipped_ = 0;
     int legsChecked_ = 0;
     Vec2f legFrom_ = Vec2f::Zero();  ///< where the next leg to check starts
-    std::uint32_t noRoute_ = 0;     ///< waypoints (bit k) found to have no route
+    std::uint32_t noRoute_ = 0;      ///< waypoints (bit k) found to have no route
 };
 
 }  // namespace earshot::app

@@ -24,8 +24,8 @@ struct NominalGains {
 
 /// What the scheduled law needs besides the gains.
 struct TargetKind {
-    bool stop = false;    ///< the final goal: arrive slowly enough to stop there
-    float dtS = 0.1f;     ///< control period: braking to a lower speed takes effect within it
+    bool stop = false;  ///< the final goal: arrive slowly enough to stop there
+    float dtS = 0.1f;   ///< control period: braking to a lower speed takes effect within it
 };
 
 /// a_nom = -k1 (v - v_des), omega_nom = -k2 wrap(theta - theta_des), theta_des = heading to the
