@@ -98,6 +98,13 @@ template <typename F>
 
 }  // namespace
 
+bool closingOutsideSafeSet(const FilterOutputs& out, float c1) {
+    for (const BarrierReport& b : out.barriers) {
+        if (b.h2 < 0.0f && b.h2 - c1 * b.h1 < 0.0f) return true;
+    }
+    return false;
+}
+
 bool insideOwnBarrier(const FilterOutputs& out) {
     for (const BarrierReport& b : out.barriers) {
         if (b.h1 < kFallbackInsideH1) return true;

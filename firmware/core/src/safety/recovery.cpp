@@ -15,7 +15,20 @@ bool recoveryCommand(const FilterParams& params, const FilterOutputs& reports, c
     for (const BarrierReport& b : reports.walls) {
         if (b.h1 < 0.0f && (worst == nullptr || b.h1 < worst->h1)) worst = &b;
     }
-    if (worst == nullptr || !(worst->gradH1.squaredNorm() > 0.0f)) {
+    if (worst == nullptr) {
+        // Outside a barrier but outside its backstepped safe set too (h2 < 0) and closing in
+        // (dh1/dt = h2 - c1 h1 < 0), e.g. a fast start toward an obstacle: the CBF condition
+        // only lets h2 recover, so brake on a straight line, the one motion whose stopping
+        // path is known.
+        for (const BarrierReport& b : reports.barriers) {
+            if (b.h2 < 0.0f && b.h2 - params.c1 * b.h1 < 0.0f && state.v > 0.0f) {
+                command = Vec2f(math::clampFinite(-state.v / dtS, -params.nominal.aMax, params.nominal.aMax), 0.0f);
+                return true;
+            }
+        }
+        return false;
+    }
+    if (!(worst->gradH1.squaredNorm() > 0.0f)) {
         return false;
     }
     const control::NominalGains& gains = params.nominal;

@@ -123,7 +123,8 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     out.u = r.u;
     if (!params_.relax && r.status != qp::Status::InvalidInput &&
         (r.status == qp::Status::Infeasible ||
-         (insideOwnBarrier(out) && (fallbackEngaged_ || approachesPhysical(world, in.state, r.u, dtS_))))) {
+         ((insideOwnBarrier(out) || closingOutsideSafeSet(out, params_.c1)) &&
+          (fallbackEngaged_ || approachesPhysical(world, in.state, r.u, dtS_))))) {
         // The paper modes' fallback: no dropped rows, only motions that never bring the robot
         // closer to a physical radius except while braking straight (docs/safety.md). Once
         // engaged it holds until the robot is outside every barrier and the QP is feasible.

@@ -30,6 +30,11 @@ inline constexpr float kFallbackRetreatMargin = 0.05f;
 /// True when any obstacle or wall report of `out` has h1 < kFallbackInsideH1.
 [[nodiscard]] bool insideOwnBarrier(const FilterOutputs& out);
 
+/// True when some obstacle's barrier has h2 < 0 while dh1/dt = h2 - c1 h1 < 0: outside the
+/// backstepped safe set and closing in (a fast start toward an obstacle). The CBF condition then
+/// only makes h2 recover; it does not keep the robot out.
+[[nodiscard]] bool closingOutsideSafeSet(const FilterOutputs& out, float c1);
+
 /// True when the command u, held for dtS from `state`, brings the robot closer to the centre of
 /// any obstacle or to any wall segment (kFallbackApproachM; the unicycle integrated in closed
 /// form at the samples). Distance to a centre and to the physical

@@ -10,7 +10,8 @@
 namespace earshot::safety {
 
 /// The recovery command for this tick's barrier reports, written to `command`; false (and
-/// `command` untouched) when the robot is inside no barrier.
+/// `command` untouched) when the robot is inside no barrier. A robot outside every barrier but
+/// outside an obstacle's backstepped safe set (h2 < 0) while closing in on it brakes straight.
 [[nodiscard]] bool recoveryCommand(const FilterParams& params, const FilterOutputs& reports, const UnicycleState& state,
                                    float dtS, Vec2f& command);
 
