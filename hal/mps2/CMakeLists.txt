@@ -120,6 +120,7 @@ if(NOT EXISTS ${EARSHOT_PIL_SCENARIO})
 endif()
 # tests/pil (added later from the top level) registers the PIL test against these.
 set_property(GLOBAL PROPERTY EARSHOT_PIL_HOST_TRIAL ${EARSHOT_PIL_HOST_TRIAL})
+set_property(GLOBAL PROPERTY EARSHOT_PIL_HOST_ROUTE ${EARSHOT_PIL_HOST_DIR}/pil-host-route)
 
 include(ExternalProject)
 ExternalProject_Add(pil_host
@@ -133,7 +134,8 @@ ExternalProject_Add(pil_host
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${EARSHOT_PIL_GEN_DIR}/trial_data.hpp ${EARSHOT_PIL_GEN_DIR}/trial_clip.S
-                   ${EARSHOT_PIL_GEN_DIR}/trial_clip.raw ${EARSHOT_PIL_HOST_TRIAL})
+                   ${EARSHOT_PIL_GEN_DIR}/trial_clip.raw ${EARSHOT_PIL_HOST_TRIAL}
+                   ${EARSHOT_PIL_HOST_DIR}/pil-host-route)
 
 enable_language(ASM)
 

@@ -20,6 +20,22 @@ add_test(NAME pil.paper-s2.negative-control
                  --firmware "$<TARGET_FILE:fw_trial>" -- ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(pil.paper-s2.negative-control PROPERTIES LABELS "mcu;pil" TIMEOUT 120)
 
+# The route layer on the target: the route benchmark's plan and episode digests (walled sites,
+# 16 obstacles, 8 walls, "-plus" loops) against the host build of the same code, bit for bit.
+get_property(host_route GLOBAL PROPERTY EARSHOT_PIL_HOST_ROUTE)
+if(host_route AND TARGET fw_bench_route)
+  add_test(NAME pil.route
+           COMMAND ${EARSHOT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/fw/route_compare.py --host ${host_route}
+                   --firmware "$<TARGET_FILE:fw_bench_route>" -- ${CMAKE_CROSSCOMPILING_EMULATOR})
+  set_tests_properties(pil.route PROPERTIES LABELS "mcu;pil" TIMEOUT 300)
+  add_test(NAME pil.route.negative-control
+           COMMAND ${EARSHOT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/fw/expect_gate_failure.py --
+                   ${EARSHOT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/fw/route_compare.py --host ${host_route}
+                   --inject-host-difference --firmware "$<TARGET_FILE:fw_bench_route>" --
+                   ${CMAKE_CROSSCOMPILING_EMULATOR})
+  set_tests_properties(pil.route.negative-control PROPERTIES LABELS "mcu;pil" TIMEOUT 300)
+endif()
+
 # The trial generator's input errors: one line naming the file and the problem, exit 1.
 foreach(case bad_syntax:not.valid.TOML no_route:missing.table..route. no_audio:needs..audio.)
   string(REPLACE ":" ";" parts ${case})

@@ -18,6 +18,7 @@
 #include "earshot/nav/planning_map.hpp"
 #include "earshot/nav/route_planner.hpp"
 #include "earshot/testbed/obstacle_field.hpp"
+#include "earshot/testbed/route_digest.hpp"
 #include "earshot/testbed/site_field.hpp"
 #include "earshot/testbed/trial_clock.hpp"
 #include "earshot/testbed/unicycle_plant.hpp"
@@ -151,8 +152,34 @@ __attribute__((noinline)) void measureTicks(InstructionCounter& counter, bool pl
 
 }  // namespace
 
+/// The digest lines the route PIL test compares with the host build (tests/pil).
+__attribute__((noinline)) void printDigests() {
+    namespace rd = earshot::routedigest;
+    {
+        PlanPair& pair = *new (gArena) PlanPair;
+        for (int i = 0; i < rd::kSites; ++i) {
+            Line line;
+            rd::formatPlan(i, rd::planSite(i, gSite, pair.map, pair.planner), line);
+            line.flush();
+        }
+    }
+    earshot::mps2::LoopSlot& slot = *new (gArena) earshot::mps2::LoopSlot;
+    for (int e = 0; e < rd::kEpisodes; ++e) {
+        Line line;
+        const rd::EpisodeDigest d =
+            rd::runEpisode(e, gSite, gConfig, [&](const earshot::app::LoopConfig& config,
+                                                  earshot::testbed::TrialClock& clock,
+                                                  earshot::testbed::UnicyclePlant& plant) -> earshot::app::ControlLoop& {
+                return slot.emplace(config, clock, plant);
+            });
+        rd::formatEpisode(e, d, line);
+        line.flush();
+    }
+}
+
 int main() {
     return earshot::mps2::runBenchmark([](InstructionCounter& counter) {
+        printDigests();
         measurePlans(counter);
         measureTicks(counter, true);
         measureTicks(counter, false);

@@ -43,3 +43,8 @@ earshot_add_trial_library(NAME pil-trial GEN_DIR ${gen} DEPENDS pil-trial-data)
 add_executable(pil-host-trial host_trial.cpp)
 target_link_libraries(pil-host-trial PRIVATE pil-trial earshot_testbed earshot_app earshot_core earshot_hal_api
                       earshot_warnings earshot_embedded)
+
+# The route PIL twin: the route digests of the Cortex-M route benchmark, built natively.
+add_executable(pil-host-route host_route.cpp)
+target_link_libraries(pil-host-route PRIVATE earshot_testbed earshot_app earshot_core earshot_hal_api earshot_warnings
+                      earshot_embedded)

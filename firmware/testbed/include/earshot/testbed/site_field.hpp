@@ -75,13 +75,19 @@ inline void makeSite(std::uint32_t index, int obstacles, Site& s) {
             const float d = p.radiusM + p.dBaseM + o.radiusM + o.dBaseM - 0.3f + 0.8f * rng.next01();
             o.center = p.center + Vec2f(dir.cos, dir.sin) * d;
         } else {
-            o.center = Vec2f(w * rng.next01(), h * rng.next01());
+            // One draw per statement: the order of a call's arguments is unspecified (and does
+            // differ between compilers), which would give the host and the MCU other sites.
+            const float x = w * rng.next01();
+            const float y = h * rng.next01();
+            o.center = Vec2f(x, y);
         }
         (void)s.world.obstacles.push(o);
     }
     auto draw = [&](float x0, float x1, Vec2f& p) {
         for (int a = 0; a < kMaxAttempts; ++a) {
-            p = Vec2f(x0 + (x1 - x0) * rng.next01(), 0.5f + (h - 1.0f) * rng.next01());
+            const float x = x0 + (x1 - x0) * rng.next01();
+            const float y = 0.5f + (h - 1.0f) * rng.next01();
+            p = Vec2f(x, y);
             if (pointClear(s, p)) return true;
         }
         return false;
