@@ -90,11 +90,16 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
         // static for the tick (it only gets smaller, so that is conservative). Letting the
         // robot close in at the shrink rate fails when the ramp stops.
         inputs_.riskRate = governed.riskRate > 0.0f ? governed.riskRate : 0.0f;
+        if (governed.evaluated && inputs_.riskRate == governed.riskRate) {
+            filter_.record(outputs);  // the accepted probe is this step: not evaluated twice
+        } else {
+            filter_.step(world_, inputs_, outputs);
+        }
     } else {
         inputs_.risk = risk;
         inputs_.riskRate = 0.0f;
+        filter_.step(world_, inputs_, outputs);
     }
-    filter_.step(world_, inputs_, outputs);
     if (outputs.status == safety::FilterStatus::InvalidInput) {
         math::saturatingAdd(faults_.invalid);
     } else if (outputs.status == safety::FilterStatus::Infeasible) {

@@ -273,8 +273,9 @@ TEST_CASE("an optimal filter output satisfies every reported constraint row") {
     CHECK(optimal > 1000);
 }
 
-TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault counted") {
-    // The QP's fallback, as the relaxation chain's last level uses it (relax on).
+TEST_CASE("infeasible geometry: no row is dropped, the physical fallback holds, the fault counted") {
+    // The relaxation chain's last level (relax on): the physical circles conflict too, so the
+    // physical fallback commands, as in the paper modes, instead of dropping a row.
     safety::FilterParams params;
     params.mode = safety::BarrierMode::Circular;
     params.relax = true;
@@ -288,14 +289,14 @@ TEST_CASE("infeasible geometry: the most critical barrier is kept, the fault cou
     REQUIRE(world.obstacles.push({Vec2f(0.25f, 0.0f), 0.5f, 0.0f}));  // h1 = -0.75: needs a <= -1.125
     const auto out = support::step(filter, world, in);
     CHECK(out.status == safety::FilterStatus::Infeasible);
-    CHECK(out.relaxation == safety::Relaxation::RowsDropped);
+    CHECK(out.relaxation == safety::Relaxation::PhysicalFallback);
     CHECK(filter.faults().infeasible == 1);
-    CHECK(filter.faults().droppedRows == 1);
-    CHECK(out.barriers[1].h1 < out.barriers[0].h1);
-    CHECK_FALSE(out.barriers[1].dropped);  // the more critical (smaller h1) barrier is kept
-    CHECK(out.barriers[0].dropped);
-    // The optimum over the box and the kept row: a = -c1 c2 h1 / |dh1/dx| = -2.25 / 2.
-    CHECK(out.u.x() == doctest::Approx(-1.125).epsilon(1e-5));
+    CHECK(filter.faults().droppedRows == 0);
+    CHECK_FALSE(out.barriers[0].dropped);
+    CHECK_FALSE(out.barriers[1].dropped);
+    // Opposite outward normals leave no straight way out: the robot is held where it is.
+    CHECK(out.u.x() == 0.0f);
+    CHECK(out.u.y() == 0.0f);
 
     // The paper's filter (relax off) drops no row: its physical fallback holds the robot, since
     // the two outward normals are opposite and no straight line leads away from both.

@@ -1,14 +1,17 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/safety/inflation_governor.hpp"
 
+#include "earshot/cbf/quadratic_barrier.hpp"
 #include "earshot/math/scalar.hpp"
+#include "earshot/safety/barrier_rows.hpp"
 
 namespace earshot::safety {
 namespace {
 
 // Accept a growth rate only if, with it, the robot is inside every inflating barrier's safe set
 // (h1 >= 0 and h2 >= 0 including the time term), the filter stays feasible at full size, and
-// the margin at the end of the tick does not reach the robot's position.
+// the margin at the end of the tick does not reach the robot's position. The probe is left in
+// `scratch`; the end-of-tick check needs only h1 (the barriers' geometry, no rows, no QP).
 [[nodiscard]] bool growthIsSafe(const World& world, FilterInputs probe, float risk, float rate, float dtS,
                                 const SafetyFilter& filter, FilterOutputs& scratch) {
     probe.risk = risk;
@@ -22,11 +25,14 @@ namespace {
             return false;
         }
     }
-    probe.risk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
-    probe.riskRate = 0.0f;
-    filter.evaluate(world, probe, scratch);
-    for (const BarrierReport& b : scratch.barriers) {
-        if (b.h1 < 0.0f) {
+    const float endRisk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
+    const FilterParams& params = filter.params();
+    const Vec2f position = probe.state.position();
+    for (const Obstacle& o : world.obstacles) {
+        const float inflation = o.dBaseM * endRisk * 1.0f + params.holdMarginM;
+        const ObstacleBarrier shape = obstacleBarrier(o, params.mode, inflation, params.aspect, probe.goal,
+                                                      params.goalClearanceM, params.majorCapM);
+        if (cbf::geometryOf(shape.barrier, position).h1 < 0.0f) {
             return false;
         }
     }
@@ -49,17 +55,22 @@ RiskCommand InflationGovernor::update(float targetRisk, const World& world, cons
         return command;
     }
     const float desiredStep = target - risk_ < maxStep ? target - risk_ : maxStep;
-    // Halve the growth until it is safe (bounded: four candidates, then hold).
+    // One probe per tick (one filter evaluation, which the caller can keep as its step):
+    // the full step, or a halved one after rejections; a rejection holds this tick.
     float step = desiredStep;
-    for (int attempt = 0; attempt < 4; ++attempt, step *= 0.5f) {
-        if (growthIsSafe(world, inputs, risk_, step / dt, dt, filter, scratch)) {
-            command.riskRate = step / dt;
-            command.held = attempt > 0;
-            risk_ += step;
-            if (risk_ > 1.0f) risk_ = 1.0f;
-            return command;
-        }
+    for (int k = 0; k < halvings_; ++k) {
+        step *= 0.5f;
     }
+    if (growthIsSafe(world, inputs, risk_, step / dt, dt, filter, scratch)) {
+        command.riskRate = step / dt;
+        command.held = halvings_ > 0;
+        command.evaluated = true;
+        halvings_ = 0;
+        risk_ += step;
+        if (risk_ > 1.0f) risk_ = 1.0f;
+        return command;
+    }
+    halvings_ = halvings_ < 3 ? halvings_ + 1 : 0;  // after an eighth, start again from the full step
     command.riskRate = 0.0f;
     command.held = true;
     return command;

@@ -152,6 +152,10 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
 
 void SafetyFilter::step(const World& world, const FilterInputs& in, FilterOutputs& out) {
     evaluate(world, in, out);
+    record(out);
+}
+
+void SafetyFilter::record(const FilterOutputs& out) {
     fallbackEngaged_ = out.relaxation == Relaxation::PhysicalFallback;
     if (fallbackEngaged_) {
         math::saturatingAdd(faults_.physicalFallback);

@@ -20,6 +20,9 @@ struct RiskCommand {
     float risk = 0.0f;
     float riskRate = 0.0f;
     bool held = false;  ///< growth slowed or stopped because the robot is too close
+    /// The probe of this growth is in `scratch` (update()): exactly SafetyFilter::evaluate of
+    /// the inputs with this risk and riskRate, so the caller may record() it as the tick's step.
+    bool evaluated = false;
 };
 
 class InflationGovernor {
@@ -28,10 +31,11 @@ public:
         : params_(params), dtS_(period.seconds()) {}
 
     /// targetRisk: the detector's z (0 or 1; clamped to [0, 1], NaN counts as 1: assume risk).
-    /// inputs: this tick's filter inputs (risk fields ignored). Probes the filter (evaluate(),
-    /// no side effects) for at most four candidate rates, two evaluations each, using `scratch`
-    /// for the probes (the loop passes its output buffer, which the filter overwrites right
-    /// after). Shrinking is always allowed.
+    /// inputs: this tick's filter inputs (risk fields ignored). While the target is above the
+    /// risk, probes one growth rate per call with the filter (one evaluate(), no side effects,
+    /// into `scratch`, the loop's output buffer): the full step first, halved after each
+    /// rejected probe down to an eighth, then back to the full step once one is accepted; a
+    /// rejected probe holds the risk for that tick. Shrinking is always allowed.
     RiskCommand update(float targetRisk, const World& world, const FilterInputs& inputs, const SafetyFilter& filter,
                        FilterOutputs& scratch);
 
@@ -42,6 +46,7 @@ private:
     GovernorParams params_;
     float dtS_;
     float risk_ = 0.0f;
+    int halvings_ = 0;  ///< the next probe is the full step / 2^halvings_
 };
 
 }  // namespace earshot::safety

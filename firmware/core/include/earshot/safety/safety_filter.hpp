@@ -40,6 +40,10 @@ public:
     /// The same computation without touching the fault counters or the fallback latch
     /// (look-ahead, e.g. the inflation governor probing a candidate rate on a copy of the inputs).
     void evaluate(const World& world, const FilterInputs& inputs, FilterOutputs& outputs) const;
+    /// Takes an evaluate() result as this tick's step (counts its faults, keeps the fallback's
+    /// state): step() is evaluate() then record(). For a caller that already evaluated the
+    /// inputs it will use (InflationGovernor's accepted probe), so they are not evaluated twice.
+    void record(const FilterOutputs& outputs);
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] ControlPeriod period() const { return period_; }
