@@ -149,7 +149,7 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         startPlan(p, waypoint, params_.map.clearanceM);
     }
     if (status_ == RouteStatus::Planning) {
-        const nav::PlanStatus s = planner_.step(params_.expansionsPerTick);
+        const nav::PlanStatus s = planner_.step(params_.planWorkPerTick);
         if (s == nav::PlanStatus::Found) {
             status_ = RouteStatus::Following;
         } else if (s == nav::PlanStatus::Unreachable || s == nav::PlanStatus::Exhausted) {

@@ -84,7 +84,8 @@ RoutePlanner::Candidate RoutePlanner::pop() {
     return top;
 }
 
-void RoutePlanner::expand(int node) {
+int RoutePlanner::expandSome(int budget) {
+    const int node = expanding_;
     const Node& p = expanded_[node];
     const int n = map_->discCount();
     const Vec2f& goal = map_->goal();
@@ -106,14 +107,22 @@ void RoutePlanner::expand(int node) {
         c.dir = static_cast<std::int8_t>(dir);
         push(c);
     };
-    for (int k = 0; k < n; ++k) {
+    int used = 0;
+    for (; expandNext_ < n && used < budget; ++expandNext_) {
+        const int k = expandNext_;
         if (k == p.disc || !map_->wrappable(k)) continue;
         offer(k, 1);
         offer(k, -1);
+        used += 2;
     }
-    if (p.disc >= 0) {
-        offer(n, p.dir);  // from the start, the straight line was tried by begin()
+    if (expandNext_ >= n) {
+        if (p.disc >= 0) {
+            offer(n, p.dir);  // from the start, the straight line was tried by begin()
+            ++used;
+        }
+        expanding_ = -1;
     }
+    return used > 0 ? used : 1;
 }
 
 PlanStatus RoutePlanner::begin(const PlanningMap& map) {
@@ -124,6 +133,8 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map) {
     route_ = Route{};
     peakOpen_ = 0;
     overflowed_ = false;
+    expanding_ = -1;
+    expandNext_ = 0;
     if (map.discCount() + 1 > kMaxDiscs + 1) {
         status_ = PlanStatus::Exhausted;
         return status_;
@@ -140,24 +151,30 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map) {
         return status_;
     }
     (void)expanded_.push(Node{});
-    expand(0);
+    expanding_ = 0;  // the start's tangents are offered by step(), like any node's
+    expandNext_ = 0;
     status_ = PlanStatus::Searching;
     return status_;
 }
 
-PlanStatus RoutePlanner::step(int maxExpansions) {
+PlanStatus RoutePlanner::step(int budget) {
     if (status_ != PlanStatus::Searching) {
         return status_;
     }
     const int n = map_->discCount();
-    for (int work = 0; work < maxExpansions;) {
+    for (int work = 0; work < budget;) {
+        if (expanding_ >= 0) {
+            work += expandSome(budget - work);
+            continue;
+        }
         if (open_.empty()) {
             status_ = overflowed_ ? PlanStatus::Exhausted : PlanStatus::Unreachable;
             return status_;
         }
         Candidate c = pop();
+        ++work;
         const int id = idOf(c.parent, c.disc, c.dir);
-        if (closed(id)) continue;  // a shorter way to this point was settled (cheap: not counted)
+        if (closed(id)) continue;  // a shorter way to this point was settled
         Tangent leg;
         if (!legOf(c.parent, c.disc, c.dir, leg)) continue;
         const Node& p = expanded_[c.parent];
@@ -172,7 +189,7 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
                 continue;
             }
         }
-        ++work;
+        work += kCheckWork - 1;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
             continue;
         }
@@ -194,7 +211,8 @@ PlanStatus RoutePlanner::step(int maxExpansions) {
             status_ = PlanStatus::Found;
             return status_;
         }
-        expand(node);
+        expanding_ = node;
+        expandNext_ = 0;
     }
     return status_;
 }

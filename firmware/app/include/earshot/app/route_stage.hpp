@@ -25,7 +25,7 @@ enum class OnUnreachable : std::uint8_t {
 struct RouteParams {
     nav::MapParams map{};              ///< planning clearance beyond the full margins
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
-    int expansionsPerTick = 8;         ///< planner work per tick (a plan spreads over ticks)
+    int planWorkPerTick = 400;         ///< planner work units per tick (RoutePlanner::step; a plan spreads over ticks)
     float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
     float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled

@@ -19,6 +19,9 @@ namespace earshot::nav {
 
 inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
 inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open list
+/// Work units of one collision check of a candidate (against every disc and wall), against one
+/// per tangent offered (RoutePlanner::step).
+inline constexpr int kCheckWork = 8;
 
 enum class PlanStatus : std::uint8_t {
     Idle,         ///< no search started
@@ -33,8 +36,10 @@ public:
     /// Starts a search on `map`, which must stay unchanged until the search ends. A goal in
     /// straight view, or a separated one, is answered here.
     PlanStatus begin(const PlanningMap& map);
-    /// Runs up to maxExpansions expansions of the search.
-    PlanStatus step(int maxExpansions);
+    /// Runs about `budget` units of the search: offering one tangent to the open list is a
+    /// unit, taking a candidate from it one, checking its arc and tangent for collisions
+    /// kCheckWork. A node's tangents are offered over as many calls as the budget needs.
+    PlanStatus step(int budget);
 
     [[nodiscard]] PlanStatus status() const { return status_; }
     [[nodiscard]] const Route& route() const { return route_; }
@@ -71,7 +76,8 @@ private:
     [[nodiscard]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
     void push(const Candidate& c);
     [[nodiscard]] Candidate pop();
-    void expand(int node);
+    /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
+    int expandSome(int budget);
     [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
     void finish(int goalNode);
 
@@ -83,6 +89,8 @@ private:
     Route route_{};
     int peakOpen_ = 0;
     bool overflowed_ = false;  ///< the open list dropped candidates (the route may not be the shortest)
+    int expanding_ = -1;       ///< node whose tangents are being offered, -1 for none
+    int expandNext_ = 0;       ///< next disc to offer a tangent to
 };
 
 }  // namespace earshot::nav
