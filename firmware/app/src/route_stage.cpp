@@ -5,6 +5,26 @@
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::app {
+namespace {
+
+/// The bounding box of a segment: a cheap first test before any distance to it.
+struct Box {
+    float loX, hiX, loY, hiY;
+    [[nodiscard]] bool farFrom(const Vec2f& c, float r) const {
+        return c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r;
+    }
+    [[nodiscard]] bool farFrom(const Vec2f& a, const Vec2f& b, float r) const {
+        return (a.x() < loX - r && b.x() < loX - r) || (a.x() > hiX + r && b.x() > hiX + r) ||
+               (a.y() < loY - r && b.y() < loY - r) || (a.y() > hiY + r && b.y() > hiY + r);
+    }
+};
+
+Box boxOf(const Vec2f& p, const Vec2f& q) {
+    return Box{p.x() < q.x() ? p.x() : q.x(), p.x() < q.x() ? q.x() : p.x(), p.y() < q.y() ? p.y() : q.y(),
+               p.y() < q.y() ? q.y() : p.y()};
+}
+
+}  // namespace
 
 RouteStage::RouteStage(bool plan, const RouteParams& params, ControlPeriod period, const safety::Obstacle* obstacles,
                        int obstacleCount, const safety::Wall* walls, int wallCount)
@@ -42,8 +62,10 @@ bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
     // keeps this clear; one pushed off it by the filter may not. A robot already within a
     // margin is blocked when the way leads deeper than it is (by more than kDeeperM).
     constexpr float kDeeperM = 0.01f;
+    const Box box = boxOf(from, to);
     for (const safety::Obstacle& o : world_.obstacles) {
         const float margin = o.radiusM + o.dBaseM;
+        if (box.farFrom(o.center, margin)) continue;  // most obstacles are nowhere near the way
         const float here = (from - o.center).norm();
         const float limit = here < margin ? here - kDeeperM : margin;
         if (nav::pointSegmentDistance(o.center, from, to) < limit) {
@@ -51,6 +73,7 @@ bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
         }
     }
     for (const safety::Wall& w : world_.walls) {
+        if (box.farFrom(w.a, w.b, w.clearanceM)) continue;
         const float here = nav::pointSegmentDistance(from, w.a, w.b);
         const float limit = here < w.clearanceM ? here - kDeeperM : w.clearanceM;
         if (nav::segmentSegmentDistance(from, to, w.a, w.b) < limit) {
@@ -63,13 +86,16 @@ bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
 bool RouteStage::inView(const Vec2f& from, const Vec2f& to, float c) const {
     // In view: the straight way keeps clearance c beyond every full margin (shapes the robot is
     // already within count from where it is).
+    const Box box = boxOf(from, to);
     for (const safety::Obstacle& o : world_.obstacles) {
         const float margin = o.radiusM + o.dBaseM + c;
+        if (box.farFrom(o.center, margin)) continue;
         const float here = (from - o.center).norm();
         if (nav::pointSegmentDistance(o.center, from, to) < (here < margin ? here : margin)) return false;
     }
     for (const safety::Wall& w : world_.walls) {
         const float margin = w.clearanceM + c;
+        if (box.farFrom(w.a, w.b, margin)) continue;
         const float here = nav::pointSegmentDistance(from, w.a, w.b);
         if (nav::segmentSegmentDistance(from, to, w.a, w.b) < (here < margin ? here : margin)) return false;
     }

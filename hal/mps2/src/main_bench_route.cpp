@@ -167,11 +167,11 @@ __attribute__((noinline)) void printDigests() {
     for (int e = 0; e < rd::kEpisodes; ++e) {
         Line line;
         const rd::EpisodeDigest d =
-            rd::runEpisode(e, gSite, gConfig, [&](const earshot::app::LoopConfig& config,
-                                                  earshot::testbed::TrialClock& clock,
-                                                  earshot::testbed::UnicyclePlant& plant) -> earshot::app::ControlLoop& {
-                return slot.emplace(config, clock, plant);
-            });
+            rd::runEpisode(e, gSite, gConfig,
+                           [&](const earshot::app::LoopConfig& config, earshot::testbed::TrialClock& clock,
+                               earshot::testbed::UnicyclePlant& plant) -> earshot::app::ControlLoop& {
+                               return slot.emplace(config, clock, plant);
+                           });
         rd::formatEpisode(e, d, line);
         line.flush();
     }

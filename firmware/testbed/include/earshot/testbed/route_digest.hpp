@@ -16,8 +16,8 @@
 
 namespace earshot::routedigest {
 
-inline constexpr int kSites = 40;         ///< plans compared
-inline constexpr int kEpisodes = 4;       ///< closed-loop "-plus" episodes compared
+inline constexpr int kSites = 40;          ///< plans compared
+inline constexpr int kEpisodes = 4;        ///< closed-loop "-plus" episodes compared
 inline constexpr int kEpisodeTicks = 250;  ///< 25 s at 10 Hz each
 inline constexpr std::uint64_t kPeriodUs = 100000u;
 
