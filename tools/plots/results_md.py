@@ -171,10 +171,11 @@ def discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1):
         "reports that its QP stayed feasible; its scenario-2 timing is not given. Rows this fallback changes "
         "against the QP's own fallback of dropping the least critical rows (1000 trials, seed 1): only "
         "scenario 2's circular and elliptical rows, whose robots leave the margin instead of pushing on. "
-        "Success rises from 30.8 % to 43.1 % (circular) and from 39.6 % to 55.7 % (elliptical); paths grow "
-        "from 11.91 m to 12.25 m and 12.41 m; the elliptical robot touches a wall in 30 trials (28 with the "
-        "robust detector), because the paper's controllers are not given the walls. Scenario 1, the nominal "
-        "rows and the beyond-paper rows do not change.")
+        f"Success is {100 * c2['success_rate']:.1f} % (circular) and {100 * e2k['success_rate']:.1f} % "
+        "(elliptical), against 30.8 % and 39.6 % with dropped rows; paths are "
+        f"{c2['path_length_m']['mean']:.2f} m and {e2k['path_length_m']['mean']:.2f} m against 11.91 m; "
+        f"the elliptical robot touches a wall {e2k['wall_contacts']} times, because the paper's controllers "
+        "are not given the walls. Scenario 1 and the nominal rows do not change.")
     if s2r_1k:
         lines.append(
             "- **Detector.** The paper's detector, run literally over our synthetic jackhammer (seed 1), switches ON 0.2 s "
