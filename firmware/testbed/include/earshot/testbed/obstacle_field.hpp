@@ -60,7 +60,11 @@ inline void makeField(int count, std::uint32_t episode, Field& out) {
         safety::Obstacle o;
         o.dBaseM = kDBaseM;
         for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
-            o.center = Vec2f(2.2f + 5.6f * rng.next01(), 0.6f + 4.3f * rng.next01());
+            // One draw per statement: the order of a call's arguments is unspecified and differs
+            // between the host and the MCU compiler, which would give the two sides other fields.
+            const float x = 2.2f + 5.6f * rng.next01();
+            const float y = 0.6f + 4.3f * rng.next01();
+            o.center = Vec2f(x, y);
             o.radiusM = 0.25f + 0.15f * rng.next01();
             const float keepOut = o.radiusM + 0.8f;
             bool ok = squaredDistance(o.center, start) >= keepOut * keepOut &&
