@@ -22,6 +22,10 @@ bool parseControllers(std::string_view list, std::vector<int>& out, std::string&
             chosen.assign(kControllers.size(), true);
         } else if (item == "paper") {
             for (int i = 0; i < kPaperControllers; ++i) chosen[static_cast<std::size_t>(i)] = true;
+        } else if (item == "barrier") {
+            for (std::size_t i = 0; i < kControllers.size(); ++i) {
+                chosen[i] = chosen[i] || kControllers[i].mode != earshot::safety::BarrierMode::Nominal;
+            }
         } else {
             const int i = findController(item);
             if (i < 0) {
@@ -29,7 +33,7 @@ bool parseControllers(std::string_view list, std::vector<int>& out, std::string&
                 for (const auto& c : kControllers) {
                     names += std::string(c.name) + "|";
                 }
-                error = "unknown controller '" + std::string(item) + "' (use " + names + "paper|all)";
+                error = "unknown controller '" + std::string(item) + "' (use " + names + "paper|barrier|all)";
                 return false;
             }
             chosen[static_cast<std::size_t>(i)] = true;

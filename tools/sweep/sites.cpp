@@ -595,17 +595,9 @@ int sitesMain(int argc, char** argv) {
     if (!options.replaySeeds.empty()) {
         options.sites = static_cast<long>(options.replaySeeds.size());
     }
-    if (controllers == "barrier") {
-        for (std::size_t i = 0; i < sim::kControllers.size(); ++i) {
-            if (sim::kControllers[i].mode != earshot::safety::BarrierMode::Nominal) {
-                options.controllers.push_back(static_cast<int>(i));
-            }
-        }
-    } else {
-        std::string error;
-        if (!sim::parseControllers(controllers, options.controllers, error)) {
-            return sim::commandFailure(app.get_name(), "--controllers: " + error);
-        }
+    std::string controllerError;
+    if (!sim::parseControllers(controllers, options.controllers, controllerError)) {
+        return sim::commandFailure(app.get_name(), "--controllers: " + controllerError);
     }
     if (!jsonPath.empty()) {  // fail before the run, not after it
         const hal::host::AtomicFile probe(jsonPath);

@@ -275,18 +275,10 @@ int sweepMain(int argc, char** argv) {
     if (!options.replaySeeds.empty()) {
         options.trials = static_cast<long>(options.replaySeeds.size());
     }
-    if (controllers == "barrier") {
-        for (std::size_t i = 0; i < sim::kControllers.size(); ++i) {
-            if (sim::kControllers[i].mode != earshot::safety::BarrierMode::Nominal) {
-                options.controllers.push_back(static_cast<int>(i));
-            }
-        }
-    } else {
-        std::string error;
-        if (!sim::parseControllers(controllers, options.controllers, error)) {
-            std::fprintf(stderr, "earshot-sweep: --controllers: %s\n", error.c_str());
-            return 2;
-        }
+    std::string controllerError;
+    if (!sim::parseControllers(controllers, options.controllers, controllerError)) {
+        std::fprintf(stderr, "earshot-sweep: --controllers: %s\n", controllerError.c_str());
+        return 2;
     }
 
     if (!jsonPath.empty()) {  // fail before the run, not after it

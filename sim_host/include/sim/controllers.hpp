@@ -34,7 +34,8 @@ inline constexpr int kPaperControllers = 3;
 /// Index into kControllers, or -1.
 [[nodiscard]] int findController(std::string_view name);
 
-/// "all", "paper" (the paper's three) or a comma-separated list of names -> indices (in
+/// "all", "paper" (the paper's three), "barrier" (all but nominal) or a comma-separated list of
+/// names and those words -> indices (in
 /// kControllers order, no duplicates).
 /// False with a message naming the bad entry.
 [[nodiscard]] bool parseControllers(std::string_view list, std::vector<int>& out, std::string& error);

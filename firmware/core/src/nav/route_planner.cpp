@@ -102,7 +102,6 @@ int RoutePlanner::expandSome(int budget) {
         c.g = p.g + arc + leg.lengthM;
         c.f = c.g + (goal - leg.arrive).norm();
         c.parent = static_cast<std::uint8_t>(node);
-        c.arcAdded = 1;
         c.disc = static_cast<std::int8_t>(disc);
         c.dir = static_cast<std::int8_t>(dir);
         push(c);
@@ -178,17 +177,6 @@ PlanStatus RoutePlanner::step(int budget) {
         Tangent leg;
         if (!legOf(c.parent, c.disc, c.dir, leg)) continue;
         const Node& p = expanded_[c.parent];
-        if (c.arcAdded == 0u) {
-            // Its turn: add the arc and queue it again at its true cost.
-            const float arc = map_->disc(p.disc).radiusM * turnAngle(p.normal, leg.departNormal, p.dir);
-            c.g += arc;
-            c.f += arc;
-            c.arcAdded = 1u;
-            if (arc > 0.0f) {
-                push(c);
-                continue;
-            }
-        }
         work += kCheckWork - 1;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
             continue;

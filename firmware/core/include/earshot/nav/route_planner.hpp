@@ -61,8 +61,7 @@ private:
     struct Candidate {
         float f = 0.0f;
         float g = 0.0f;
-        std::uint8_t parent = 0;    ///< index into expanded_ (kMaxExpanded <= 256)
-        std::uint8_t arcAdded = 0;  ///< 0: f and g leave out the arc on the parent disc (a lower bound)
+        std::uint8_t parent = 0;  ///< index into expanded_ (kMaxExpanded <= 256)
         std::int8_t disc = 0;
         std::int8_t dir = 1;
     };
