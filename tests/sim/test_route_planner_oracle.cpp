@@ -97,6 +97,7 @@ TEST_CASE("route planner against the grid oracle: reachability and the shortest 
 }
 
 TEST_CASE("route planner against the grid oracle: searches whose open list overflowed still find a route") {
+    // The exhaustive search (every disc from the start) is the one that fills its open list.
     // When the open list is full it keeps its better half (route_planner.hpp): the search then
     // still finds a route wherever one exists, never shorter than the shortest, but it may be
     // longer. The figure that users see, the driven path over the oracle's, is the sites sweep's
@@ -109,7 +110,7 @@ TEST_CASE("route planner against the grid oracle: searches whose open list overf
         const support::NavSite s = support::randomNavSite(rng, kClearance, 0.12);
         nav::PlanningMap map;
         REQUIRE(map.build(s.world(), s.start(), s.goal(), nav::MapParams{kClearance}) == nav::MapStatus::Ok);
-        nav::PlanStatus status = planner.begin(map);
+        nav::PlanStatus status = planner.begin(map, nav::SearchScope::Exhaustive);
         while (status == nav::PlanStatus::Searching) status = planner.step(1000);
         if (!planner.overflowed()) continue;
         ++checked;
@@ -135,4 +136,43 @@ TEST_CASE("route planner against the grid oracle: searches whose open list overf
     }
     MESSAGE("overflowed searches: " << checked << ", route / upper oracle <= " << worstExcess);
     CHECK(checked >= 4);
+}
+
+TEST_CASE("route planner: the focused search finds the exhaustive search's route length on random sites") {
+    // The focused search turns only around the discs found in the way; the exhaustive one
+    // around every disc (the reference). Same reachability everywhere; the same length where
+    // the reference did not overflow (then the reference is the shortest route over every
+    // disc), and never shorter than it.
+    support::Lcg rng{4242};
+    static nav::RoutePlanner focused;
+    static nav::RoutePlanner reference;
+    int compared = 0, found = 0, same = 0, fellBack = 0;
+    double worst = 1.0;
+    for (int k = 0; k < 2000; ++k) {
+        const support::NavSite s = support::randomNavSite(rng, kClearance, 0.12);
+        nav::PlanningMap map;
+        REQUIRE(map.build(s.world(), s.start(), s.goal(), nav::MapParams{kClearance}) == nav::MapStatus::Ok);
+        nav::PlanStatus a = focused.begin(map);
+        while (a == nav::PlanStatus::Searching) a = focused.step(1000);
+        nav::PlanStatus b = reference.begin(map, nav::SearchScope::Exhaustive);
+        while (b == nav::PlanStatus::Searching) b = reference.step(1000);
+        if (reference.overflowed()) continue;
+        CAPTURE(k);
+        ++compared;
+        CHECK(a == b);
+        fellBack += focused.exhaustive() ? 1 : 0;
+        if (a != nav::PlanStatus::Found || b != nav::PlanStatus::Found) continue;
+        ++found;
+        const double lf = focused.route().lengthM;
+        const double lr = reference.route().lengthM;
+        CHECK(lf >= lr - 1e-4 * lr);
+        worst = std::max(worst, lf / lr);
+        same += lf <= lr + 1e-4 * lr ? 1 : 0;
+    }
+    MESSAGE("focused against exhaustive: " << compared << " sites, " << found << " routes, " << same
+                                           << " of the same length, worst ratio " << worst << ", " << fellBack
+                                           << " fell back to the exhaustive search");
+    CHECK(found >= 1000);
+    CHECK(same >= found - found / 100);  // at least 99 % the shortest over every disc
+    CHECK(worst <= 1.05);
 }

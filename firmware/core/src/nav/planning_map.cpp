@@ -147,6 +147,7 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
     discs_.clear();
     capsules_.clear();
     neighbours_.clear();
+    wrappable_ = 0;
     start_ = start;
     goal_ = goal;
     if (!math::isFinite(start) || !math::isFinite(goal) || !math::isFinite(params.clearanceM)) {
@@ -257,8 +258,62 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
             touching = within;
         }
         n.wrappable = !touching;
+        wrappable_ |= n.wrappable ? DiscSet{1} << static_cast<unsigned>(i) : DiscSet{0};
+    }
+    // Where a route goes around a capsule, then around a disc's neighbourhood (an incomplete
+    // neighbour list stands for every shape).
+    for (DiscSet& set : aroundCapsule_) set = 0;
+    for (int i = 0; i < discs_.size(); ++i) {
+        const Neighbours& n = neighbours_[i];
+        const DiscSet bit = (DiscSet{1} << static_cast<unsigned>(i)) & wrappable_;
+        for (const std::int8_t w : n.capsules) aroundCapsule_[w] |= bit;
+        if (!n.complete) {
+            for (int w = 0; w < capsules_.size(); ++w) aroundCapsule_[w] |= bit;
+        }
+    }
+    for (int i = 0; i < discs_.size(); ++i) {
+        Neighbours& n = neighbours_[i];
+        DiscSet around = n.complete ? 0 : wrappable_;
+        for (const std::int8_t k : n.discs) around |= DiscSet{1} << static_cast<unsigned>(k);
+        for (const std::int8_t w : n.capsules) around |= aroundCapsule_[w];
+        n.around = around & wrappable_;
     }
     return MapStatus::Ok;
+}
+
+DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
+    const float loX = p.x() < q.x() ? p.x() : q.x();
+    const float hiX = p.x() < q.x() ? q.x() : p.x();
+    const float loY = p.y() < q.y() ? p.y() : q.y();
+    const float hiY = p.y() < q.y() ? q.y() : p.y();
+    const Vec2f pq = q - p;
+    const float len2 = pq.squaredNorm();
+    DiscSet set = 0;
+    for (int k = 0; k < discs_.size(); ++k) {
+        if (k == skipA || k == skipB) continue;
+        const Disc& d = discs_[k];
+        const float r = d.radiusM - kTouchM;
+        const Vec2f& c = d.center;
+        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) continue;
+        const Vec2f pc = c - p;
+        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        if ((pc - pq * t).squaredNorm() < r * r) {
+            set |= aroundBlockingDisc(k);
+        }
+    }
+    for (int w = 0; w < capsules_.size(); ++w) {
+        const Capsule& c = capsules_[w];
+        const float r = c.radiusM;
+        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
+            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
+            continue;
+        }
+        if (segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM) {
+            set |= aroundCapsule_[w];
+        }
+    }
+    return set;
 }
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
@@ -296,45 +351,82 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
     return true;
 }
 
-bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j) const {
+bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const {
+    const float loX = p.x() < q.x() ? p.x() : q.x();
+    const float hiX = p.x() < q.x() ? q.x() : p.x();
+    const float loY = p.y() < q.y() ? p.y() : q.y();
+    const float hiY = p.y() < q.y() ? q.y() : p.y();
+    const Vec2f pq = q - p;
+    const float len2 = pq.squaredNorm();
     auto discBlocks = [&](int k) {
         if (k == i || k == j) return false;
         const Disc& d = discs_[k];
         const float r = d.radiusM - kTouchM;
-        return r > 0.0f && pointSegmentDistance(d.center, p, q) < r;
+        const Vec2f& c = d.center;
+        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) return false;
+        const Vec2f pc = c - p;
+        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        return (pc - pq * t).squaredNorm() < r * r;
     };
     auto capsuleBlocks = [&](int k) {
         const Capsule& c = capsules_[k];
-        return segmentSegmentDistance(p, q, c.a, c.b) < c.radiusM - kTouchM;
+        const float r = c.radiusM;
+        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
+            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
+            return false;
+        }
+        return segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM;
     };
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
         for (const std::int8_t k : neighbours_[owner].discs) {
-            if (discBlocks(k)) return false;
+            if (discBlocks(k)) {
+                blockers = aroundBlockingDisc(k);
+                return false;
+            }
         }
         for (const std::int8_t k : neighbours_[owner].capsules) {
-            if (capsuleBlocks(k)) return false;
+            if (capsuleBlocks(k)) {
+                blockers = aroundCapsule_[k];
+                return false;
+            }
         }
     }
     return true;
 }
 
-bool PlanningMap::boundaryPointFree(int i, const Vec2f& p) const {
+bool PlanningMap::boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) const {
     const Neighbours& n = neighbours_[i];
     if (!n.complete) {
         for (int k = 0; k < discs_.size(); ++k) {
-            if (k != i && depthIn(discs_[k], p) > kTouchM) return false;
+            if (k != i && depthIn(discs_[k], p) > kTouchM) {
+                blockers = aroundBlockingDisc(k);
+                return false;
+            }
         }
-        for (const Capsule& c : capsules_) {
-            if (depthIn(c, p) > kTouchM) return false;
+        for (int k = 0; k < capsules_.size(); ++k) {
+            if (depthIn(capsules_[k], p) > kTouchM) {
+                blockers = aroundCapsule_[k];
+                return false;
+            }
         }
         return true;
     }
     for (const std::int8_t k : n.discs) {
-        if (depthIn(discs_[k], p) > kTouchM) return false;
+        const float reach = discs_[k].radiusM - kTouchM;
+        if (reach > 0.0f && (p - discs_[k].center).squaredNorm() < reach * reach) {
+            blockers = aroundBlockingDisc(k);
+            return false;
+        }
     }
     for (const std::int8_t k : n.capsules) {
-        if (depthIn(capsules_[k], p) > kTouchM) return false;
+        const Capsule& c = capsules_[k];
+        const float reach = c.radiusM - kTouchM;
+        if (reach > 0.0f && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach) {
+            blockers = aroundCapsule_[k];
+            return false;
+        }
     }
     return true;
 }

@@ -84,39 +84,58 @@ RoutePlanner::Candidate RoutePlanner::pop() {
     return top;
 }
 
-int RoutePlanner::expandSome(int budget) {
-    const int node = expanding_;
+void RoutePlanner::offer(int node, int disc, int dir) {
     const Node& p = expanded_[node];
     const int n = map_->discCount();
-    const Vec2f& goal = map_->goal();
-    const float fromR = p.disc < 0 ? 0.0f : map_->disc(p.disc).radiusM;
     Tangent leg;
-    auto offer = [&](int disc, int dir) {
-        if (!legOf(node, disc, dir, leg) || closed(idOf(node, disc, dir))) return;
-        // Cheap local tests first, so the open list is not filled with blocked tangents: the
-        // arrival point and the shapes around both ends.
-        if (disc < n && !map_->boundaryPointFree(disc, leg.arrive)) return;
-        if (!map_->segmentFreeNear(leg.depart, leg.arrive, p.disc, disc < n ? disc : -1)) return;
-        const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
-        Candidate c;
-        c.g = p.g + arc + leg.lengthM;
-        c.f = c.g + (goal - leg.arrive).norm();
-        c.parent = static_cast<std::uint8_t>(node);
-        c.disc = static_cast<std::int8_t>(disc);
-        c.dir = static_cast<std::int8_t>(dir);
-        push(c);
-    };
+    if (closed(idOf(node, disc, dir)) || !legOf(node, disc, dir, leg)) return;
+    // Cheap local tests first, so the open list is not filled with blocked tangents: the
+    // arrival point and the shapes around both ends. What blocks them is in the way.
+    const bool toDisc = disc < n;
+    DiscSet blockers = 0;
+    if ((toDisc && !map_->boundaryPointFree(disc, leg.arrive, blockers)) ||
+        !map_->segmentFreeNear(leg.depart, leg.arrive, p.disc, toDisc ? disc : -1, blockers)) {
+        activate(blockers);
+        return;
+    }
+    const float fromR = p.disc < 0 ? 0.0f : map_->disc(p.disc).radiusM;
+    const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
+    Candidate c;
+    c.g = p.g + arc + leg.lengthM;
+    c.f = c.g + (map_->goal() - leg.arrive).norm();
+    c.parent = static_cast<std::uint8_t>(node);
+    c.disc = static_cast<std::int8_t>(disc);
+    c.dir = static_cast<std::int8_t>(dir);
+    push(c);
+}
+
+void RoutePlanner::activate(DiscSet found) {
+    const DiscSet fresh = found & ~active_;  // map sets hold wrappable discs only
+    if (fresh == 0u) return;
+    active_ |= fresh;  // nodes expanded from now on offer these, reofferSome() the earlier ones
+    if (pending_ != 0u) {
+        foundLater_ |= fresh;  // a pass is under way: these get the next one
+    } else {
+        pending_ = fresh;
+        reofferNode_ = 0;
+    }
+}
+
+int RoutePlanner::expandSome(int budget) {
+    const int node = expanding_;
+    const int n = map_->discCount();
+    const int own = expanded_[node].disc;
     int used = 0;
     for (; expandNext_ < n && used < budget; ++expandNext_) {
         const int k = expandNext_;
-        if (k == p.disc || !map_->wrappable(k)) continue;
-        offer(k, 1);
-        offer(k, -1);
+        if (k == own || ((active_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
+        offer(node, k, 1);
+        offer(node, k, -1);
         used += 2;
     }
     if (expandNext_ >= n) {
-        if (p.disc >= 0) {
-            offer(n, p.dir);  // from the start, the straight line was tried by begin()
+        if (own >= 0) {
+            offer(node, n, expanded_[node].dir);  // from the start, the straight line was tried by begin()
             ++used;
         }
         expanding_ = -1;
@@ -124,14 +143,50 @@ int RoutePlanner::expandSome(int budget) {
     return used > 0 ? used : 1;
 }
 
-PlanStatus RoutePlanner::begin(const PlanningMap& map) {
-    map_ = &map;
+int RoutePlanner::reofferSome(int budget) {
+    int used = 1;  // at least one node per call, however small the budget
+    while (reofferNode_ < expanded_.size()) {
+        const int node = reofferNode_++;
+        const int own = expanded_[node].disc;
+        for (int k = 0; k < map_->discCount(); ++k) {
+            if (k == own || ((pending_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
+            offer(node, k, 1);
+            offer(node, k, -1);
+            used += 2;
+        }
+        if (used >= budget) break;
+    }
+    if (reofferNode_ >= expanded_.size()) {
+        pending_ = foundLater_;
+        foundLater_ = 0;
+        reofferNode_ = 0;
+    }
+    return used;
+}
+
+void RoutePlanner::restart() {
     expanded_.clear();
     open_.clear();
     for (std::uint32_t& word : closed_) word = 0u;
+    pending_ = 0;
+    foundLater_ = 0;
+    reofferNode_ = 0;
+    (void)expanded_.push(Node{});
+    expanding_ = 0;  // the start's tangents are offered by step(), like any node's
+    expandNext_ = 0;
+}
+
+PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
+    map_ = &map;
+    expanded_.clear();
+    open_.clear();
     route_ = Route{};
     peakOpen_ = 0;
     overflowed_ = false;
+    exhaustive_ = false;
+    active_ = 0;
+    pending_ = 0;
+    foundLater_ = 0;
     expanding_ = -1;
     expandNext_ = 0;
     if (map.discCount() + 1 > kMaxDiscs + 1) {
@@ -149,9 +204,9 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map) {
         status_ = PlanStatus::Unreachable;
         return status_;
     }
-    (void)expanded_.push(Node{});
-    expanding_ = 0;  // the start's tangents are offered by step(), like any node's
-    expandNext_ = 0;
+    exhaustive_ = scope == SearchScope::Exhaustive;
+    active_ = exhaustive_ ? map.wrappableDiscs() : map.segmentBlockers(map.start(), map.goal(), -1, -1);
+    restart();
     status_ = PlanStatus::Searching;
     return status_;
 }
@@ -166,7 +221,21 @@ PlanStatus RoutePlanner::step(int budget) {
             work += expandSome(budget - work);
             continue;
         }
+        if (pending_ != 0u) {
+            work += reofferSome(budget - work);
+            continue;
+        }
         if (open_.empty()) {
+            if (!exhaustive_) {
+                // The discs found in the way did not lead to the goal, though a route exists
+                // (begin() checked): search around every disc.
+                exhaustive_ = true;
+                active_ = map_->wrappableDiscs();
+                overflowed_ = false;
+                restart();
+                ++work;
+                continue;
+            }
             status_ = overflowed_ ? PlanStatus::Exhausted : PlanStatus::Unreachable;
             return status_;
         }
@@ -179,9 +248,12 @@ PlanStatus RoutePlanner::step(int budget) {
         const Node& p = expanded_[c.parent];
         work += kCheckWork - 1;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
+            activate(map_->aroundDisc(p.disc));
             continue;
         }
-        if (!map_->segmentFree(leg.depart, leg.arrive, p.disc, c.disc < n ? c.disc : -1)) {
+        const int to = c.disc < n ? c.disc : -1;
+        if (!map_->segmentFree(leg.depart, leg.arrive, p.disc, to)) {
+            activate(map_->segmentBlockers(leg.depart, leg.arrive, p.disc, to));
             continue;
         }
         close(id);

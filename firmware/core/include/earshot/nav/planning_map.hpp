@@ -28,6 +28,9 @@ struct Capsule {
 inline constexpr int kMaxDiscs = safety::kMaxObstacles + 2 * safety::kMaxWalls;
 /// Discs and capsules that overlap one disc (an arc of that disc can only be blocked by these).
 inline constexpr int kMaxNeighbours = 16;
+/// A set of discs, bit i for disc i.
+using DiscSet = std::uint32_t;
+static_assert(kMaxDiscs <= 32, "a DiscSet holds every disc");
 
 struct MapParams {
     float clearanceM = 0.1f;  ///< added to every obstacle's full margin and every wall's clearance
@@ -67,16 +70,29 @@ public:
     [[nodiscard]] bool arcFree(int i, const Vec2f& from, float angle, int dir) const;
 
     /// True when point p on the circle of disc i lies outside every shape that overlaps disc i
-    /// (the only shapes that can contain it).
-    [[nodiscard]] bool boundaryPointFree(int i, const Vec2f& p) const;
+    /// (the only shapes that can contain it). Otherwise `blockers` is the first such shape's
+    /// discs to turn around (as for segmentBlockers).
+    [[nodiscard]] bool boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) const;
 
     /// segmentFree against only the shapes that overlap disc i or disc j (-1: none): the likely
-    /// blockers of a tangent between them, cheap enough to test before queueing it.
-    [[nodiscard]] bool segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j) const;
+    /// blockers of a tangent between them, cheap enough to test before queueing it. Otherwise
+    /// `blockers` is the first blocking shape's discs to turn around.
+    [[nodiscard]] bool segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const;
 
     /// True when the shapes separate the start from the goal: no route exists. Exact for unions
     /// of discs and capsules (a parity union-find over the shapes' overlap skeleton).
     [[nodiscard]] bool separated() const;
+
+    /// The discs a route can turn around to get past the shapes that block segment p-q (skipA
+    /// and skipB as for segmentFree): each blocking disc if it is wrappable, else the wrappable
+    /// discs around it; for a blocking capsule, the wrappable discs that overlap it (its free
+    /// ends among them). Empty when the segment is free.
+    [[nodiscard]] DiscSet segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const;
+    /// The wrappable discs that overlap disc i or a capsule overlapping it: where a route goes
+    /// when an arc of disc i is blocked.
+    [[nodiscard]] DiscSet aroundDisc(int i) const { return neighbours_[i].around; }
+    /// Every wrappable disc.
+    [[nodiscard]] DiscSet wrappableDiscs() const { return wrappable_; }
 
 private:
     struct Neighbours {
@@ -84,11 +100,17 @@ private:
         Vector<std::int8_t, kMaxNeighbours> capsules;
         bool complete = true;  ///< false: more neighbours than kMaxNeighbours (arcs then check all)
         bool wrappable = true;
+        DiscSet around = 0;  ///< see aroundDisc()
     };
 
     Vector<Disc, kMaxDiscs> discs_;
     Vector<Capsule, safety::kMaxWalls> capsules_;
     Vector<Neighbours, kMaxDiscs> neighbours_;
+    [[nodiscard]] DiscSet aroundBlockingDisc(int k) const {
+        return neighbours_[k].wrappable ? DiscSet{1} << static_cast<unsigned>(k) : neighbours_[k].around;
+    }
+    DiscSet wrappable_ = 0;
+    DiscSet aroundCapsule_[safety::kMaxWalls]{};  ///< wrappable discs that overlap capsule w
     Vec2f start_ = Vec2f::Zero();
     Vec2f goal_ = Vec2f::Zero();
 };

@@ -6,7 +6,10 @@
 // edges an arc on that disc and the next tangent. A* with the straight-line distance to the
 // goal, lazily: a candidate's arc and tangent are checked for collisions only when it is
 // taken from the open list. Before searching, PlanningMap::separated() answers "no route" at
-// once. Fixed capacities, no recursion, and the search runs a bounded number of expansions per
+// once. The search is focused: it turns only around the discs found in the way of the
+// segments and arcs it has checked (and offers each newly found disc from every node it has
+// already expanded), so it is the exact shortest route over those discs; should that end
+// without a route, it searches again around every disc. Fixed capacities, no recursion, and the search runs a bounded number of expansions per
 // call, so a plan can be spread over control ticks.
 #include <cstdint>
 
@@ -23,6 +26,10 @@ inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open li
 /// per tangent offered (RoutePlanner::step).
 inline constexpr int kCheckWork = 8;
 
+/// Which discs the search turns around: those found in the way (the planner's default, with
+/// Exhaustive as its fallback), or every disc from the start (a reference for tests).
+enum class SearchScope : std::uint8_t { Focused, Exhaustive };
+
 enum class PlanStatus : std::uint8_t {
     Idle,         ///< no search started
     Searching,    ///< call step() again
@@ -35,7 +42,7 @@ class RoutePlanner {
 public:
     /// Starts a search on `map`, which must stay unchanged until the search ends. A goal in
     /// straight view, or a separated one, is answered here.
-    PlanStatus begin(const PlanningMap& map);
+    PlanStatus begin(const PlanningMap& map, SearchScope scope = SearchScope::Focused);
     /// Runs about `budget` units of the search: offering one tangent to the open list is a
     /// unit, taking a candidate from it one, checking its arc and tangent for collisions
     /// kCheckWork. A node's tangents are offered over as many calls as the budget needs.
@@ -49,6 +56,11 @@ public:
     /// The open list was full and dropped its worst candidates (the route may be longer than
     /// the shortest, and an exhausted search is reported as Exhausted, not Unreachable).
     [[nodiscard]] bool overflowed() const { return overflowed_; }
+    /// The search turned around every disc (the focused search over the discs found in the way
+    /// ended without a route although the shapes do not separate start and goal).
+    [[nodiscard]] bool exhaustive() const { return exhaustive_; }
+    /// Discs the focused search turned around.
+    [[nodiscard]] DiscSet activeDiscs() const { return active_; }
 
 private:
     struct Node {
@@ -74,9 +86,18 @@ private:
     /// The tangent from expanded node `parent` to (disc, dir); false if none.
     [[nodiscard]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
     void push(const Candidate& c);
+    /// Offers the tangent from expanded node `node` to (disc, dir) to the open list, if its
+    /// local tests pass (a failed one activates the discs around the ends).
+    void offer(int node, int disc, int dir);
     [[nodiscard]] Candidate pop();
     /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
     int expandSome(int budget);
+    /// Offers the newly found discs from the nodes expanded before they were found.
+    int reofferSome(int budget);
+    /// Adds the discs of `found` that are not yet searched (see step()).
+    void activate(DiscSet found);
+    /// Clears the search and starts it from the start node.
+    void restart();
     [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
     void finish(int goalNode);
 
@@ -90,6 +111,11 @@ private:
     bool overflowed_ = false;  ///< the open list dropped candidates (the route may not be the shortest)
     int expanding_ = -1;       ///< node whose tangents are being offered, -1 for none
     int expandNext_ = 0;       ///< next disc to offer a tangent to
+    DiscSet active_ = 0;       ///< discs the search turns around
+    DiscSet pending_ = 0;      ///< found discs still to be offered from earlier nodes
+    DiscSet foundLater_ = 0;   ///< found during that pass: offered in the next
+    int reofferNode_ = 0;      ///< next earlier node to offer them from
+    bool exhaustive_ = false;  ///< every wrappable disc is active
 };
 
 }  // namespace earshot::nav
