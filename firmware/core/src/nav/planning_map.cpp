@@ -281,6 +281,19 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
     return MapStatus::Ok;
 }
 
+bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
+    for (const Capsule& c : capsules_) {
+        if ((c.a.x() < p.x() && c.a.x() < q.x() && c.b.x() < p.x() && c.b.x() < q.x()) ||
+            (c.a.x() > p.x() && c.a.x() > q.x() && c.b.x() > p.x() && c.b.x() > q.x()) ||
+            (c.a.y() < p.y() && c.a.y() < q.y() && c.b.y() < p.y() && c.b.y() < q.y()) ||
+            (c.a.y() > p.y() && c.a.y() > q.y() && c.b.y() > p.y() && c.b.y() > q.y())) {
+            continue;
+        }
+        if (segmentsIntersect(p, q, c.a, c.b)) return true;
+    }
+    return false;
+}
+
 DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
     const float loX = p.x() < q.x() ? p.x() : q.x();
     const float hiX = p.x() < q.x() ? q.x() : p.x();

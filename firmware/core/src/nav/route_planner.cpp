@@ -102,7 +102,8 @@ void RoutePlanner::offer(int node, int disc, int dir) {
     const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
     Candidate c;
     c.g = p.g + arc + leg.lengthM;
-    c.f = c.g + (map_->goal() - leg.arrive).norm();
+    c.f = c.g + (map_->goal() - leg.arrive).norm();  // toGoalBound() when it leaves the open list
+    c.bounded = !toDisc;
     c.parent = static_cast<std::uint8_t>(node);
     c.disc = static_cast<std::int8_t>(disc);
     c.dir = static_cast<std::int8_t>(dir);
@@ -204,6 +205,7 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
         status_ = PlanStatus::Unreachable;
         return status_;
     }
+    prepareBound();
     exhaustive_ = scope == SearchScope::Exhaustive;
     active_ = exhaustive_ ? map.wrappableDiscs() : map.segmentBlockers(map.start(), map.goal(), -1, -1);
     restart();
@@ -245,6 +247,16 @@ PlanStatus RoutePlanner::step(int budget) {
         if (closed(id)) continue;  // a shorter way to this point was settled
         Tangent leg;
         if (!legOf(c.parent, c.disc, c.dir, leg)) continue;
+        if (!c.bounded) {
+            // The straight-line distance it was queued with, raised to the way around the
+            // walls: back into the open list unless it is still the least.
+            c.f = c.g + toGoalBound(leg.arrive);
+            c.bounded = true;
+            if (!open_.empty() && open_[0].f < c.f) {
+                push(c);
+                continue;
+            }
+        }
         const Node& p = expanded_[c.parent];
         work += kCheckWork - 1;
         if (p.disc >= 0 && !map_->arcFree(p.disc, p.normal, turnAngle(p.normal, leg.departNormal, p.dir), p.dir)) {
@@ -275,6 +287,84 @@ PlanStatus RoutePlanner::step(int budget) {
         expandNext_ = 0;
     }
     return status_;
+}
+
+void RoutePlanner::prepareBound() {
+    // The walls as lines: a shortest way around them turns only at a wall end where the lines
+    // leave a free angle above 180 deg (a free end, the outside of a corner), not at a
+    // junction. Ends shared by several walls are taken once.
+    constexpr float kSameM = 1e-4f;
+    corners_.clear();
+    const PlanningMap& map = *map_;
+    for (int w = 0; w < map.capsuleCount(); ++w) {
+        for (const Vec2f& end : {map.capsule(w).a, map.capsule(w).b}) {
+            bool seen = false;
+            for (const Vec2f& c : corners_) seen = seen || (c - end).squaredNorm() < kSameM * kSameM;
+            // The directions the walls leave this point in (up to two per wall).
+            Vec2f rays[2 * safety::kMaxWalls];
+            int count = 0;
+            for (int v = 0; v < map.capsuleCount() && !seen; ++v) {
+                const Capsule& c = map.capsule(v);
+                const bool atA = (c.a - end).squaredNorm() < kSameM * kSameM;
+                const bool atB = (c.b - end).squaredNorm() < kSameM * kSameM;
+                if (atA || atB) {
+                    rays[count++] = atA ? c.b - c.a : c.a - c.b;
+                } else if (pointSegmentDistance(end, c.a, c.b) < kSameM) {
+                    rays[count++] = c.b - c.a;  // through it: both ways
+                    rays[count++] = c.a - c.b;
+                }
+            }
+            // A free angle above 180 deg: every ray within [0, 180) deg counter-clockwise of one.
+            bool turns = false;
+            for (int i = 0; i < count && !turns; ++i) {
+                bool all = true;
+                for (int j = 0; j < count && all; ++j) {
+                    const float cr = rays[i].x() * rays[j].y() - rays[i].y() * rays[j].x();
+                    all = cr > 0.0f || (j == i) || (cr == 0.0f && rays[i].dot(rays[j]) > 0.0f);
+                }
+                turns = all;
+            }
+            if (!seen && turns) (void)corners_.push(end);
+        }
+    }
+    // Dijkstra from the goal over the corners, by sight past the wall lines.
+    constexpr float kFar = 1e30f;
+    const Vec2f& goal = map.goal();
+    bool settled[kMaxCorners] = {};
+    for (int i = 0; i < corners_.size(); ++i) {
+        cornerToGoal_[i] = map.crossesWallLine(corners_[i], goal) ? kFar : (corners_[i] - goal).norm();
+    }
+    for (int round = 0; round < corners_.size(); ++round) {
+        int best = -1;
+        for (int i = 0; i < corners_.size(); ++i) {
+            if (!settled[i] && (best < 0 || cornerToGoal_[i] < cornerToGoal_[best])) best = i;
+        }
+        if (best < 0 || !(cornerToGoal_[best] < kFar)) break;
+        settled[best] = true;
+        for (int i = 0; i < corners_.size(); ++i) {
+            if (settled[i]) continue;
+            const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
+            if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
+        }
+    }
+}
+
+float RoutePlanner::toGoalBound(const Vec2f& a) const {
+    // The shortest way around the wall lines: straight when the goal is in sight, else through
+    // the corner in sight that gives the shortest way (the corners tried in order of it).
+    const Vec2f& goal = map_->goal();
+    const float straight = (goal - a).norm();
+    if (corners_.empty() || !map_->crossesWallLine(a, goal)) return straight;
+    float via[kMaxCorners];
+    for (int i = 0; i < corners_.size(); ++i) via[i] = (corners_[i] - a).norm() + cornerToGoal_[i];
+    for (int round = 0; round < corners_.size(); ++round) {
+        int best = 0;
+        for (int i = 1; i < corners_.size(); ++i) best = via[i] < via[best] ? i : best;
+        if (!(via[best] < 1e29f)) break;
+        if (!map_->crossesWallLine(a, corners_[best])) return via[best] > straight ? via[best] : straight;
+        via[best] = 1e30f;
+    }
+    return straight;  // no corner in sight (rounding at a wall line): the straight line still bounds
 }
 
 bool RoutePlanner::dominated(int disc, int dir, const Vec2f& normal, float g) const {

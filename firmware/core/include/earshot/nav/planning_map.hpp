@@ -94,6 +94,10 @@ public:
     /// Every wrappable disc.
     [[nodiscard]] DiscSet wrappableDiscs() const { return wrappable_; }
 
+    /// True when segment p-q properly crosses the centre line of some wall (its capsule's
+    /// segment; touching an end does not count).
+    [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
+
 private:
     struct Neighbours {
         Vector<std::int8_t, kMaxNeighbours> discs;

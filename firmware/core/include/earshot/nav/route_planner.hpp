@@ -6,7 +6,9 @@
 // edges an arc on that disc and the next tangent. A* with the straight-line distance to the
 // goal, lazily: a candidate's arc and tangent are checked for collisions only when it is
 // taken from the open list. Before searching, PlanningMap::separated() answers "no route" at
-// once. The search is focused: it turns only around the discs found in the way of the
+// once. The heuristic is the shortest way to the goal around the walls alone, taken as lines
+// (a lower bound: the route also keeps clear of the obstacles and the walls' clearance), which
+// keeps a search from filling a room when the goal is behind a wall. The search is focused: it turns only around the discs found in the way of the
 // segments and arcs it has checked (and offers each newly found disc from every node it has
 // already expanded), so it is the exact shortest route over those discs; should that end
 // without a route, it searches again around every disc. Fixed capacities, no recursion, and the search runs a bounded number of expansions per
@@ -76,6 +78,7 @@ private:
         std::uint8_t parent = 0;  ///< index into expanded_ (kMaxExpanded <= 256)
         std::int8_t disc = 0;
         std::int8_t dir = 1;
+        bool bounded = false;  ///< f includes toGoalBound() (else only the straight-line distance)
     };
     static_assert(kMaxExpanded <= 256, "a candidate's parent index is one byte");
     static constexpr int kMaxIds = 4 * (kMaxDiscs + 1) * (kMaxDiscs + 1);
@@ -99,9 +102,19 @@ private:
     /// Clears the search and starts it from the start node.
     void restart();
     [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
+    /// Prepares toGoalBound(): the wall corners a shortest way around the walls turns at, and
+    /// each one's distance to the goal around the walls (Dijkstra over them).
+    void prepareBound();
+    /// A lower bound on the route length from `a` to the goal (the A* heuristic). Candidates
+    /// are queued with the straight-line distance (cheaper, and lower) and raised to this one
+    /// when they reach the top of the open list.
+    [[nodiscard]] float toGoalBound(const Vec2f& a) const;
     void finish(int goalNode);
 
+    static constexpr int kMaxCorners = 2 * safety::kMaxWalls;
     const PlanningMap* map_ = nullptr;
+    Vector<Vec2f, kMaxCorners> corners_;  ///< wall ends a way around the walls can turn at
+    float cornerToGoal_[kMaxCorners]{};   ///< each one's shortest way to the goal around the walls
     PlanStatus status_ = PlanStatus::Idle;
     Vector<Node, kMaxExpanded> expanded_;
     Vector<Candidate, kMaxOpen> open_;  ///< binary min-heap on f
