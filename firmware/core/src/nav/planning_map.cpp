@@ -86,6 +86,20 @@ void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& 
     }
 }
 
+float squaredDistanceToSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+    return (p - closestOnSegment(p, a, b)).squaredNorm();
+}
+
+/// True when segments p-q and a-b come closer than `reach` (segmentSegmentDistance < reach,
+/// without square roots and with early exits: the planner's most frequent wall test).
+bool segmentsWithin(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b, float reach) {
+    if (!(reach > 0.0f)) return false;
+    const float r2 = reach * reach;
+    return squaredDistanceToSegment(p, a, b) < r2 || squaredDistanceToSegment(q, a, b) < r2 ||
+           squaredDistanceToSegment(a, p, q) < r2 || squaredDistanceToSegment(b, p, q) < r2 ||
+           segmentsIntersect(p, q, a, b);
+}
+
 /// Signed depth of p inside a disc (> 0 inside).
 float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
 float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
@@ -322,7 +336,7 @@ DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, 
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             continue;
         }
-        if (segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM) {
+        if (segmentsWithin(p, q, c.a, c.b, r - kTouchM)) {
             set |= aroundCapsule_[w];
         }
     }
@@ -357,7 +371,7 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             continue;
         }
-        if (segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM) {
+        if (segmentsWithin(p, q, c.a, c.b, r - kTouchM)) {
             return false;
         }
     }
@@ -389,7 +403,7 @@ bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, 
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             return false;
         }
-        return segmentSegmentDistance(p, q, c.a, c.b) < r - kTouchM;
+        return segmentsWithin(p, q, c.a, c.b, r - kTouchM);
     };
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;

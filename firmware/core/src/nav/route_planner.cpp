@@ -102,7 +102,9 @@ void RoutePlanner::offer(int node, int disc, int dir) {
     const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
     Candidate c;
     c.g = p.g + arc + leg.lengthM;
-    c.f = c.g + (map_->goal() - leg.arrive).norm();  // toGoalBound() when it leaves the open list
+    // Queued on the disc's bound (precomputed), raised to toGoalBound() when it leaves the open list.
+    const float straight = (map_->goal() - leg.arrive).norm();
+    c.f = c.g + (toDisc && discToGoal_[disc] > straight ? discToGoal_[disc] : straight);
     c.bounded = !toDisc;
     c.parent = static_cast<std::uint8_t>(node);
     c.disc = static_cast<std::int8_t>(disc);
@@ -122,17 +124,37 @@ void RoutePlanner::activate(DiscSet found) {
     }
 }
 
+Vec2f RoutePlanner::pointOf(int node) const {
+    const Node& e = expanded_[node];
+    return e.disc < 0 ? map_->start() : Vec2f(map_->disc(e.disc).center + e.normal * map_->disc(e.disc).radiusM);
+}
+
+void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
+    // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound.
+    const Disc& d = map_->disc(disc);
+    const float via = (d.center - at).norm() - d.radiusM + discToGoal_[disc];
+    Candidate c;
+    c.g = expanded_[node].g;
+    c.f = c.g + (via > atToGoal ? via : atToGoal);
+    c.parent = static_cast<std::uint8_t>(node);
+    c.disc = static_cast<std::int8_t>(disc);
+    c.dir = 0;
+    c.bounded = true;
+    push(c);
+}
+
 int RoutePlanner::expandSome(int budget) {
     const int node = expanding_;
     const int n = map_->discCount();
     const int own = expanded_[node].disc;
+    const Vec2f at = pointOf(node);
+    const float atToGoal = (map_->goal() - at).norm();
     int used = 0;
     for (; expandNext_ < n && used < budget; ++expandNext_) {
         const int k = expandNext_;
         if (k == own || ((active_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
-        offer(node, k, 1);
-        offer(node, k, -1);
-        used += 2;
+        defer(node, k, at, atToGoal);
+        ++used;
     }
     if (expandNext_ >= n) {
         if (own >= 0) {
@@ -149,11 +171,12 @@ int RoutePlanner::reofferSome(int budget) {
     while (reofferNode_ < expanded_.size()) {
         const int node = reofferNode_++;
         const int own = expanded_[node].disc;
+        const Vec2f at = pointOf(node);
+        const float atToGoal = (map_->goal() - at).norm();
         for (int k = 0; k < map_->discCount(); ++k) {
             if (k == own || ((pending_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
-            offer(node, k, 1);
-            offer(node, k, -1);
-            used += 2;
+            defer(node, k, at, atToGoal);
+            ++used;
         }
         if (used >= budget) break;
     }
@@ -206,6 +229,7 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
         return status_;
     }
     prepareBound();
+    prepareDiscBounds();
     exhaustive_ = scope == SearchScope::Exhaustive;
     active_ = exhaustive_ ? map.wrappableDiscs() : map.segmentBlockers(map.start(), map.goal(), -1, -1);
     restart();
@@ -243,6 +267,12 @@ PlanStatus RoutePlanner::step(int budget) {
         }
         Candidate c = pop();
         ++work;
+        if (c.dir == 0) {
+            offer(c.parent, c.disc, 1);  // a deferred pair: its tangents now
+            offer(c.parent, c.disc, -1);
+            work += 2;
+            continue;
+        }
         const int id = idOf(c.parent, c.disc, c.dir);
         if (closed(id)) continue;  // a shorter way to this point was settled
         Tangent leg;
@@ -346,6 +376,30 @@ void RoutePlanner::prepareBound() {
             const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
             if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
         }
+    }
+}
+
+void RoutePlanner::prepareDiscBounds() {
+    // From any point a of disc i: |goal - a| >= |goal - c_i| - r_i, and the way around the
+    // walls from a is at least the one from c_i less r_i, when no wall line separates a from
+    // c_i (a disc crossed by a wall line other than at its own wall end keeps the first only).
+    const PlanningMap& map = *map_;
+    constexpr float kSameM = 1e-4f;
+    for (int i = 0; i < map.discCount(); ++i) {
+        const Disc& d = map.disc(i);
+        float bound = (map.goal() - d.center).norm();
+        bool crossed = false;
+        for (int w = 0; w < map.capsuleCount() && !crossed; ++w) {
+            const Capsule& c = map.capsule(w);
+            const bool ownEnd = (c.a - d.center).squaredNorm() < kSameM * kSameM ||
+                                (c.b - d.center).squaredNorm() < kSameM * kSameM;
+            crossed = !ownEnd && pointSegmentDistance(d.center, c.a, c.b) < d.radiusM;
+        }
+        if (!crossed && map.capsuleCount() > 0) {
+            const float around = toGoalBound(d.center);
+            bound = around > bound ? around : bound;
+        }
+        discToGoal_[i] = bound - d.radiusM;
     }
 }
 

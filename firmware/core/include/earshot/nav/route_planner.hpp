@@ -77,7 +77,7 @@ private:
         float g = 0.0f;
         std::uint8_t parent = 0;  ///< index into expanded_ (kMaxExpanded <= 256)
         std::int8_t disc = 0;
-        std::int8_t dir = 1;
+        std::int8_t dir = 1;  ///< 0: deferred, both directions to `disc` still to be offered
         bool bounded = false;  ///< f includes toGoalBound() (else only the straight-line distance)
     };
     static_assert(kMaxExpanded <= 256, "a candidate's parent index is one byte");
@@ -95,6 +95,11 @@ private:
     [[nodiscard]] Candidate pop();
     /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
     int expandSome(int budget);
+    /// Queues the tangents from expanded node `node` (at point `at`, `atToGoal` from the goal)
+    /// to disc `disc` as one deferred candidate, keyed by a lower bound on their f (the
+    /// tangents themselves are computed only if it reaches the top of the open list).
+    void defer(int node, int disc, const Vec2f& at, float atToGoal);
+    [[nodiscard]] Vec2f pointOf(int node) const;
     /// Offers the newly found discs from the nodes expanded before they were found.
     int reofferSome(int budget);
     /// Adds the discs of `found` that are not yet searched (see step()).
@@ -105,6 +110,8 @@ private:
     /// Prepares toGoalBound(): the wall corners a shortest way around the walls turns at, and
     /// each one's distance to the goal around the walls (Dijkstra over them).
     void prepareBound();
+    /// discToGoal_: a bound for each disc, for defer().
+    void prepareDiscBounds();
     /// A lower bound on the route length from `a` to the goal (the A* heuristic). Candidates
     /// are queued with the straight-line distance (cheaper, and lower) and raised to this one
     /// when they reach the top of the open list.
@@ -115,6 +122,7 @@ private:
     const PlanningMap* map_ = nullptr;
     Vector<Vec2f, kMaxCorners> corners_;  ///< wall ends a way around the walls can turn at
     float cornerToGoal_[kMaxCorners]{};   ///< each one's shortest way to the goal around the walls
+    float discToGoal_[kMaxDiscs]{};       ///< a lower bound on the way from any point of disc i to the goal
     PlanStatus status_ = PlanStatus::Idle;
     Vector<Node, kMaxExpanded> expanded_;
     Vector<Candidate, kMaxOpen> open_;  ///< binary min-heap on f
