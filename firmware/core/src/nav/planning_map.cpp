@@ -44,7 +44,7 @@ constexpr float kCoverageDirections[kCoverageSamples][2] = {
 };
 constexpr float kArcSamplesPerRad = 6.0f;
 
-float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
+[[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     const Vec2f ab = b - a;
@@ -55,12 +55,14 @@ Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
 }
 
 bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
-    const float d1 = cross(b - a, p - a);
-    const float d2 = cross(b - a, q - a);
-    const float d3 = cross(q - p, a - p);
-    const float d4 = cross(q - p, b - p);
-    return ((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f)) &&
-           ((d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f));
+    const Vec2f ab = b - a;
+    const float d1 = cross(ab, p - a);
+    const float d2 = cross(ab, q - a);
+    if (!((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f))) return false;  // p and q on one side
+    const Vec2f pq = q - p;
+    const float d3 = cross(pq, a - p);
+    const float d4 = cross(pq, b - p);
+    return (d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f);
 }
 
 /// Closest points of two segments (their crossing point when they cross).
@@ -308,7 +310,7 @@ bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
     return false;
 }
 
-DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
+bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB, DiscSet& blockers) const {
     const float loX = p.x() < q.x() ? p.x() : q.x();
     const float hiX = p.x() < q.x() ? q.x() : p.x();
     const float loY = p.y() < q.y() ? p.y() : q.y();
@@ -316,6 +318,7 @@ DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, 
     const Vec2f pq = q - p;
     const float len2 = pq.squaredNorm();
     DiscSet set = 0;
+    bool blocked = false;
     for (int k = 0; k < discs_.size(); ++k) {
         if (k == skipA || k == skipB) continue;
         const Disc& d = discs_[k];
@@ -327,6 +330,7 @@ DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, 
         t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
         if ((pc - pq * t).squaredNorm() < r * r) {
             set |= aroundBlockingDisc(k);
+            blocked = true;
         }
     }
     for (int w = 0; w < capsules_.size(); ++w) {
@@ -338,9 +342,11 @@ DiscSet PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, 
         }
         if (segmentsWithin(p, q, c.a, c.b, r - kTouchM)) {
             set |= aroundCapsule_[w];
+            blocked = true;
         }
     }
-    return set;
+    blockers = set;
+    return blocked;
 }
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {

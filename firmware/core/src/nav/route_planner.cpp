@@ -231,7 +231,9 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     prepareBound();
     prepareDiscBounds();
     exhaustive_ = scope == SearchScope::Exhaustive;
-    active_ = exhaustive_ ? map.wrappableDiscs() : map.segmentBlockers(map.start(), map.goal(), -1, -1);
+    DiscSet inTheWay = 0;
+    (void)map.segmentBlockers(map.start(), map.goal(), -1, -1, inTheWay);
+    active_ = exhaustive_ ? map.wrappableDiscs() : inTheWay;
     restart();
     status_ = PlanStatus::Searching;
     return status_;
@@ -294,8 +296,9 @@ PlanStatus RoutePlanner::step(int budget) {
             continue;
         }
         const int to = c.disc < n ? c.disc : -1;
-        if (!map_->segmentFree(leg.depart, leg.arrive, p.disc, to)) {
-            activate(map_->segmentBlockers(leg.depart, leg.arrive, p.disc, to));
+        DiscSet blockers = 0;
+        if (map_->segmentBlockers(leg.depart, leg.arrive, p.disc, to, blockers)) {
+            activate(blockers);
             continue;
         }
         close(id);

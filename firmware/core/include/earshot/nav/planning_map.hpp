@@ -83,11 +83,11 @@ public:
     /// of discs and capsules (a parity union-find over the shapes' overlap skeleton).
     [[nodiscard]] bool separated() const;
 
-    /// The discs a route can turn around to get past the shapes that block segment p-q (skipA
-    /// and skipB as for segmentFree): each blocking disc if it is wrappable, else the wrappable
-    /// discs around it; for a blocking capsule, the wrappable discs that overlap it (its free
-    /// ends among them). Empty when the segment is free.
-    [[nodiscard]] DiscSet segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const;
+    /// segmentFree's negation, with in `blockers` the discs a route can turn around to get past
+    /// the shapes that block segment p-q: each blocking disc if it is wrappable, else the
+    /// wrappable discs around it; for a blocking capsule, the wrappable discs that overlap it
+    /// (its free ends among them).
+    [[nodiscard]] bool segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB, DiscSet& blockers) const;
     /// The wrappable discs that overlap disc i or a capsule overlapping it: where a route goes
     /// when an arc of disc i is blocked.
     [[nodiscard]] DiscSet aroundDisc(int i) const { return neighbours_[i].around; }
