@@ -3,6 +3,7 @@
 
 #include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
+#include "earshot/math/trig.hpp"
 
 namespace earshot::app {
 namespace {
@@ -47,14 +48,37 @@ void RouteStage::startPlan(const Vec2f& from, const Vec2f& goal, float clearance
     clearanceM_ = clearanceM;
     index_ = 0;
     blockedS_ = 0.0f;
+    searching_ = false;
+    straightTried_ = false;
     nav::MapParams map = params_.map;
     map.clearanceM = clearanceM;
-    if (map_.build(world_, from, goal, map) != nav::MapStatus::Ok) {
+    if (map_.begin(world_, from, goal, map, nav::MapScope::Full) != nav::MapStatus::Ok) {
         status_ = RouteStatus::Unreachable;  // goal inside a margin (or bad input): no route
         return;
     }
-    (void)planner_.begin(map_);
-    status_ = RouteStatus::Planning;
+    status_ = RouteStatus::Planning;  // the map is built, then searched, over the next ticks
+}
+
+nav::PlanStatus RouteStage::planSome(int& budget) {
+    if (!straightTried_) {
+        straightTried_ = true;  // the shapes alone answer a goal in view
+        budget -= kPlanBeginWork;
+        if (planner_.straight(map_)) return nav::PlanStatus::Found;
+    }
+    if (!map_.ready()) {
+        budget -= map_.buildSome(budget);
+        if (!map_.ready()) return nav::PlanStatus::Searching;
+    }
+    if (!searching_) {
+        searching_ = true;
+        budget -= kPlanBeginWork;
+        const nav::PlanStatus s = planner_.begin(map_);
+        if (s != nav::PlanStatus::Searching) return s;
+    }
+    if (budget <= 0) return nav::PlanStatus::Searching;
+    const nav::PlanStatus s = planner_.step(budget);
+    budget = 0;
+    return s;
 }
 
 bool RouteStage::wayBlocked(const Vec2f& from, const Vec2f& to) const {
@@ -118,22 +142,107 @@ RouteTarget RouteStage::giveUp(const UnicycleState& state, control::WaypointTrac
     return RouteTarget{state.position(), false, true};
 }
 
-void RouteStage::checkNextLeg(const Vec2f& position, const control::WaypointTracker& tracker) {
+void RouteStage::checkNextLeg(const control::WaypointTracker& tracker, int& budget) {
     if (legsChecked_ >= tracker.count() || legsChecked_ >= 32) {
         return;
     }
-    if (legsChecked_ == 0) {
-        legFrom_ = position;
-    }
-    const int k = legsChecked_++;
+    const int k = legsChecked_;
     const Vec2f& waypoint = tracker.waypoint(k);
-    nav::MapParams map = params_.map;
-    map.clearanceM = params_.fallbackClearanceM;
-    const nav::MapStatus status = map_.build(world_, legFrom_, waypoint, map);
-    if (status == nav::MapStatus::GoalBlocked || (status == nav::MapStatus::Ok && map_.separated())) {
+    if (!legBuilding_) {
+        nav::MapParams map = params_.map;
+        map.clearanceM = params_.fallbackClearanceM;
+        const nav::MapStatus status = map_.begin(world_, legFrom_, waypoint, map, nav::MapScope::SeparationOnly);
+        budget -= kPlanBeginWork;
+        if (status != nav::MapStatus::Ok) {
+            if (status == nav::MapStatus::GoalBlocked) {
+                noRoute_ |= 1u << static_cast<unsigned>(k);
+            } else {
+                legFrom_ = waypoint;  // bad input: left to the filter, which brakes on it
+            }
+            ++legsChecked_;
+            return;
+        }
+        legBuilding_ = true;
+    }
+    if (budget > 0) {
+        budget -= map_.buildSome(budget);
+    }
+    if (!map_.ready()) return;
+    legBuilding_ = false;
+    ++legsChecked_;
+    if (map_.separated()) {
         noRoute_ |= 1u << static_cast<unsigned>(k);
     } else {
         legFrom_ = waypoint;  // with "skip" the next leg starts from the last reachable waypoint
+    }
+}
+
+RouteTarget RouteStage::hold(const UnicycleState& state) {
+    // While a plan is being made the robot slows to a crawl on its heading: a target 1 cm
+    // ahead, arrived at to a stop. It neither drives blind into clutter nor turns.
+    const math::SinCos h = math::sinCos(state.theta);
+    return RouteTarget{state.position() + Vec2f(h.cos, h.sin) * 0.01f, true, false};
+}
+
+void RouteStage::follow(const nav::Route& route) {
+    route_ = route;
+    index_ = 0;
+    blockedS_ = 0.0f;
+    status_ = RouteStatus::Following;
+}
+
+void RouteStage::workWhileFollowing(const control::WaypointTracker& tracker, int budget) {
+    // The map and the planner are free: first the legs still to check, then the next leg's
+    // route, so that it is ready when the robot gets to this waypoint.
+    if (legsChecked_ < tracker.count() && legsChecked_ < 32) {
+        checkNextLeg(tracker, budget);
+        return;
+    }
+    const int next = tracker.index() + 1;
+    const bool known = next < 32 && ((noRoute_ >> static_cast<unsigned>(next)) & 1u) != 0u;
+    if (budget <= 0 || next >= tracker.count() || nextFor_ == next || known) {
+        return;
+    }
+    if (nextPlanning_ != next) {
+        nextPlanning_ = next;
+        nextClearanceM_ = params_.map.clearanceM;
+        nav::MapParams map = params_.map;
+        if (map_.begin(world_, tracker.current(), tracker.waypoint(next), map, nav::MapScope::Full) !=
+            nav::MapStatus::Ok) {
+            nextFor_ = next;  // nothing to plan ahead: planned (and found unreachable) when it comes
+            nextReady_ = false;
+            return;
+        }
+        searching_ = false;
+        straightTried_ = false;
+        budget -= kPlanBeginWork;
+    }
+    const nav::PlanStatus s = planSome(budget);
+    if (s == nav::PlanStatus::Found) {
+        next_ = planner_.route();
+        nextFor_ = next;
+        nextReady_ = true;
+    } else if (s != nav::PlanStatus::Searching) {
+        if (nextClearanceM_ > params_.fallbackClearanceM) {
+            nextClearanceM_ = params_.fallbackClearanceM;
+            nav::MapParams map = params_.map;
+            map.clearanceM = nextClearanceM_;
+            (void)map_.begin(world_, tracker.current(), tracker.waypoint(next), map, nav::MapScope::Full);
+            searching_ = false;
+            straightTried_ = false;
+        } else {
+            nextFor_ = next;  // none ahead: the waypoint is planned again, and given up, when it comes
+            nextReady_ = false;
+        }
+    }
+}
+
+void RouteStage::takeMap() {
+    // A plan for the current waypoint needs the map: work ahead on it starts over later.
+    legBuilding_ = false;
+    if (!nextReady_) {
+        nextPlanning_ = -1;
+        nextFor_ = -1;
     }
 }
 
@@ -150,11 +259,8 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (status_ == RouteStatus::Unreachable && waypoint_ == tracker.index()) {
         return RouteTarget{p, false, true};  // stays stopped: the world does not change
     }
-    if (legsChecked_ < tracker.count() && legsChecked_ < 32) {
-        checkNextLeg(p, tracker);
-        if (noRoute_ == 0u || params_.onUnreachable == OnUnreachable::Skip) {
-            return RouteTarget{waypoint, last, false};  // meanwhile straight for it; the filter keeps it safe
-        }
+    if (legsChecked_ == 0 && !legBuilding_) {
+        legFrom_ = p;  // the first leg starts where the robot is
     }
     const bool stopForLater = params_.onUnreachable == OnUnreachable::Stop && noRoute_ != 0u;
     const bool noRouteHere = tracker.index() < 32 && (noRoute_ >> static_cast<unsigned>(tracker.index()) & 1u) != 0u;
@@ -164,20 +270,33 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         waypoint_ = tracker.index();
         return giveUp(state, tracker);
     }
-    // A new waypoint, or the end of an escape: plan from here.
+    int budget = params_.planWorkPerTick;
+    // A new waypoint (its route may be ready), or the end of an escape: plan from here.
     const bool escapeEnded = wasEscaping_ && !escaping;
     wasEscaping_ = escaping;
     if (waypoint_ != tracker.index()) {
         waypoint_ = tracker.index();
-        startPlan(p, waypoint, params_.map.clearanceM);
+        if (nextReady_ && nextFor_ == waypoint_) {
+            nextReady_ = false;
+            clearanceM_ = nextClearanceM_;
+            follow(next_);
+        } else {
+            takeMap();
+            startPlan(p, waypoint, params_.map.clearanceM);
+        }
     } else if (escapeEnded) {
         math::saturatingAdd(faults_.replans);
+        takeMap();
         startPlan(p, waypoint, params_.map.clearanceM);
     }
     if (status_ == RouteStatus::Planning) {
-        const nav::PlanStatus s = planner_.step(params_.planWorkPerTick);
+        const nav::PlanStatus s = planSome(budget);
         if (s == nav::PlanStatus::Found) {
-            status_ = RouteStatus::Following;
+            follow(planner_.route());
+            if (legsChecked_ == tracker.index() && !legBuilding_ && legsChecked_ < 32) {
+                legFrom_ = waypoint;  // this leg has a route: no need to check it
+                ++legsChecked_;
+            }
         } else if (s == nav::PlanStatus::Unreachable || s == nav::PlanStatus::Exhausted) {
             if (s == nav::PlanStatus::Exhausted) {
                 math::saturatingAdd(faults_.exhausted);
@@ -193,12 +312,13 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         return giveUp(state, tracker);
     }
     if (status_ == RouteStatus::Planning) {
-        return RouteTarget{waypoint, last, false};  // meanwhile straight for it; the filter keeps it safe
+        return hold(state);
     }
+    workWhileFollowing(tracker, budget);
 
     // Following: pass the current point when it is near, and skip ahead while the point after
     // it is in clear view (never past one the robot could not drive to straight).
-    const nav::Route& route = planner_.route();
+    const nav::Route& route = route_;
     const int count = route.points.size();
     const float advance2 = params_.advanceRadiusM * params_.advanceRadiusM;
     for (int guard = 0; guard < nav::kMaxRoutePoints && index_ + 1 < count; ++guard) {
@@ -212,8 +332,9 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         // A cut-off route ends short of the waypoint: plan the rest from its end.
         if ((route.points[count - 1] - p).squaredNorm() <= advance2) {
             math::saturatingAdd(faults_.replans);
+            takeMap();
             startPlan(p, waypoint, clearanceM_);
-            return RouteTarget{waypoint, last, false};
+            return hold(state);
         }
     }
     const Vec2f& target = route.points[index_ < count ? index_ : count - 1];
@@ -223,8 +344,9 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     blockedS_ = (wayBlocked(p, target) || stalled) ? blockedS_ + dtS_ : 0.0f;
     if (blockedS_ >= params_.blockedTimeS) {
         math::saturatingAdd(faults_.replans);
+        takeMap();
         startPlan(p, waypoint, params_.map.clearanceM);
-        return RouteTarget{waypoint, last, false};
+        return hold(state);
     }
     const bool final = last && index_ + 1 >= count && route.complete;
     return RouteTarget{target, final, false};

@@ -106,46 +106,38 @@ bool segmentsWithin(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f&
 float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
 float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
 
-/// Union-find over the skeleton's vertices with each vertex's crossing parity to its root.
-class ParityForest {
-public:
-    explicit ParityForest(int n) : n_(n) {
-        for (int i = 0; i < n_; ++i) {
-            parent_[i] = static_cast<std::uint8_t>(i);
-            parity_[i] = 0;
-        }
-    }
-    /// Joins u and v by a path of crossing parity `odd`; true when that closes a cycle whose
-    /// parity is odd (the cycle separates the start from the goal).
-    bool join(int u, int v, bool odd) {
-        int pu = 0;
-        int pv = 0;
-        const int ru = find(u, pu);
-        const int rv = find(v, pv);
-        const int cycle = pu ^ pv ^ (odd ? 1 : 0);
-        if (ru == rv) {
-            return cycle != 0;
-        }
-        parent_[ru] = static_cast<std::uint8_t>(rv);
-        parity_[ru] = static_cast<std::uint8_t>(cycle);
-        return false;
-    }
-
-private:
-    int find(int v, int& parity) const {
-        parity = 0;
-        for (int guard = 0; guard < n_ && parent_[v] != v; ++guard) {  // depth < n
-            parity ^= parity_[v];
-            v = parent_[v];
-        }
-        return v;
-    }
-    int n_;
-    std::uint8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
-    std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
-};
-
 }  // namespace
+
+void PlanningMap::ParityForest::reset(int n) {
+    n_ = n;
+    for (int i = 0; i < n_; ++i) {
+        parent_[i] = static_cast<std::uint8_t>(i);
+        parity_[i] = 0;
+    }
+}
+
+bool PlanningMap::ParityForest::join(int u, int v, bool odd) {
+    int pu = 0;
+    int pv = 0;
+    const int ru = find(u, pu);
+    const int rv = find(v, pv);
+    const int cycle = pu ^ pv ^ (odd ? 1 : 0);
+    if (ru == rv) {
+        return cycle != 0;
+    }
+    parent_[ru] = static_cast<std::uint8_t>(rv);
+    parity_[ru] = static_cast<std::uint8_t>(cycle);
+    return false;
+}
+
+int PlanningMap::ParityForest::find(int v, int& parity) const {
+    parity = 0;
+    for (int guard = 0; guard < n_ && parent_[v] != v; ++guard) {  // depth < n
+        parity ^= parity_[v];
+        v = parent_[v];
+    }
+    return v;
+}
 
 float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return (p - closestOnSegment(p, a, b)).norm();
@@ -160,10 +152,23 @@ float segmentSegmentDistance(const Vec2f& p, const Vec2f& q, const Vec2f& a, con
 
 MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, const Vec2f& goal,
                              const MapParams& params) {
+    const MapStatus status = begin(world, start, goal, params, MapScope::Full);
+    stopWhenSeparated_ = false;  // a whole map, separated or not
+    while (status == MapStatus::Ok && !ready()) {
+        (void)buildSome(1 << 20);
+    }
+    return status;
+}
+
+MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, const Vec2f& goal, const MapParams& params,
+                             MapScope scope) {
     discs_.clear();
     capsules_.clear();
     neighbours_.clear();
     wrappable_ = 0;
+    phase_ = Phase::Done;
+    cursor_ = 0;
+    separated_ = false;
     start_ = start;
     goal_ = goal;
     if (!math::isFinite(start) || !math::isFinite(goal) || !math::isFinite(params.clearanceM)) {
@@ -223,59 +228,111 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
             }
         }
     }
-    // Overlaps first: only a disc's neighbours can block its arcs or cover its circle.
-    for (int i = 0; i < discs_.size(); ++i) {
-        Neighbours n;
-        for (int k = 0; k < discs_.size(); ++k) {
-            const float reach = discs_[i].radiusM + discs_[k].radiusM;
-            if (k != i && (discs_[k].center - discs_[i].center).squaredNorm() < reach * reach) {
-                n.complete = n.discs.push(static_cast<std::int8_t>(k)) && n.complete;
-            }
+    // The "no route" test first: a separated map needs nothing else.
+    phase_ = Phase::Separation;
+    full_ = scope == MapScope::Full;
+    stopWhenSeparated_ = true;
+    forest_.reset(discs_.size() + capsules_.size());
+    return MapStatus::Ok;
+}
+
+int PlanningMap::buildSome(int budget) {
+    int used = 0;
+    while (phase_ != Phase::Done && used < budget) {
+        switch (phase_) {
+            case Phase::Separation:
+                // One disc's links per step, then the walls' links with each other.
+                used += kSeparationWork;
+                if (separationStep(cursor_++)) {
+                    separated_ = true;
+                    phase_ = full_ && !stopWhenSeparated_ ? Phase::Neighbours : Phase::Done;
+                    cursor_ = 0;
+                } else if (cursor_ > discs_.size()) {
+                    phase_ = full_ ? Phase::Neighbours : Phase::Done;
+                    cursor_ = 0;
+                }
+                break;
+            case Phase::Neighbours:
+                if (cursor_ < discs_.size()) {
+                    neighboursOf(cursor_++);
+                    used += kNeighboursWork;
+                } else {
+                    phase_ = Phase::Coverage;
+                    cursor_ = 0;
+                }
+                break;
+            case Phase::Coverage:
+                if (cursor_ < discs_.size()) {
+                    coverageOf(cursor_++);
+                    used += kCoverageWork;
+                } else {
+                    aroundSets();
+                    used += kNeighboursWork;
+                    phase_ = Phase::Done;
+                }
+                break;
+            case Phase::Done: break;
         }
-        for (int k = 0; k < capsules_.size(); ++k) {
-            const Capsule& c = capsules_[k];
-            if (pointSegmentDistance(discs_[i].center, c.a, c.b) < discs_[i].radiusM + c.radiusM) {
-                n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
-            }
-        }
-        (void)neighbours_.push(n);
     }
+    return used > 0 ? used : 1;
+}
+
+void PlanningMap::neighboursOf(int i) {
+    // Overlaps first: only a disc's neighbours can block its arcs or cover its circle.
+    Neighbours n;
+    for (int k = 0; k < discs_.size(); ++k) {
+        const float reach = discs_[i].radiusM + discs_[k].radiusM;
+        if (k != i && (discs_[k].center - discs_[i].center).squaredNorm() < reach * reach) {
+            n.complete = n.discs.push(static_cast<std::int8_t>(k)) && n.complete;
+        }
+    }
+    for (int k = 0; k < capsules_.size(); ++k) {
+        const Capsule& c = capsules_[k];
+        if (pointSegmentDistance(discs_[i].center, c.a, c.b) < discs_[i].radiusM + c.radiusM) {
+            n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
+        }
+    }
+    (void)neighbours_.push(n);
+}
+
+void PlanningMap::coverageOf(int i) {
     // A route never turns around a disc whose circle lies within other shapes or on their
     // boundary (a room corner, a wall end against another wall, an obstacle inside others):
     // it stays an obstacle but is not wrappable. A wall's own end cap does not count.
-    for (int i = 0; i < discs_.size(); ++i) {
-        Neighbours& n = neighbours_[i];
-        const Disc& d = discs_[i];
-        bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
-        for (int s = 0; s < kCoverageSamples && touching; ++s) {
-            const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
-            // Inside or on the boundary of some shape: squared distances, no square roots.
-            bool within = false;
-            auto overDisc = [&](int k) {
-                const float reach = discs_[k].radiusM + kTouchM;
-                within = within || (p - discs_[k].center).squaredNorm() < reach * reach;
-            };
-            auto overCapsule = [&](int k) {
-                const Capsule& c = capsules_[k];
-                const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
-                                    (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
-                const float reach = c.radiusM + kTouchM;
-                within = within || (!ownEnd && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
-            };
-            if (n.complete) {
-                for (const std::int8_t k : n.discs) overDisc(k);
-                for (const std::int8_t k : n.capsules) overCapsule(k);
-            } else {
-                for (int k = 0; k < discs_.size(); ++k) {
-                    if (k != i) overDisc(k);
-                }
-                for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
+    Neighbours& n = neighbours_[i];
+    const Disc& d = discs_[i];
+    bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
+    for (int s = 0; s < kCoverageSamples && touching; ++s) {
+        const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
+        // Inside or on the boundary of some shape: squared distances, no square roots.
+        bool within = false;
+        auto overDisc = [&](int k) {
+            const float reach = discs_[k].radiusM + kTouchM;
+            within = within || (p - discs_[k].center).squaredNorm() < reach * reach;
+        };
+        auto overCapsule = [&](int k) {
+            const Capsule& c = capsules_[k];
+            const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
+                                (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
+            const float reach = c.radiusM + kTouchM;
+            within = within || (!ownEnd && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
+        };
+        if (n.complete) {
+            for (const std::int8_t k : n.discs) overDisc(k);
+            for (const std::int8_t k : n.capsules) overCapsule(k);
+        } else {
+            for (int k = 0; k < discs_.size(); ++k) {
+                if (k != i) overDisc(k);
             }
-            touching = within;
+            for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
         }
-        n.wrappable = !touching;
-        wrappable_ |= n.wrappable ? DiscSet{1} << static_cast<unsigned>(i) : DiscSet{0};
+        touching = within;
     }
+    n.wrappable = !touching;
+    wrappable_ |= n.wrappable ? DiscSet{1} << static_cast<unsigned>(i) : DiscSet{0};
+}
+
+void PlanningMap::aroundSets() {
     // Where a route goes around a capsule, then around a disc's neighbourhood (an incomplete
     // neighbour list stands for every shape).
     for (DiscSet& set : aroundCapsule_) set = 0;
@@ -294,7 +351,6 @@ MapStatus PlanningMap::build(const safety::World& world, const Vec2f& start, con
         for (const std::int8_t w : n.capsules) around |= aroundCapsule_[w];
         n.around = around & wrappable_;
     }
-    return MapStatus::Ok;
 }
 
 bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
@@ -516,11 +572,12 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
     return true;
 }
 
-bool PlanningMap::separated() const {
+bool PlanningMap::separationStep(int i) {
     // The shapes' union contains a skeleton: disc centres, capsule segments, and a straight
     // link between any two overlapping shapes. The union separates start and goal exactly when
     // some cycle of the skeleton crosses the segment start-goal an odd number of times. Each
     // capsule is one vertex (its end a); a link reaching it at q adds the crossings of a-q.
+    // Step i < discCount() joins disc i's links; step discCount() the capsules' with each other.
     const Vec2f& s = start_;
     const Vec2f& g = goal_;
     const Vec2f sg = g - s;
@@ -532,23 +589,24 @@ bool PlanningMap::separated() const {
         return (ds > 0.0f && dg < 0.0f) || (ds < 0.0f && dg > 0.0f);
     };
     const int n = discs_.size();
-    ParityForest forest(n + capsules_.size());
-    for (int i = 0; i < n; ++i) {
+    if (i < n) {
         for (int k = i + 1; k < n; ++k) {
             const float reach = discs_[i].radiusM + discs_[k].radiusM;
             if ((discs_[k].center - discs_[i].center).squaredNorm() < reach * reach &&
-                forest.join(i, k, crosses(discs_[i].center, discs_[k].center))) {
+                forest_.join(i, k, crosses(discs_[i].center, discs_[k].center))) {
                 return true;
             }
         }
         for (int w = 0; w < capsules_.size(); ++w) {
             const Capsule& c = capsules_[w];
             const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
-            if ((q - discs_[i].center).norm() < discs_[i].radiusM + c.radiusM &&
-                forest.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
+            const float reach = discs_[i].radiusM + c.radiusM;
+            if ((q - discs_[i].center).squaredNorm() < reach * reach &&
+                forest_.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
                 return true;
             }
         }
+        return false;
     }
     for (int w = 0; w < capsules_.size(); ++w) {
         for (int v = w + 1; v < capsules_.size(); ++v) {
@@ -557,9 +615,10 @@ bool PlanningMap::separated() const {
             Vec2f qw;
             Vec2f qv;
             closestPoints(cw.a, cw.b, cv.a, cv.b, qw, qv);
-            if ((qw - qv).norm() < cw.radiusM + cv.radiusM) {
+            const float reach = cw.radiusM + cv.radiusM;
+            if ((qw - qv).squaredNorm() < reach * reach) {
                 const bool odd = crosses(cw.a, qw) != crosses(qw, qv);
-                if (forest.join(n + w, n + v, odd != crosses(qv, cv.a))) {
+                if (forest_.join(n + w, n + v, odd != crosses(qv, cv.a))) {
                     return true;
                 }
             }

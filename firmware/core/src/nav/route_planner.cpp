@@ -159,7 +159,7 @@ int RoutePlanner::expandSome(int budget) {
     if (expandNext_ >= n) {
         if (own >= 0) {
             offer(node, n, expanded_[node].dir);  // from the start, the straight line was tried by begin()
-            ++used;
+            used += kOfferWork;
         }
         expanding_ = -1;
     }
@@ -200,6 +200,19 @@ void RoutePlanner::restart() {
     expandNext_ = 0;
 }
 
+bool RoutePlanner::straight(const PlanningMap& map) {
+    if (!map.segmentFree(map.start(), map.goal(), -1, -1)) {
+        return false;
+    }
+    map_ = &map;
+    route_ = Route{};
+    (void)route_.points.push(map.goal());
+    route_.lengthM = (map.goal() - map.start()).norm();
+    route_.complete = true;
+    status_ = PlanStatus::Found;
+    return true;
+}
+
 PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     map_ = &map;
     expanded_.clear();
@@ -217,26 +230,51 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
         status_ = PlanStatus::Exhausted;
         return status_;
     }
-    if (map.segmentFree(map.start(), map.goal(), -1, -1)) {
-        (void)route_.points.push(map.goal());
-        route_.lengthM = (map.goal() - map.start()).norm();
-        route_.complete = true;
-        status_ = PlanStatus::Found;
+    if (straight(map)) {
         return status_;
     }
     if (map.separated()) {
         status_ = PlanStatus::Unreachable;
         return status_;
     }
-    prepareBound();
-    prepareDiscBounds();
     exhaustive_ = scope == SearchScope::Exhaustive;
     DiscSet inTheWay = 0;
     (void)map.segmentBlockers(map.start(), map.goal(), -1, -1, inTheWay);
     active_ = exhaustive_ ? map.wrappableDiscs() : inTheWay;
-    restart();
+    prep_ = Prep::Corners;
+    prepCursor_ = 0;
     status_ = PlanStatus::Searching;
     return status_;
+}
+
+int RoutePlanner::prepareSome(int budget) {
+    // The heuristic's tables, a bounded step at a time: the corners, Dijkstra over them, then
+    // each disc's bound; then the search starts.
+    int used = 0;
+    while (prep_ != Prep::Done && used < budget) {
+        switch (prep_) {
+            case Prep::Corners:
+                findCorners();
+                used += kCornersWork;
+                prep_ = Prep::Dijkstra;
+                break;
+            case Prep::Dijkstra:
+                used += kCornerRoundWork;
+                if (settleCorner()) prep_ = Prep::Discs;
+                break;
+            case Prep::Discs:
+                if (prepCursor_ < map_->discCount()) {
+                    boundDisc(prepCursor_++);
+                    used += kBoundWork;
+                } else {
+                    restart();
+                    prep_ = Prep::Done;
+                }
+                break;
+            case Prep::Done: break;
+        }
+    }
+    return used > 0 ? used : 1;
 }
 
 PlanStatus RoutePlanner::step(int budget) {
@@ -245,6 +283,10 @@ PlanStatus RoutePlanner::step(int budget) {
     }
     const int n = map_->discCount();
     for (int work = 0; work < budget;) {
+        if (prep_ != Prep::Done) {
+            work += prepareSome(budget - work);
+            continue;
+        }
         if (expanding_ >= 0) {
             work += expandSome(budget - work);
             continue;
@@ -272,7 +314,7 @@ PlanStatus RoutePlanner::step(int budget) {
         if (c.dir == 0) {
             offer(c.parent, c.disc, 1);  // a deferred pair: its tangents now
             offer(c.parent, c.disc, -1);
-            work += 2;
+            work += 2 * kOfferWork;
             continue;
         }
         const int id = idOf(c.parent, c.disc, c.dir);
@@ -284,6 +326,7 @@ PlanStatus RoutePlanner::step(int budget) {
             // walls: back into the open list unless it is still the least.
             c.f = c.g + toGoalBound(leg.arrive);
             c.bounded = true;
+            work += kBoundWork;
             if (!open_.empty() && open_[0].f < c.f) {
                 push(c);
                 continue;
@@ -322,7 +365,7 @@ PlanStatus RoutePlanner::step(int budget) {
     return status_;
 }
 
-void RoutePlanner::prepareBound() {
+void RoutePlanner::findCorners() {
     // The walls as lines: a shortest way around them turns only at a wall end where the lines
     // leave a free angle above 180 deg (a free end, the outside of a corner), not at a
     // junction. Ends shared by several walls are taken once.
@@ -360,50 +403,51 @@ void RoutePlanner::prepareBound() {
             if (!seen && turns) (void)corners_.push(end);
         }
     }
-    // Dijkstra from the goal over the corners, by sight past the wall lines.
     constexpr float kFar = 1e30f;
-    const Vec2f& goal = map.goal();
-    bool settled[kMaxCorners] = {};
     for (int i = 0; i < corners_.size(); ++i) {
-        cornerToGoal_[i] = map.crossesWallLine(corners_[i], goal) ? kFar : (corners_[i] - goal).norm();
+        cornerToGoal_[i] = map.crossesWallLine(corners_[i], map.goal()) ? kFar : (corners_[i] - map.goal()).norm();
     }
-    for (int round = 0; round < corners_.size(); ++round) {
-        int best = -1;
-        for (int i = 0; i < corners_.size(); ++i) {
-            if (!settled[i] && (best < 0 || cornerToGoal_[i] < cornerToGoal_[best])) best = i;
-        }
-        if (best < 0 || !(cornerToGoal_[best] < kFar)) break;
-        settled[best] = true;
-        for (int i = 0; i < corners_.size(); ++i) {
-            if (settled[i]) continue;
-            const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
-            if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
-        }
-    }
+    settled_ = 0;
 }
 
-void RoutePlanner::prepareDiscBounds() {
+bool RoutePlanner::settleCorner() {
+    // One round of Dijkstra from the goal over the corners, by sight past the wall lines.
+    const PlanningMap& map = *map_;
+    int best = -1;
+    for (int i = 0; i < corners_.size(); ++i) {
+        const bool done = ((settled_ >> static_cast<unsigned>(i)) & 1u) != 0u;
+        if (!done && (best < 0 || cornerToGoal_[i] < cornerToGoal_[best])) best = i;
+    }
+    if (best < 0 || !(cornerToGoal_[best] < 1e29f)) return true;
+    settled_ |= std::uint32_t{1} << static_cast<unsigned>(best);
+    for (int i = 0; i < corners_.size(); ++i) {
+        if (((settled_ >> static_cast<unsigned>(i)) & 1u) != 0u) continue;
+        const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
+        if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
+    }
+    return false;
+}
+
+void RoutePlanner::boundDisc(int i) {
     // From any point a of disc i: |goal - a| >= |goal - c_i| - r_i, and the way around the
     // walls from a is at least the one from c_i less r_i, when no wall line separates a from
     // c_i (a disc crossed by a wall line other than at its own wall end keeps the first only).
     const PlanningMap& map = *map_;
     constexpr float kSameM = 1e-4f;
-    for (int i = 0; i < map.discCount(); ++i) {
-        const Disc& d = map.disc(i);
-        float bound = (map.goal() - d.center).norm();
-        bool crossed = false;
-        for (int w = 0; w < map.capsuleCount() && !crossed; ++w) {
-            const Capsule& c = map.capsule(w);
-            const bool ownEnd = (c.a - d.center).squaredNorm() < kSameM * kSameM ||
-                                (c.b - d.center).squaredNorm() < kSameM * kSameM;
-            crossed = !ownEnd && pointSegmentDistance(d.center, c.a, c.b) < d.radiusM;
-        }
-        if (!crossed && map.capsuleCount() > 0) {
-            const float around = toGoalBound(d.center);
-            bound = around > bound ? around : bound;
-        }
-        discToGoal_[i] = bound - d.radiusM;
+    const Disc& d = map.disc(i);
+    float bound = (map.goal() - d.center).norm();
+    bool crossed = false;
+    for (int w = 0; w < map.capsuleCount() && !crossed; ++w) {
+        const Capsule& c = map.capsule(w);
+        const bool ownEnd =
+            (c.a - d.center).squaredNorm() < kSameM * kSameM || (c.b - d.center).squaredNorm() < kSameM * kSameM;
+        crossed = !ownEnd && pointSegmentDistance(d.center, c.a, c.b) < d.radiusM;
     }
+    if (!crossed && map.capsuleCount() > 0) {
+        const float around = toGoalBound(d.center);
+        bound = around > bound ? around : bound;
+    }
+    discToGoal_[i] = bound - d.radiusM;
 }
 
 float RoutePlanner::toGoalBound(const Vec2f& a) const {

@@ -25,8 +25,8 @@ enum class OnUnreachable : std::uint8_t {
 struct RouteParams {
     nav::MapParams map{};              ///< planning clearance beyond the full margins
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
-    int planWorkPerTick = 400;         ///< planner work units per tick (RoutePlanner::step; a plan spreads over ticks)
-    float advanceRadiusM = 0.3f;       ///< a route point within this distance is passed
+    int planWorkPerTick = 60;     ///< route work units per tick (about 100 M4 instructions each; map build, search)
+    float advanceRadiusM = 0.3f;  ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
     float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled
     OnUnreachable onUnreachable = OnUnreachable::Stop;
@@ -34,7 +34,7 @@ struct RouteParams {
 
 enum class RouteStatus : std::uint8_t {
     Direct,       ///< no planning: the target is the waypoint
-    Planning,     ///< a plan is being searched (the target is the waypoint meanwhile)
+    Planning,     ///< a plan is being made (the robot slows to a stop meanwhile)
     Following,    ///< following a planned route
     Unreachable,  ///< the waypoint has no route: stopped
 };
@@ -66,7 +66,7 @@ public:
     RouteTarget update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping);
 
     [[nodiscard]] RouteStatus status() const { return status_; }
-    [[nodiscard]] const nav::Route& route() const { return planner_.route(); }
+    [[nodiscard]] const nav::Route& route() const { return route_; }
     [[nodiscard]] int routeIndex() const { return index_; }
     [[nodiscard]] const RouteFaults& faults() const { return faults_; }
     [[nodiscard]] const nav::RoutePlanner& planner() const { return planner_; }
@@ -74,11 +74,24 @@ public:
     [[nodiscard]] int skipped() const { return skipped_; }
 
 private:
+    /// Work units of PlanningMap::begin() or RoutePlanner::begin() (their O(shapes) parts).
+    static constexpr int kPlanBeginWork = 20;
+
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
-    /// Checks one more leg of the waypoint list for a route at all (PlanningMap::separated), one
-    /// leg per tick before the first plan, so that a waypoint with none is known within a few
-    /// ticks of the start, not when the robot gets there.
-    void checkNextLeg(const Vec2f& position, const control::WaypointTracker& tracker);
+    /// Builds the map, then searches it, within `budget` units (spent, or set to 0).
+    nav::PlanStatus planSome(int& budget);
+    /// The target while planning: slow to a stop on the current heading.
+    [[nodiscard]] static RouteTarget hold(const UnicycleState& state);
+    /// Checks the legs of the waypoint list for a route at all (PlanningMap::separated), within
+    /// the tick's budget, before the first plan, so that a waypoint with none is known within a
+    /// few ticks of the start, not when the robot gets there.
+    void checkNextLeg(const control::WaypointTracker& tracker, int& budget);
+    /// Follows `route` from its first point.
+    void follow(const nav::Route& route);
+    /// While following: the legs still to check, then the next waypoint's route in advance.
+    void workWhileFollowing(const control::WaypointTracker& tracker, int budget);
+    /// A plan for the current waypoint takes the map and the planner from the work ahead.
+    void takeMap();
     [[nodiscard]] bool wayBlocked(const Vec2f& from, const Vec2f& to) const;
     [[nodiscard]] bool inView(const Vec2f& from, const Vec2f& to, float clearanceM) const;
     [[nodiscard]] RouteTarget giveUp(const UnicycleState& state, control::WaypointTracker& tracker);
@@ -98,6 +111,15 @@ private:
     bool wasEscaping_ = false;
     int skipped_ = 0;
     int legsChecked_ = 0;
+    bool legBuilding_ = false;    ///< the map is being built for leg legsChecked_
+    bool searching_ = false;      ///< the plan's map is ready and the planner has begun
+    bool straightTried_ = false;  ///< the plan's straight line was tested
+    nav::Route route_{};          ///< the route being followed
+    nav::Route next_{};           ///< the next waypoint's route, planned in advance
+    int nextFor_ = -1;            ///< the waypoint next_ (or a failed plan ahead) is for
+    int nextPlanning_ = -1;       ///< the waypoint being planned ahead
+    bool nextReady_ = false;
+    float nextClearanceM_ = 0.0f;
     Vec2f legFrom_ = Vec2f::Zero();  ///< where the next leg to check starts
     std::uint32_t noRoute_ = 0;      ///< waypoints (bit k) found to have no route
 };

@@ -36,6 +36,16 @@ struct MapParams {
     float clearanceM = 0.1f;  ///< added to every obstacle's full margin and every wall's clearance
 };
 
+/// What a map is built for: a route (everything), or only the "no route" test (separated()).
+enum class MapScope : std::uint8_t { Full, SeparationOnly };
+
+/// Work units of PlanningMap::buildSome() (a unit is about 100 Cortex-M4 instructions, as for
+/// RoutePlanner::step): one disc's overlaps, one disc's coverage test, one disc's links in the
+/// separation test.
+inline constexpr int kNeighboursWork = 8;
+inline constexpr int kCoverageWork = 12;
+inline constexpr int kSeparationWork = 6;
+
 enum class MapStatus : std::uint8_t {
     Ok,
     GoalBlocked,  ///< the goal lies inside an obstacle's physical radius (or a wall's clearance)
@@ -47,8 +57,19 @@ public:
     /// Builds the map of `world` at full risk for a route from `start` to `goal`. Shapes that
     /// contain the start shrink to leave it just outside (a robot inside a margin plans its way
     /// out); so do shapes that contain the goal, down to the physical radius (walls: their
-    /// clearance), inside which the goal is GoalBlocked. Bounded: O(kMaxDiscs^2).
+    /// clearance), inside which the goal is GoalBlocked. Bounded: O(kMaxDiscs^2). The same as
+    /// begin() and buildSome() until ready().
     MapStatus build(const safety::World& world, const Vec2f& start, const Vec2f& goal, const MapParams& params);
+    /// The first part of a build, O(shapes): the shapes themselves. When it returns Ok, the
+    /// rest is done by buildSome() calls, a bounded amount of work each, so that a build can
+    /// be spread over control ticks.
+    MapStatus begin(const safety::World& world, const Vec2f& start, const Vec2f& goal, const MapParams& params,
+                    MapScope scope);
+    /// Runs about `budget` units of the build (at least one step); returns the units used.
+    int buildSome(int budget);
+    /// The build is complete (begin() returned Ok and buildSome() finished). A separated map is
+    /// complete as soon as the separation test has found it so: only separated() is valid then.
+    [[nodiscard]] bool ready() const { return phase_ == Phase::Done; }
 
     [[nodiscard]] int discCount() const { return discs_.size(); }
     /// False for a disc whose circle lies wholly within other shapes or on their boundary (a
@@ -80,8 +101,9 @@ public:
     [[nodiscard]] bool segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const;
 
     /// True when the shapes separate the start from the goal: no route exists. Exact for unions
-    /// of discs and capsules (a parity union-find over the shapes' overlap skeleton).
-    [[nodiscard]] bool separated() const;
+    /// of discs and capsules (a parity union-find over the shapes' overlap skeleton). Valid
+    /// once ready().
+    [[nodiscard]] bool separated() const { return separated_; }
 
     /// segmentFree's negation, with in `blockers` the discs a route can turn around to get past
     /// the shapes that block segment p-q: each blocking disc if it is wrappable, else the
@@ -99,6 +121,21 @@ public:
     [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
 
 private:
+    enum class Phase : std::uint8_t { Separation, Neighbours, Coverage, Done };
+    /// Union-find over the skeleton's vertices with each vertex's crossing parity to its root.
+    class ParityForest {
+    public:
+        void reset(int n);
+        /// Joins u and v by a path of crossing parity `odd`; true when that closes a cycle whose
+        /// parity is odd (the cycle separates the start from the goal).
+        bool join(int u, int v, bool odd);
+
+    private:
+        int find(int v, int& parity) const;
+        int n_ = 0;
+        std::uint8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
+        std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
+    };
     struct Neighbours {
         Vector<std::int8_t, kMaxNeighbours> discs;
         Vector<std::int8_t, kMaxNeighbours> capsules;
@@ -110,10 +147,21 @@ private:
     Vector<Disc, kMaxDiscs> discs_;
     Vector<Capsule, safety::kMaxWalls> capsules_;
     Vector<Neighbours, kMaxDiscs> neighbours_;
+    void neighboursOf(int i);
+    void coverageOf(int i);
+    void aroundSets();
+    /// One step of the separation test (see the .cpp); true when it found separation.
+    bool separationStep(int i);
     [[nodiscard]] DiscSet aroundBlockingDisc(int k) const {
         return neighbours_[k].wrappable ? DiscSet{1} << static_cast<unsigned>(k) : neighbours_[k].around;
     }
     DiscSet wrappable_ = 0;
+    Phase phase_ = Phase::Done;
+    int cursor_ = 0;
+    bool separated_ = false;
+    bool full_ = true;               ///< MapScope::Full
+    bool stopWhenSeparated_ = true;  ///< begin(): a separated map is done; build(): it is built whole
+    ParityForest forest_;
     DiscSet aroundCapsule_[safety::kMaxWalls]{};  ///< wrappable discs that overlap capsule w
     Vec2f start_ = Vec2f::Zero();
     Vec2f goal_ = Vec2f::Zero();

@@ -24,9 +24,13 @@ namespace earshot::nav {
 
 inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
 inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open list
-/// Work units of one collision check of a candidate (against every disc and wall), against one
-/// per tangent offered (RoutePlanner::step).
-inline constexpr int kCheckWork = 8;
+/// Work units of RoutePlanner::step(). A unit is about 100 Cortex-M4 instructions (the route
+/// benchmark's figures, docs/navigation.md), so a budget in units bounds a tick's share.
+inline constexpr int kCheckWork = 8;     ///< a candidate's collision check (its arc, its tangent against every shape)
+inline constexpr int kOfferWork = 4;     ///< a tangent computed, tested near its ends and queued
+inline constexpr int kBoundWork = 4;     ///< one toGoalBound() (a disc's, or a candidate's when raised)
+inline constexpr int kCornersWork = 40;  ///< finding the wall corners
+inline constexpr int kCornerRoundWork = 8;  ///< one Dijkstra round over them
 
 /// Which discs the search turns around: those found in the way (the planner's default, with
 /// Exhaustive as its fallback), or every disc from the start (a reference for tests).
@@ -45,6 +49,9 @@ public:
     /// Starts a search on `map`, which must stay unchanged until the search ends. A goal in
     /// straight view, or a separated one, is answered here.
     PlanStatus begin(const PlanningMap& map, SearchScope scope = SearchScope::Focused);
+    /// True, and route() the straight line, when the goal is in straight view: needs only the
+    /// map's shapes (PlanningMap::begin()), not the rest of its build.
+    bool straight(const PlanningMap& map);
     /// Runs about `budget` units of the search: offering one tangent to the open list is a
     /// unit, taking a candidate from it one, checking its arc and tangent for collisions
     /// kCheckWork. A node's tangents are offered over as many calls as the budget needs.
@@ -77,7 +84,7 @@ private:
         float g = 0.0f;
         std::uint8_t parent = 0;  ///< index into expanded_ (kMaxExpanded <= 256)
         std::int8_t disc = 0;
-        std::int8_t dir = 1;  ///< 0: deferred, both directions to `disc` still to be offered
+        std::int8_t dir = 1;   ///< 0: deferred, both directions to `disc` still to be offered
         bool bounded = false;  ///< f includes toGoalBound() (else only the straight-line distance)
     };
     static_assert(kMaxExpanded <= 256, "a candidate's parent index is one byte");
@@ -107,11 +114,14 @@ private:
     /// Clears the search and starts it from the start node.
     void restart();
     [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
-    /// Prepares toGoalBound(): the wall corners a shortest way around the walls turns at, and
-    /// each one's distance to the goal around the walls (Dijkstra over them).
-    void prepareBound();
-    /// discToGoal_: a bound for each disc, for defer().
-    void prepareDiscBounds();
+    /// For toGoalBound(): the wall corners a shortest way around the walls turns at, and (one
+    /// Dijkstra round per settleCorner(), true when done) each one's way to the goal.
+    void findCorners();
+    bool settleCorner();
+    /// discToGoal_[i]: a bound for disc i, for defer().
+    void boundDisc(int i);
+    /// Runs about `budget` units of those preparations; returns the units used.
+    int prepareSome(int budget);
     /// A lower bound on the route length from `a` to the goal (the A* heuristic). Candidates
     /// are queued with the straight-line distance (cheaper, and lower) and raised to this one
     /// when they reach the top of the open list.
@@ -123,6 +133,10 @@ private:
     Vector<Vec2f, kMaxCorners> corners_;  ///< wall ends a way around the walls can turn at
     float cornerToGoal_[kMaxCorners]{};   ///< each one's shortest way to the goal around the walls
     float discToGoal_[kMaxDiscs]{};       ///< a lower bound on the way from any point of disc i to the goal
+    enum class Prep : std::uint8_t { Corners, Dijkstra, Discs, Done };
+    Prep prep_ = Prep::Done;
+    int prepCursor_ = 0;
+    std::uint32_t settled_ = 0;  ///< corners settled by Dijkstra
     PlanStatus status_ = PlanStatus::Idle;
     Vector<Node, kMaxExpanded> expanded_;
     Vector<Candidate, kMaxOpen> open_;  ///< binary min-heap on f
