@@ -107,7 +107,7 @@ TEST_CASE("filter stage without governor and resolver equals SafetyFilter::step 
             }
             const Vec2f waypoint(10.0f * u(rng), 10.0f * u(rng));
             const float risk = tick % 2 == 0 ? u(rng) : float(tick % 4 == 1);
-            stage.run(state, waypoint, waypoint, false, risk, staged);
+            stage.run(state, waypoint, waypoint, false, false, risk, staged);
             safety::FilterInputs in;
             in.state = state;
             in.goal = waypoint;
@@ -152,7 +152,7 @@ TEST_CASE("filter stage with more obstacles than the filter holds: the selection
             const UnicycleState state = randomState(rng);
             const Vec2f waypoint(10.0f * u(rng), 10.0f * u(rng));
             const float risk = float(tick % 2);
-            stage.run(state, waypoint, waypoint, false, risk, staged);
+            stage.run(state, waypoint, waypoint, false, false, risk, staged);
             safety::World world;
             const int left =
                 safety::selectMostCritical(cfg.obstacles.data(), n, state.position(), risk, world.obstacles);
@@ -181,7 +181,7 @@ TEST_CASE("filter stage with more obstacles than the filter holds: the selection
     }
     app::FilterStage stage(cfg);
     safety::FilterOutputs out;
-    stage.run(randomState(rng), Vec2f(5, 5), Vec2f(5, 5), false, 1.0f, out);
+    stage.run(randomState(rng), Vec2f(5, 5), Vec2f(5, 5), false, false, 1.0f, out);
     REQUIRE(stage.world().obstacles.size() == safety::kMaxObstacles);
     for (int i = 0; i < safety::kMaxObstacles; ++i) {
         CHECK(stage.world().obstacles[i].center == cfg.obstacles[i].center);
@@ -197,17 +197,17 @@ TEST_CASE("filter stage with the governor: the enforced risk ramps at the bounde
     app::FilterStage stage(cfg);  // no obstacles: growth is always safe
     safety::FilterOutputs out;
     const UnicycleState state{0, 0, 0.3f, 0};
-    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, 1.0f, out);
+    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, false, 1.0f, out);
     CHECK(stage.enforcedRisk() == 0.0f);
     CHECK(static_cast<double>(stage.enforcedRiskRate()) == doctest::Approx(2.0));
     for (int k = 0; k < 10; ++k) {
-        stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, 1.0f, out);
+        stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, false, 1.0f, out);
     }
     CHECK(static_cast<double>(stage.enforcedRisk()) == doctest::Approx(1.0));
-    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, 0.0f, out);
+    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, false, 0.0f, out);
     CHECK(static_cast<double>(stage.enforcedRisk()) == doctest::Approx(1.0));
     CHECK(stage.enforcedRiskRate() == 0.0f);  // shrinking is held static for the tick
-    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, 0.0f, out);
+    stage.run(state, Vec2f(5, 0), Vec2f(5, 0), false, false, 0.0f, out);
     CHECK(static_cast<double>(stage.enforcedRisk()) == doctest::Approx(0.8));
     CHECK(stage.enforcedRiskRate() == 0.0f);
 }

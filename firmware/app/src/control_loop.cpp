@@ -101,7 +101,7 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
             brake(odom.state.v);
             outcome = TickOutcome::Unreachable;
         } else {
-            filterStage_.run(odom.state, tracker_.current(), target.point, target.stop, risk_, outputs_);
+            filterStage_.run(odom.state, tracker_.current(), target.point, target.stop, target.hold, risk_, outputs_);
         }
     }
 

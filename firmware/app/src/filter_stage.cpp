@@ -52,10 +52,13 @@ FilterStage::FilterStage(const LoopConfig& config)
     }
 }
 
-void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, float risk,
-                      safety::FilterOutputs& outputs) {
+void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, bool hold,
+                      float risk, safety::FilterOutputs& outputs) {
     inputs_.state = state;
-    inputs_.goal = config_.planRoutes ? aim : waypoint;
+    // The ellipses point at the aim along a route; while holding, at the waypoint (a fixed
+    // point: the hold's aim moves with the robot, and a barrier that turned with it each tick
+    // would not be the one the filter's condition assumes).
+    inputs_.goal = config_.planRoutes && !hold ? aim : waypoint;
     inputs_.stopAtGoal = stop;
     inputs_.steerOverride = false;
     if (config_.obstacles.size() > safety::kMaxObstacles) {
@@ -79,7 +82,7 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
         inputs_.steerTarget = aim;
         inputs_.steerOverride = true;
         Vec2f along;
-        if (alongBarrier(state, aim, outputs, along)) {
+        if (!hold && alongBarrier(state, aim, outputs, along)) {
             inputs_.steerTarget = along;
         }
     }

@@ -45,8 +45,7 @@ RouteStage::RouteStage(bool plan, const RouteParams& params, ControlPeriod perio
 }
 
 void RouteStage::startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM) {
-    clearanceM_ = clearanceM;
-    index_ = 0;
+    clearanceM_ = clearanceM;  // the route being replaced, if any, is followed meanwhile
     blockedS_ = 0.0f;
     searching_ = false;
     straightTried_ = false;
@@ -181,11 +180,12 @@ RouteTarget RouteStage::hold(const UnicycleState& state) {
     // While a plan is being made the robot slows to a crawl on its heading: a target 1 cm
     // ahead, arrived at to a stop. It neither drives blind into clutter nor turns.
     const math::SinCos h = math::sinCos(state.theta);
-    return RouteTarget{state.position() + Vec2f(h.cos, h.sin) * 0.01f, true, false};
+    return RouteTarget{state.position() + Vec2f(h.cos, h.sin) * 0.01f, true, false, true};
 }
 
 void RouteStage::follow(const nav::Route& route) {
     route_ = route;
+    routeFor_ = waypoint_;
     index_ = 0;
     blockedS_ = 0.0f;
     status_ = RouteStatus::Following;
@@ -271,6 +271,8 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         return giveUp(state, tracker);
     }
     int budget = params_.planWorkPerTick;
+    const float thetaBefore = lastTheta_;
+    lastTheta_ = state.theta;
     // A new waypoint (its route may be ready), or the end of an escape: plan from here.
     const bool escapeEnded = wasEscaping_ && !escaping;
     wasEscaping_ = escaping;
@@ -311,10 +313,14 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (status_ == RouteStatus::Unreachable) {
         return giveUp(state, tracker);
     }
-    if (status_ == RouteStatus::Planning) {
-        return hold(state);
+    const bool replanning = status_ == RouteStatus::Planning;
+    if (replanning && routeFor_ != waypoint_) {
+        return hold(state);  // nothing to follow yet
     }
-    workWhileFollowing(tracker, budget);
+    if (!replanning) {
+        workWhileFollowing(tracker, budget);
+    }
+    // Following (while a re-plan is made too, the route it replaces).
 
     // Following: pass the current point when it is near, and skip ahead while the point after
     // it is in clear view (never past one the robot could not drive to straight).
@@ -328,7 +334,7 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         if (!reached && !inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
         ++index_;
     }
-    if (index_ + 1 >= count && !route.complete) {
+    if (index_ + 1 >= count && !route.complete && !replanning) {
         // A cut-off route ends short of the waypoint: plan the rest from its end.
         if ((route.points[count - 1] - p).squaredNorm() <= advance2) {
             math::saturatingAdd(faults_.replans);
@@ -340,9 +346,13 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     const Vec2f& target = route.points[index_ < count ? index_ : count - 1];
     // Blocked, or stalled short of the target (the filter holds the robot at a barrier): after
     // blockedTimeS, plan again from here.
-    const bool stalled = state.v < params_.stallSpeedMps && state.v > -params_.stallSpeedMps;
+    // Turning in place is not stalling (the scheduled law turns on the spot toward a point
+    // behind it, for several seconds at a low omega_max).
+    const float turnRate = math::wrapAngle(state.theta - thetaBefore) / dtS_;
+    const bool stalled = state.v < params_.stallSpeedMps && state.v > -params_.stallSpeedMps &&
+                         turnRate < kStallTurnRate && turnRate > -kStallTurnRate;
     blockedS_ = (wayBlocked(p, target) || stalled) ? blockedS_ + dtS_ : 0.0f;
-    if (blockedS_ >= params_.blockedTimeS) {
+    if (blockedS_ >= params_.blockedTimeS && !replanning) {
         math::saturatingAdd(faults_.replans);
         takeMap();
         startPlan(p, waypoint, params_.map.clearanceM);

@@ -32,8 +32,9 @@ public:
     /// result on entry (the resolver reads its barrier reports) and this tick's on return.
     /// `aim` is where the nominal command steers (a route point, or the waypoint itself); the
     /// goal-aligned ellipses point at the waypoint. `stop`: the aim is the final goal (the
-    /// scheduled nominal law stops there).
-    void run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, float risk,
+    /// scheduled nominal law stops there). `hold`: the aim is a stopping point while a route is
+    /// planned, and the ellipses point at the waypoint.
+    void run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, bool hold, float risk,
              safety::FilterOutputs& outputs);
 
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filter_; }

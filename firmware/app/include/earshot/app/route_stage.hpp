@@ -51,6 +51,7 @@ struct RouteTarget {
     Vec2f point = Vec2f::Zero();
     bool stop = false;         ///< the final goal: arrive to a stop
     bool unreachable = false;  ///< no route to the current waypoint: brake
+    bool hold = false;         ///< planning: `point` is a stopping point just ahead
 };
 
 class RouteStage {
@@ -76,6 +77,8 @@ public:
 private:
     /// Work units of PlanningMap::begin() or RoutePlanner::begin() (their O(shapes) parts).
     static constexpr int kPlanBeginWork = 20;
+    /// Turning faster than this [rad/s] is not stalled.
+    static constexpr float kStallTurnRate = 0.05f;
 
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
     /// Builds the map, then searches it, within `budget` units (spent, or set to 0).
@@ -109,12 +112,14 @@ private:
     float clearanceM_ = 0.0f;
     float blockedS_ = 0.0f;
     bool wasEscaping_ = false;
+    float lastTheta_ = 0.0f;  ///< the heading a tick ago (turning in place is not stalling)
     int skipped_ = 0;
     int legsChecked_ = 0;
     bool legBuilding_ = false;    ///< the map is being built for leg legsChecked_
     bool searching_ = false;      ///< the plan's map is ready and the planner has begun
     bool straightTried_ = false;  ///< the plan's straight line was tested
     nav::Route route_{};          ///< the route being followed
+    int routeFor_ = -1;           ///< the waypoint route_ leads to (-1: none)
     nav::Route next_{};           ///< the next waypoint's route, planned in advance
     int nextFor_ = -1;            ///< the waypoint next_ (or a failed plan ahead) is for
     int nextPlanning_ = -1;       ///< the waypoint being planned ahead
