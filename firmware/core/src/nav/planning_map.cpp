@@ -102,6 +102,15 @@ bool segmentsWithin(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f&
            segmentsIntersect(p, q, a, b);
 }
 
+/// segmentsWithin(p, q, c.a, c.b, reach), with first a test that needs no division: both ends
+/// at least `reach` on one side of the wall's line means not within reach of the wall.
+bool nearCapsule(const Capsule& c, const Vec2f& p, const Vec2f& q, float reach) {
+    const float dp = c.normal.dot(p - c.a);
+    const float dq = c.normal.dot(q - c.a);
+    if ((dp >= reach && dq >= reach) || (dp <= -reach && dq <= -reach)) return false;
+    return segmentsWithin(p, q, c.a, c.b, reach);
+}
+
 /// Signed depth of p inside a disc (> 0 inside).
 float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
 float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
@@ -207,7 +216,10 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
         const float r = fit(w.clearanceM + clearance, w.clearanceM, pointSegmentDistance(start, w.a, w.b),
                             pointSegmentDistance(goal, w.a, w.b), goalBlocked);
         if (r > 0.0f) {
-            (void)capsules_.push(Capsule{w.a, w.b, r});
+            const Vec2f along = w.b - w.a;
+            const float length = along.norm();
+            const Vec2f normal = length > 0.0f ? Vec2f(-along.y() / length, along.x() / length) : Vec2f::Zero();
+            (void)capsules_.push(Capsule{w.a, w.b, r, normal});
         }
     }
     if (goalBlocked) {
@@ -288,7 +300,9 @@ void PlanningMap::neighboursOf(int i) {
     }
     for (int k = 0; k < capsules_.size(); ++k) {
         const Capsule& c = capsules_[k];
-        if (pointSegmentDistance(discs_[i].center, c.a, c.b) < discs_[i].radiusM + c.radiusM) {
+        const float reach = discs_[i].radiusM + c.radiusM;
+        const float side = c.normal.dot(discs_[i].center - c.a);
+        if (side < reach && side > -reach && pointSegmentDistance(discs_[i].center, c.a, c.b) < reach) {
             n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
         }
     }
@@ -315,7 +329,9 @@ void PlanningMap::coverageOf(int i) {
             const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
                                 (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
             const float reach = c.radiusM + kTouchM;
-            within = within || (!ownEnd && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
+            const float side = c.normal.dot(p - c.a);
+            within = within || (!ownEnd && side < reach && side > -reach &&
+                                (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
         };
         if (n.complete) {
             for (const std::int8_t k : n.discs) overDisc(k);
@@ -396,7 +412,7 @@ bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             continue;
         }
-        if (segmentsWithin(p, q, c.a, c.b, r - kTouchM)) {
+        if (nearCapsule(c, p, q, r - kTouchM)) {
             set |= aroundCapsule_[w];
             blocked = true;
         }
@@ -433,7 +449,7 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             continue;
         }
-        if (segmentsWithin(p, q, c.a, c.b, r - kTouchM)) {
+        if (nearCapsule(c, p, q, r - kTouchM)) {
             return false;
         }
     }
@@ -465,7 +481,7 @@ bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, 
             (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
             return false;
         }
-        return segmentsWithin(p, q, c.a, c.b, r - kTouchM);
+        return nearCapsule(c, p, q, r - kTouchM);
     };
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
@@ -512,7 +528,9 @@ bool PlanningMap::boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) co
     for (const std::int8_t k : n.capsules) {
         const Capsule& c = capsules_[k];
         const float reach = c.radiusM - kTouchM;
-        if (reach > 0.0f && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach) {
+        const float side = c.normal.dot(p - c.a);
+        if (reach > 0.0f && side < reach && side > -reach &&
+            (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach) {
             blockers = aroundCapsule_[k];
             return false;
         }
@@ -599,8 +617,10 @@ bool PlanningMap::separationStep(int i) {
         }
         for (int w = 0; w < capsules_.size(); ++w) {
             const Capsule& c = capsules_[w];
-            const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
             const float reach = discs_[i].radiusM + c.radiusM;
+            const float across = c.normal.dot(discs_[i].center - c.a);
+            if (!(across < reach && across > -reach)) continue;  // beyond the wall's line: no overlap
+            const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
             if ((q - discs_[i].center).squaredNorm() < reach * reach &&
                 forest_.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
                 return true;

@@ -22,6 +22,7 @@ struct Capsule {
     Vec2f a = Vec2f::Zero();
     Vec2f b = Vec2f::Zero();
     float radiusM = 0.0f;
+    Vec2f normal = Vec2f::Zero();  ///< unit normal of a-b (zero for a point): a cheap far-side test
 };
 
 /// One disc per obstacle and up to two per wall (its free ends).
