@@ -37,7 +37,7 @@ constexpr int kMaxSamples = kTickSites * kMaxTicks;
 
 std::uint32_t gPlan[kSites];
 std::uint32_t gBuild[kSites];
-std::uint16_t gTicks[kMaxSamples];
+std::uint32_t gTicks[kMaxSamples];  ///< 8 KB: the true maximum, unsaturated
 earshot::sitefield::Site gSite;
 earshot::app::LoopConfig gConfig;
 
@@ -124,7 +124,7 @@ __attribute__((noinline)) void measureTicks(InstructionCounter& counter, bool pl
         earshot::mps2::runTickEpisode(
             loop, clock, plant, kMaxTicks, counter, [](int tick) { return earshot::benchfield::fieldRisk(tick); },
             [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs&) {
-                gTicks[n++] = static_cast<std::uint16_t>(insns < 0xFFFFu ? insns : 0xFFFFu);
+                gTicks[n++] = insns;
                 if (outcome == earshot::app::TickOutcome::GoalReached) {
                     ++goals;
                     return false;
