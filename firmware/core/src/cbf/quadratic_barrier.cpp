@@ -8,12 +8,18 @@ QuadraticBarrier makeCircle(const Vec2f& center, float radius) {
     QuadraticBarrier b;
     b.center = center;
     const float inv = 1.0f / (radius * radius);
-    b.q << inv, 0.0f, 0.0f, inv;
+    b.q(0, 0) = inv;
+    b.q(0, 1) = 0.0f;
+    b.q(1, 0) = 0.0f;
+    b.q(1, 1) = inv;
     return b;
 }
 
 QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor, float phi) {
-    const math::SinCos r = math::sinCos(phi);
+    return makeEllipse(center, semiMajor, semiMinor, math::sinCos(phi));
+}
+
+QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor, const math::SinCos& r) {
     const float ia = 1.0f / (semiMajor * semiMajor);
     const float ib = 1.0f / (semiMinor * semiMinor);
     // R diag(ia, ib) R^T written out, so Q is exactly symmetric.
@@ -23,7 +29,10 @@ QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMin
     QuadraticBarrier b;
     b.center = center;
     const float off = cs * (ia - ib);
-    b.q << cc * ia + ss * ib, off, off, ss * ia + cc * ib;
+    b.q(0, 0) = cc * ia + ss * ib;
+    b.q(0, 1) = off;
+    b.q(1, 0) = off;
+    b.q(1, 1) = ss * ia + cc * ib;
     return b;
 }
 
@@ -57,14 +66,20 @@ BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& positio
 }
 
 void ellipseInflationDerivatives(float semiMajor, float semiMinor, float phi, Mat2f* dQ, Mat2f* d2Q) {
+    ellipseInflationDerivatives(semiMajor, semiMinor, math::sinCos(phi), dQ, d2Q);
+}
+
+void ellipseInflationDerivatives(float semiMajor, float semiMinor, const math::SinCos& r, Mat2f* dQ, Mat2f* d2Q) {
     // d/dA (1/A^2) = -2/A^3 and d2/dA2 (1/A^2) = 6/A^4, both semi-axes moving with delta.
-    const math::SinCos r = math::sinCos(phi);
     const float cc = r.cos * r.cos;
     const float ss = r.sin * r.sin;
     const float cs = r.cos * r.sin;
     auto rotated = [&](float along, float across, Mat2f* out) {
         const float off = cs * (along - across);
-        *out << cc * along + ss * across, off, off, ss * along + cc * across;
+        (*out)(0, 0) = cc * along + ss * across;
+        (*out)(0, 1) = off;
+        (*out)(1, 0) = off;
+        (*out)(1, 1) = ss * along + cc * across;
     };
     const float a3 = semiMajor * semiMajor * semiMajor;
     const float b3 = semiMinor * semiMinor * semiMinor;

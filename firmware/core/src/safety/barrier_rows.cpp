@@ -19,6 +19,21 @@ void report(const cbf::BarrierEvaluation& e, BarrierReport& r) {
 
 }  // namespace
 
+bool impliedByBox(const Vec2f& normal, float offset, const Vec2f& lower, const Vec2f& upper) {
+    // The smallest value of normal . u over the box, corner by corner (each term is the
+    // smaller of its two ends). A row whose offset lies below it by a margin holds at every
+    // input of the box: the QP's optimum lies in the box, so the row can neither cut it off
+    // nor narrow the interval of any line through the box (docs/safety.md, "Rows that cannot
+    // bind"). The margin, relative to the magnitudes involved, is far above the float
+    // rounding of normal . u (a few ulps) and of the QP's feasibility tolerance (1e-5 of the
+    // same scale). NaN anywhere fails the comparison: such a row stays in the QP, which
+    // rejects it.
+    const float ax = normal.x() * lower.x() < normal.x() * upper.x() ? normal.x() * lower.x() : normal.x() * upper.x();
+    const float ay = normal.y() * lower.y() < normal.y() * upper.y() ? normal.y() * lower.y() : normal.y() * upper.y();
+    const float scale = 1.0f + std::fabs(offset) + std::fabs(ax) + std::fabs(ay);
+    return offset + kImpliedMargin * scale <= ax + ay;
+}
+
 void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
                          FilterOutputs& out, RowProblem& problem, RowOrder& order) {
     const math::SinCos heading = math::sinCos(in.state.theta);
@@ -37,20 +52,24 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
     out.walls.resize(walls);
     out.inflationScale = inflationScale;
     // Rows in order of criticality (smallest h1 first), so the infeasible fallback drops the
-    // least critical barriers. Insertion sort over at most kMaxRows, bounded.
+    // least critical barriers. Insertion sort over at most kMaxRows, bounded; it moves only the
+    // keys and the row indices, and each row is written to the problem once, at the end.
     float rowH1[kMaxRows];
+    qp::HalfPlane built[kMaxRows];
     int n = 0;
     auto insert = [&](int barrier, float h1, const Vec2f& lg, float rhs) {
+        built[barrier] = qp::HalfPlane{lg, rhs};
+        if (impliedByBox(lg, rhs, problem.lower, problem.upper)) {
+            return;  // holds at every input of the box: cannot change the QP's solution
+        }
         int k = n++;
         while (k > 0 && rowH1[k - 1] > h1) {
             rowH1[k] = rowH1[k - 1];
             order[static_cast<unsigned>(k)] = order[static_cast<unsigned>(k - 1)];
-            problem.rows[static_cast<unsigned>(k)] = problem.rows[static_cast<unsigned>(k - 1)];
             --k;
         }
         rowH1[k] = h1;
         order[static_cast<unsigned>(k)] = static_cast<std::uint8_t>(barrier);
-        problem.rows[static_cast<unsigned>(k)] = qp::HalfPlane{lg, rhs};
     };
     for (int i = 0; i < m; ++i) {
         const Obstacle& o = world.obstacles[i];
@@ -69,8 +88,20 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
         if (rate != 0.0f) {
             Mat2f dQ;
             Mat2f d2Q;
-            cbf::ellipseInflationDerivatives(r.semiMajorM, r.semiMinorM, r.phiRad, &dQ, &d2Q);
-            geometry = cbf::geometryOf(shape.barrier, position, dQ * rate, d2Q * (rate * rate));
+            // sinCos(0) is exactly {0, 1}: a circle's direction needs no trig.
+            cbf::ellipseInflationDerivatives(r.semiMajorM, r.semiMinorM, shape.direction, &dQ, &d2Q);
+            const float rate2 = rate * rate;
+            Mat2f qRate;
+            Mat2f qRateRate;
+            qRate(0, 0) = dQ(0, 0) * rate;
+            qRate(0, 1) = dQ(0, 1) * rate;
+            qRate(1, 0) = dQ(1, 0) * rate;
+            qRate(1, 1) = dQ(1, 1) * rate;
+            qRateRate(0, 0) = d2Q(0, 0) * rate2;
+            qRateRate(0, 1) = d2Q(0, 1) * rate2;
+            qRateRate(1, 0) = d2Q(1, 0) * rate2;
+            qRateRate(1, 1) = d2Q(1, 1) * rate2;
+            geometry = cbf::geometryOf(shape.barrier, position, qRate, qRateRate);
         } else {
             geometry = cbf::geometryOf(shape.barrier, position);
         }
@@ -92,6 +123,9 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
         // walls by h1 + 1 puts an obstacle's physical violation (h1 < 0) ahead of a wall's
         // clearance violation when the fallback must drop rows.
         insert(m + i, e.h1 + 1.0f, e.lgH2, e.rhs);
+    }
+    for (int k = 0; k < n; ++k) {
+        problem.rows[static_cast<unsigned>(k)] = built[order[static_cast<unsigned>(k)]];
     }
     problem.count = n;
 }

@@ -16,14 +16,10 @@ namespace {
                                 const SafetyFilter& filter, FilterOutputs& scratch) {
     probe.risk = risk;
     probe.riskRate = rate;
-    filter.evaluate(world, probe, scratch);
-    if (scratch.status != FilterStatus::Ok || scratch.relaxation != Relaxation::None) {
+    // Clean: status Ok, no relaxation, every obstacle with h1 >= 0 and h2 >= 0. A probe that is
+    // not stops there (no relaxation chain for a candidate that is rejected anyway).
+    if (!filter.probe(world, probe, scratch)) {
         return false;
-    }
-    for (const BarrierReport& b : scratch.barriers) {
-        if (b.h1 < 0.0f || b.h2 < 0.0f) {
-            return false;
-        }
     }
     const float endRisk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
     const FilterParams& params = filter.params();

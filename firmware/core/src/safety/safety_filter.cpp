@@ -51,6 +51,22 @@ SafetyFilter::SafetyFilter(const FilterParams& params, ControlPeriod period)
     : params_(params), period_(period), dtS_(period.seconds()) {}
 
 void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOutputs& out) const {
+    (void)run(world, in, out, false);
+}
+
+bool SafetyFilter::probe(const World& world, const FilterInputs& in, FilterOutputs& out) const {
+    if (!run(world, in, out, true) || out.status != FilterStatus::Ok || out.relaxation != Relaxation::None) {
+        return false;
+    }
+    for (const BarrierReport& b : out.barriers) {
+        if (b.h1 < 0.0f || b.h2 < 0.0f) {
+            return false;
+        }
+    }
+    return true;
+}
+
+bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs& out, bool probing) const {
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond the barrier counts are stale and not part of the result.
     resetOutputs(out, dtS_);
@@ -61,7 +77,7 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
         out.status = FilterStatus::InvalidInput;
         out.qpStatus = qp::Status::InvalidInput;
         out.u = brakingCommand(in.state.v, dtS_, gains.aMax);
-        return;
+        return false;
     }
 
     out.uNom = control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
@@ -73,6 +89,13 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     problem.upper = Vec2f(gains.aMax, gains.omegaMax);
     RowOrder order;
     assembleBarrierRows(params_, world, in, 1.0f, out, problem, order);
+    if (probing) {
+        for (const BarrierReport& b : out.barriers) {
+            if (b.h1 < 0.0f || b.h2 < 0.0f) {
+                return false;  // a probe the caller rejects: no QP
+            }
+        }
+    }
 
     if (params_.relax && params_.mode != BarrierMode::Nominal) {
         Vec2f recovery;
@@ -86,10 +109,15 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
     if (params_.mode == BarrierMode::Nominal) {
         out.u = out.uNom;  // barriers evaluated for telemetry only
         out.vCommandMps = in.state.v + out.u.x() * dtS_;
-        return;
+        return true;
     }
 
     qp::Result r = qp::solve(problem, params_.tolerances);
+    if (probing && r.status != qp::Status::Optimal) {
+        out.qpStatus = r.status;
+        out.status = FilterStatus::Infeasible;
+        return false;  // a probe the caller rejects: no relaxation chain, no fallback
+    }
     if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
         r = relaxInflation(params_, world, in, out, problem, order);
     }
@@ -107,7 +135,7 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
                 out.relaxation = Relaxation::PhysicalCircles;
                 out.u = physical.u;
                 out.vCommandMps = in.state.v + out.u.x() * dtS_;
-                return;
+                return true;
             }
         }
         if (r.status != qp::Status::InvalidInput) {
@@ -116,7 +144,7 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
             out.relaxation = Relaxation::PhysicalFallback;
             out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
             out.vCommandMps = in.state.v + out.u.x() * dtS_;
-            return;
+            return true;
         }
     }
     out.qpStatus = r.status;
@@ -132,7 +160,7 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
         out.relaxation = Relaxation::PhysicalFallback;
         out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
         out.vCommandMps = in.state.v + out.u.x() * dtS_;
-        return;
+        return true;
     }
     if (r.status == qp::Status::Infeasible) {
         out.status = FilterStatus::Infeasible;
@@ -145,9 +173,10 @@ void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOu
         out.status = FilterStatus::InvalidInput;
         out.u = brakingCommand(in.state.v, dtS_, gains.aMax);
         out.vCommandMps = 0.0f;
-        return;
+        return true;
     }
     out.vCommandMps = in.state.v + out.u.x() * dtS_;
+    return true;
 }
 
 void SafetyFilter::step(const World& world, const FilterInputs& in, FilterOutputs& out) {

@@ -2,6 +2,7 @@
 #pragma once
 // Quadratic-form barriers h1 = (p - c)^T Q (p - c) - 1: circles and rotated ellipses (docs/math.md).
 #include "earshot/cbf/barrier_geometry.hpp"
+#include "earshot/math/trig.hpp"
 #include "earshot/math/types.hpp"
 
 namespace earshot::cbf {
@@ -18,6 +19,9 @@ struct QuadraticBarrier {
 /// Ellipse with semi-axis `semiMajor` along direction phi [rad] and `semiMinor` across it:
 /// Q = R(phi) diag(1/A^2, 1/B^2) R(phi)^T. Both semi-axes must be > 0.
 [[nodiscard]] QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor, float phi);
+/// The same with the direction given as math::sinCos(phi) (bit for bit the same Q).
+[[nodiscard]] QuadraticBarrier makeEllipse(const Vec2f& center, float semiMajor, float semiMinor,
+                                           const math::SinCos& direction);
 
 /// Geometry of a quadratic barrier; qRate is dQ/dt and qRateRate d2Q/dt2 at fixed p (the time
 /// terms of a growing barrier).
@@ -29,5 +33,8 @@ struct QuadraticBarrier {
 /// dQ/d(delta) and d2Q/d(delta)2 for an ellipse (or circle: A = B) whose semi-axes both grow
 /// with the inflation delta at unit rate: Q = R diag(1/A^2, 1/B^2) R^T.
 void ellipseInflationDerivatives(float semiMajor, float semiMinor, float phi, Mat2f* dQ, Mat2f* d2Q);
+/// The same with the direction given as math::sinCos(phi) (bit for bit the same matrices).
+void ellipseInflationDerivatives(float semiMajor, float semiMinor, const math::SinCos& direction, Mat2f* dQ,
+                                 Mat2f* d2Q);
 
 }  // namespace earshot::cbf

@@ -28,6 +28,8 @@ struct ObstacleBarrier {
     float semiMajorM = 0.0f;  ///< along phiRad (equals semiMinorM for circles)
     float semiMinorM = 0.0f;
     float phiRad = 0.0f;
+    /// math::sinCos(phiRad), kept for the inflation derivatives ({0, 1} for circles: phi = 0).
+    math::SinCos direction{0.0f, 1.0f};
 };
 
 /// Circle of radius r + inflation, or (Elliptical) the ellipse with semi-axes aspect r +
@@ -42,7 +44,7 @@ struct ObstacleBarrier {
     // memory costs a store-forwarding stall per barrier on x86).
     const float minor = obstacle.radiusM + inflationM;
     if (mode != BarrierMode::Elliptical) {
-        return ObstacleBarrier{cbf::makeCircle(obstacle.center, minor), minor, minor, 0.0f};
+        return ObstacleBarrier{cbf::makeCircle(obstacle.center, minor), minor, minor, 0.0f, math::SinCos{0.0f, 1.0f}};
     }
     // Goal-aligned: the major axis points from the obstacle to the robot's current target.
     float major = aspect * obstacle.radiusM + inflationM;
@@ -55,12 +57,23 @@ struct ObstacleBarrier {
         major = minor + majorBeyondMinorM;
     }
     const float phi = math::atan2(goal.y() - obstacle.center.y(), goal.x() - obstacle.center.x());
-    return ObstacleBarrier{cbf::makeEllipse(obstacle.center, major, minor, phi), major, minor, phi};
+    const math::SinCos direction = math::sinCos(phi);
+    return ObstacleBarrier{cbf::makeEllipse(obstacle.center, major, minor, direction), major, minor, phi, direction};
 }
+
+/// Relative margin by which a row must hold over the whole input box to be left out of the QP.
+inline constexpr float kImpliedMargin = 1e-3f;
+
+/// True when the row normal . u >= offset holds, by kImpliedMargin (relative), at every u of the
+/// box [lower, upper]: such a row cannot bind, and leaving it out of the QP leaves its solution
+/// unchanged (docs/safety.md). False for any NaN.
+[[nodiscard]] bool impliedByBox(const Vec2f& normal, float offset, const Vec2f& lower, const Vec2f& upper);
 
 /// Evaluates every barrier of `world` at `inflationScale` of the inflation `in.risk` asks for
 /// (growing at in.riskRate) into out's reports and problem's rows, most critical (smallest h1)
-/// first; `order` maps rows back to barriers. Bounded: O(kMaxRows^2) for the ordering.
+/// first; `order` maps rows back to barriers. Rows that hold at every input of problem's box
+/// (impliedByBox) are reported but left out of the rows. Bounded: O(kMaxRows^2) for the
+/// ordering.
 void assembleBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
                          FilterOutputs& out, RowProblem& problem, RowOrder& order);
 

@@ -44,6 +44,12 @@ public:
     /// state): step() is evaluate() then record(). For a caller that already evaluated the
     /// inputs it will use (InflationGovernor's accepted probe), so they are not evaluated twice.
     void record(const FilterOutputs& outputs);
+    /// evaluate() for a candidate the caller takes only if it is clean: status Ok, relaxation
+    /// None, and every obstacle barrier with h1 >= 0 and h2 >= 0 (the inflation governor's
+    /// growth probe). Returns whether it is. When true, `outputs` are exactly evaluate()'s;
+    /// when false they are partial and not a command: the probe stops at the first sign of a
+    /// rejection, so neither the relaxation chain nor a fallback is run for it.
+    [[nodiscard]] bool probe(const World& world, const FilterInputs& inputs, FilterOutputs& outputs) const;
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] ControlPeriod period() const { return period_; }
@@ -52,6 +58,9 @@ public:
     [[nodiscard]] bool fallbackEngaged() const { return fallbackEngaged_; }
 
 private:
+    /// evaluate(); with `probing`, returns false as soon as the result cannot be clean (probe()).
+    bool run(const World& world, const FilterInputs& inputs, FilterOutputs& outputs, bool probing) const;
+
     FilterParams params_;
     ControlPeriod period_;
     float dtS_;
