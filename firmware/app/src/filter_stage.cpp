@@ -93,7 +93,8 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
         if (governed.evaluated && inputs_.riskRate == governed.riskRate) {
             filter_.record(outputs);  // the accepted probe is this step: not evaluated twice
         } else {
-            filter_.step(world_, inputs_, outputs);
+            // A rejected probe was measured at this tick's sizes: its measures serve the step.
+            filter_.stepAfterProbe(world_, inputs_, outputs);
         }
     } else {
         inputs_.risk = risk;

@@ -14,15 +14,12 @@ BarrierEvaluation evaluate(const BarrierGeometry& g, const UnicycleState& state,
         g.hxx * cosTheta * cosTheta + 2.0f * g.hxy * sinTheta * cosTheta + g.hyy * sinTheta * sinTheta;
     const float rateAlong = g.gradRate.x() * cosTheta + g.gradRate.y() * sinTheta;
     const float v = state.v;
-    BarrierEvaluation out;
-    out.h1 = g.h1;
-    out.gradH1 = g.grad;
-    out.lfH1 = v * gradAlong + g.h1Rate;
-    out.h2 = c1 * g.h1 + out.lfH1;
-    out.lfH2 = v * c1 * gradAlong + v * v * curvature + c1 * g.h1Rate + 2.0f * v * rateAlong + g.h1RateRate;
-    out.lgH2 = Vec2f(gradAlong, v * gradAcross);
-    out.rhs = -out.lfH2 - c2 * out.h2;
-    return out;
+    // Built in one aggregate (no zero-initialised members to overwrite: Eigen's Zero() is a call
+    // at -Os on the MCU).
+    const float lfH1 = v * gradAlong + g.h1Rate;
+    const float h2 = c1 * g.h1 + lfH1;
+    const float lfH2 = v * c1 * gradAlong + v * v * curvature + c1 * g.h1Rate + 2.0f * v * rateAlong + g.h1RateRate;
+    return BarrierEvaluation{g.h1, g.grad, lfH1, h2, lfH2, Vec2f(gradAlong, v * gradAcross), -lfH2 - c2 * h2};
 }
 
 BarrierEvaluation evaluate(const QuadraticBarrier& barrier, const UnicycleState& state, float cosTheta, float sinTheta,

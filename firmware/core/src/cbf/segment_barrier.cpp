@@ -17,22 +17,16 @@ BarrierGeometry geometryOf(const SegmentBarrier& segment, const Vec2f& position)
     const float dx = px - s * ex;
     const float dy = py - s * ey;
     const float inv = 1.0f / (segment.clearanceM * segment.clearanceM);
-    BarrierGeometry g;
-    g.h1 = (dx * dx + dy * dy) * inv - 1.0f;
-    g.grad = Vec2f(2.0f * dx * inv, 2.0f * dy * inv);
+    const float h1 = (dx * dx + dy * dy) * inv - 1.0f;
+    const Vec2f grad(2.0f * dx * inv, 2.0f * dy * inv);
     if (beside) {
         const float ux2 = ex * ex / len2;
         const float uy2 = ey * ey / len2;
         const float uxy = ex * ey / len2;
-        g.hxx = 2.0f * inv * (1.0f - ux2);
-        g.hxy = -2.0f * inv * uxy;
-        g.hyy = 2.0f * inv * (1.0f - uy2);
-    } else {
-        g.hxx = 2.0f * inv;
-        g.hxy = 0.0f;
-        g.hyy = 2.0f * inv;
+        return BarrierGeometry{h1,   grad, 2.0f * inv * (1.0f - ux2), -2.0f * inv * uxy, 2.0f * inv * (1.0f - uy2),
+                               0.0f, Vec2f(0.0f, 0.0f), 0.0f};
     }
-    return g;
+    return BarrierGeometry{h1, grad, 2.0f * inv, 0.0f, 2.0f * inv, 0.0f, Vec2f(0.0f, 0.0f), 0.0f};
 }
 
 }  // namespace earshot::cbf

@@ -24,10 +24,10 @@ namespace {
     const float endRisk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
     const FilterParams& params = filter.params();
     const Vec2f position = probe.state.position();
-    for (const Obstacle& o : world.obstacles) {
+    for (int i = 0; i < world.obstacles.size(); ++i) {
+        const Obstacle& o = world.obstacles[i];
         const float inflation = o.dBaseM * endRisk * 1.0f + params.holdMarginM;
-        const ObstacleBarrier shape = obstacleBarrier(o, params.mode, inflation, params.aspect, probe.goal,
-                                                      params.goalClearanceM, params.majorCapM);
+        const ObstacleBarrier shape = filter.obstacleShape(i, o, inflation, probe.goal);
         if (cbf::geometryOf(shape.barrier, position).h1 < 0.0f) {
             return false;
         }

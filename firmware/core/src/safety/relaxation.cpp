@@ -4,10 +4,11 @@
 namespace earshot::safety {
 
 qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in, FilterOutputs& out,
-                          RowProblem& problem, RowOrder& order) {
+                          RowProblem& problem, RowOrder& order, DirectionMemo& memo,
+                          BarrierMeasures& measures) {
     // The physical sizes (and input bounds) stay hard; the inflated margin gives way, as little
     // as possible: the largest feasible fraction of it.
-    assembleBarrierRows(params, world, in, 0.0f, out, problem, order);
+    assembleBarrierRows(params, world, in, 0.0f, out, problem, order, memo, measures);
     qp::Result physical = qp::solve(problem, params.tolerances);
     if (physical.status != qp::Status::Optimal) {
         return physical;  // level 2: even the physical sizes conflict; drop the least critical
@@ -17,7 +18,7 @@ qp::Result relaxInflation(const FilterParams& params, const World& world, const 
     qp::Result best = physical;
     for (int k = 0; k < kInflationBisections; ++k) {
         const float mid = 0.5f * (feasibleScale + infeasibleScale);
-        assembleBarrierRows(params, world, in, mid, out, problem, order);
+        assembleBarrierRows(params, world, in, mid, out, problem, order, memo, measures);
         const qp::Result trial = qp::solve(problem, params.tolerances);
         if (trial.status == qp::Status::Optimal) {
             feasibleScale = mid;
@@ -26,7 +27,7 @@ qp::Result relaxInflation(const FilterParams& params, const World& world, const 
             infeasibleScale = mid;
         }
     }
-    assembleBarrierRows(params, world, in, feasibleScale, out, problem, order);  // reports match the enforced sizes
+    assembleBarrierRows(params, world, in, feasibleScale, out, problem, order, memo, measures);  // reports match the enforced sizes
     out.relaxation = Relaxation::InflationScaled;
     return best;
 }

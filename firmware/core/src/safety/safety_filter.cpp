@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/safety/safety_filter.hpp"
 
+#include <cstring>
+
 #include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
 #include "earshot/safety/barrier_rows.hpp"
@@ -51,11 +53,11 @@ SafetyFilter::SafetyFilter(const FilterParams& params, ControlPeriod period)
     : params_(params), period_(period), dtS_(period.seconds()) {}
 
 void SafetyFilter::evaluate(const World& world, const FilterInputs& in, FilterOutputs& out) const {
-    (void)run(world, in, out, false);
+    (void)run(world, in, out, false, false);
 }
 
 bool SafetyFilter::probe(const World& world, const FilterInputs& in, FilterOutputs& out) const {
-    if (!run(world, in, out, true) || out.status != FilterStatus::Ok || out.relaxation != Relaxation::None) {
+    if (!run(world, in, out, true, false) || out.status != FilterStatus::Ok || out.relaxation != Relaxation::None) {
         return false;
     }
     for (const BarrierReport& b : out.barriers) {
@@ -66,13 +68,42 @@ bool SafetyFilter::probe(const World& world, const FilterInputs& in, FilterOutpu
     return true;
 }
 
-bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs& out, bool probing) const {
+namespace {
+
+[[nodiscard]] bool sameBits(float a, float b) {
+    std::uint32_t x;
+    std::uint32_t y;
+    std::memcpy(&x, &a, sizeof x);
+    std::memcpy(&y, &b, sizeof y);
+    return x == y;
+}
+
+}  // namespace
+
+void SafetyFilter::stepAfterProbe(const World& world, const FilterInputs& in, FilterOutputs& out) {
+    // Every input but the rate, bit for bit: the probe validated them and measured for them.
+    const FilterInputs& p = probed_.inputs;
+    const bool reuse = probed_.valid && probed_.world == &world && world.obstacles.size() == measures_.obstacles &&
+                       world.walls.size() == measures_.walls && in.riskRate == 0.0f && sameBits(in.state.x, p.state.x) &&
+                       sameBits(in.state.y, p.state.y) && sameBits(in.state.v, p.state.v) &&
+                       sameBits(in.state.theta, p.state.theta) && sameBits(in.goal.x(), p.goal.x()) &&
+                       sameBits(in.goal.y(), p.goal.y()) && sameBits(in.steerTarget.x(), p.steerTarget.x()) &&
+                       sameBits(in.steerTarget.y(), p.steerTarget.y()) && in.steerOverride == p.steerOverride &&
+                       in.stopAtGoal == p.stopAtGoal && sameBits(in.risk, p.risk);
+    (void)run(world, in, out, false, reuse);
+    record(out);
+}
+
+bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs& out, bool probing,
+                       bool reuseMeasures) const {
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond the barrier counts are stale and not part of the result.
     resetOutputs(out, dtS_);
+    probed_.valid = false;  // measures serve only the run right after their probe
     const control::NominalGains& gains = params_.nominal;
 
-    if (!validInputs(world, in, params_.mode)) {
+    // A reused probe's inputs were validated by the probe (they differ in riskRate = 0 only).
+    if (!reuseMeasures && !validInputs(world, in, params_.mode)) {
         // Safe behaviour for bad input: brake within bounds, steer nothing, command a stop.
         out.status = FilterStatus::InvalidInput;
         out.qpStatus = qp::Status::InvalidInput;
@@ -82,20 +113,26 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
 
     out.uNom = control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
                                    control::TargetKind{in.stopAtGoal, dtS_});
-    RowProblem problem;
+    // The problem lives in the filter (static storage): no 24-row value-initialisation per run;
+    // every field it uses is set here and by the assembly.
+    RowProblem& problem = problem_;
     problem.target = out.uNom;
     problem.weight = params_.qpWeight;
     problem.lower = Vec2f(-gains.aMax, -gains.omegaMax);
     problem.upper = Vec2f(gains.aMax, gains.omegaMax);
     RowOrder order;
-    assembleBarrierRows(params_, world, in, 1.0f, out, problem, order);
+    // The measures (shapes and geometry) of a rejected probe serve the held step that follows
+    // it: the same sizes at rate 0, whose geometry is the static part of the probe's.
+    if (!reuseMeasures) {
+        measureBarriers(params_, world, in, 1.0f, memo_, measures_);
+    }
     if (probing) {
-        for (const BarrierReport& b : out.barriers) {
-            if (b.h1 < 0.0f || b.h2 < 0.0f) {
-                return false;  // a probe the caller rejects: no QP
-            }
+        probed_ = ProbedInputs{true, &world, in};
+        if (!measuresInsideSafeSets(params_, in, measures_)) {
+            return false;  // a probe the caller rejects: no row, no QP
         }
     }
+    buildBarrierRows(params_, world, in, 1.0f, measures_, out, problem, order);
 
     if (params_.relax && params_.mode != BarrierMode::Nominal) {
         Vec2f recovery;
@@ -119,7 +156,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
         return false;  // a probe the caller rejects: no relaxation chain, no fallback
     }
     if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
-        r = relaxInflation(params_, world, in, out, problem, order);
+        r = relaxInflation(params_, world, in, out, problem, order, memo_, measures_);
     }
     if (r.status == qp::Status::Infeasible && params_.relax) {
         // The last levels of the chain never drop a row. Elliptical: the physical circles
@@ -127,7 +164,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
         if (params_.mode == BarrierMode::Elliptical) {
             FilterParams circles = params_;
             circles.mode = BarrierMode::Circular;
-            assembleBarrierRows(circles, world, in, 0.0f, out, problem, order);
+            assembleBarrierRows(circles, world, in, 0.0f, out, problem, order, memo_, measures_);
             const qp::Result physical = qp::solve(problem, params_.tolerances);
             if (physical.status == qp::Status::Optimal) {
                 out.qpStatus = physical.status;
@@ -177,6 +214,15 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     }
     out.vCommandMps = in.state.v + out.u.x() * dtS_;
     return true;
+}
+
+ObstacleBarrier SafetyFilter::obstacleShape(int slot, const Obstacle& obstacle, float inflationM,
+                                            const Vec2f& goal) const {
+    const GoalDirection none;
+    const GoalDirection& toGoal =
+        params_.mode == BarrierMode::Elliptical ? memo_.obstacle(slot, obstacle.center, goal) : none;
+    return obstacleBarrier(obstacle, params_.mode, inflationM, params_.aspect, toGoal, params_.goalClearanceM,
+                           params_.majorCapM);
 }
 
 void SafetyFilter::step(const World& world, const FilterInputs& in, FilterOutputs& out) {

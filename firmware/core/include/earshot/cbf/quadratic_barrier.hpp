@@ -30,6 +30,13 @@ struct QuadraticBarrier {
 /// The same for a static barrier (time terms zero).
 [[nodiscard]] BarrierGeometry geometryOf(const QuadraticBarrier& barrier, const Vec2f& position);
 
+/// The geometry of an ellipse (or circle: equal semi-axes, direction {0, 1}) whose semi-axes
+/// both grow at `rate` [m/s]: bit for bit geometryOf(barrier, position, dQ * rate, d2Q * rate^2)
+/// with dQ, d2Q from ellipseInflationDerivatives(semiMajor, semiMinor, direction), in plain
+/// scalars (no matrix temporaries: a third of the cost on the MCU).
+[[nodiscard]] BarrierGeometry geometryOfGrowing(const QuadraticBarrier& barrier, const Vec2f& position, float semiMajor,
+                                                float semiMinor, const math::SinCos& direction, float rate);
+
 /// dQ/d(delta) and d2Q/d(delta)2 for an ellipse (or circle: A = B) whose semi-axes both grow
 /// with the inflation delta at unit rate: Q = R diag(1/A^2, 1/B^2) R^T.
 void ellipseInflationDerivatives(float semiMajor, float semiMinor, float phi, Mat2f* dQ, Mat2f* d2Q);

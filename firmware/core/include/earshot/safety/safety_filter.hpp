@@ -5,6 +5,7 @@
 // World holds, solving the 2-variable QP in closed form (docs/math.md, docs/safety.md).
 #include <cstdint>
 
+#include "earshot/safety/barrier_rows.hpp"
 #include "earshot/safety/filter_inputs.hpp"
 #include "earshot/safety/filter_outputs.hpp"
 #include "earshot/safety/filter_params.hpp"
@@ -50,6 +51,17 @@ public:
     /// when false they are partial and not a command: the probe stops at the first sign of a
     /// rejection, so neither the relaxation chain nor a fallback is run for it.
     [[nodiscard]] bool probe(const World& world, const FilterInputs& inputs, FilterOutputs& outputs) const;
+    /// step() for the held tick after a rejected probe(): when `world` is the World that probe()
+    /// was given, unchanged since (the caller's promise: the loop's own World), and the inputs
+    /// are the probe's at riskRate 0, the probe's barrier measures (shapes, geometry) are used
+    /// again instead of being taken a second time. The result is step()'s, bit for bit; with any
+    /// other inputs this is step().
+    void stepAfterProbe(const World& world, const FilterInputs& inputs, FilterOutputs& outputs);
+
+    /// obstacleBarrier() of obstacle slot `slot` (its index in the World) with this filter's
+    /// parameters, at inflation `inflationM`, aligned to `goal`: the shape evaluate() gives it.
+    [[nodiscard]] ObstacleBarrier obstacleShape(int slot, const Obstacle& obstacle, float inflationM,
+                                                const Vec2f& goal) const;
 
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] ControlPeriod period() const { return period_; }
@@ -58,14 +70,32 @@ public:
     [[nodiscard]] bool fallbackEngaged() const { return fallbackEngaged_; }
 
 private:
-    /// evaluate(); with `probing`, returns false as soon as the result cannot be clean (probe()).
-    bool run(const World& world, const FilterInputs& inputs, FilterOutputs& outputs, bool probing) const;
+    /// evaluate(); with `probing`, returns false as soon as the result cannot be clean (probe());
+    /// with `reuseMeasures`, the barrier measures are the last probe's (stepAfterProbe()).
+    bool run(const World& world, const FilterInputs& inputs, FilterOutputs& outputs, bool probing,
+             bool reuseMeasures) const;
+
+    /// What the last probe measured its barriers for (stepAfterProbe()).
+    struct ProbedInputs {
+        bool valid = false;
+        const World* world = nullptr;
+        FilterInputs inputs{};
+    };
 
     FilterParams params_;
     ControlPeriod period_;
     float dtS_;
     FilterFaults faults_{};
     bool fallbackEngaged_ = false;
+    /// The goal directions of the ellipses and the walls, computed once while they stay the
+    /// same. A memo of pure functions: every result is bit for bit the one computed in full, so
+    /// evaluate() and probe() stay free of side effects on their results.
+    mutable DirectionMemo memo_;
+    /// Scratch for the barrier measures of one evaluation (1.3 KB: static, not on the stack),
+    /// and what a probe took them for.
+    mutable BarrierMeasures measures_;
+    mutable ProbedInputs probed_;
+    mutable RowProblem problem_;
 };
 
 }  // namespace earshot::safety
