@@ -123,9 +123,8 @@ __attribute__((noinline)) void measureTicks(InstructionCounter& counter, bool pl
         earshot::app::ControlLoop& loop = gLoop.emplace(gConfig, clock, plant);
         earshot::mps2::runTickEpisode(
             loop, clock, plant, kMaxTicks, counter, [](int tick) { return earshot::benchfield::fieldRisk(tick); },
-            [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs& o) {
+            [&](std::uint32_t insns, earshot::app::TickOutcome outcome, const safety::FilterOutputs&) {
                 gTicks[n++] = insns;
-                if (!planRoutes && insns > 18000u) { Line l; l.text("T ").u32(i).text(" ").u32(n).text(" ").u32(insns).text(" r").u32((unsigned)o.relaxation).text(" s").u32((unsigned)o.status).text(" rec").u32(o.recovering?1u:0u); l.flush(); }
                 if (outcome == earshot::app::TickOutcome::GoalReached) {
                     ++goals;
                     return false;

@@ -126,9 +126,9 @@ void measureBarriers(const FilterParams& params, const World& world, const Filte
     }
 }
 
-bool measuresInsideSafeSets(const FilterParams& params, const FilterInputs& in, const BarrierMeasures& measures) {
+bool measuresInsideSafeSets(const FilterParams& params, const FilterInputs& in, const math::SinCos& heading,
+                            const BarrierMeasures& measures) {
     // h2 exactly as cbf::evaluate forms it (the same operations in the same order).
-    const math::SinCos heading = math::sinCos(in.state.theta);
     const float v = flushedState(in.state).v;
     for (int i = 0; i < measures.obstacles; ++i) {
         const cbf::BarrierGeometry& g = measures.barriers[i].geometry;
@@ -142,9 +142,9 @@ bool measuresInsideSafeSets(const FilterParams& params, const FilterInputs& in, 
     return true;
 }
 
-void buildBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
-                      const BarrierMeasures& measures, FilterOutputs& out, RowProblem& problem, RowOrder& order) {
-    const math::SinCos heading = math::sinCos(in.state.theta);
+void buildBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in,
+                      const math::SinCos& heading, float inflationScale, const BarrierMeasures& measures,
+                      FilterOutputs& out, RowProblem& problem, RowOrder& order) {
     const UnicycleState state = flushedState(in.state);
 
     const int m = measures.obstacles;
@@ -211,7 +211,7 @@ void assembleBarrierRows(const FilterParams& params, const World& world, const F
                          FilterOutputs& out, RowProblem& problem, RowOrder& order, DirectionMemo& memo,
                          BarrierMeasures& measures) {
     measureBarriers(params, world, in, inflationScale, memo, measures);
-    buildBarrierRows(params, world, in, inflationScale, measures, out, problem, order);
+    buildBarrierRows(params, world, in, math::sinCos(in.state.theta), inflationScale, measures, out, problem, order);
 }
 
 }  // namespace earshot::safety

@@ -123,16 +123,21 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     RowOrder order;
     // The measures (shapes and geometry) of a rejected probe serve the held step that follows
     // it: the same sizes at rate 0, whose geometry is the static part of the probe's.
+    // The heading's sin and cos, once per run (a probe's serve its held step: same heading).
     if (!reuseMeasures) {
         measureBarriers(params_, world, in, 1.0f, memo_, measures_);
+        probed_.heading = math::sinCos(in.state.theta);
     }
+    const math::SinCos heading = probed_.heading;
     if (probing) {
-        probed_ = ProbedInputs{true, &world, in};
-        if (!measuresInsideSafeSets(params_, in, measures_)) {
+        probed_.valid = true;
+        probed_.world = &world;
+        probed_.inputs = in;
+        if (!measuresInsideSafeSets(params_, in, heading, measures_)) {
             return false;  // a probe the caller rejects: no row, no QP
         }
     }
-    buildBarrierRows(params_, world, in, 1.0f, measures_, out, problem, order);
+    buildBarrierRows(params_, world, in, heading, 1.0f, measures_, out, problem, order);
 
     if (params_.relax && params_.mode != BarrierMode::Nominal) {
         Vec2f recovery;

@@ -167,16 +167,18 @@ void measureBarriers(const FilterParams& params, const World& world, const Filte
 
 /// True when the robot is inside every obstacle barrier's safe set: h1 >= 0 and h2 >= 0, h2
 /// exactly as the rows give it (the inflation governor's first test, before any row is built).
+/// `heading` is math::sinCos(in.state.theta).
 [[nodiscard]] bool measuresInsideSafeSets(const FilterParams& params, const FilterInputs& in,
-                                          const BarrierMeasures& measures);
+                                          const math::SinCos& heading, const BarrierMeasures& measures);
 
 /// The rows and reports from `measures` (taken at `inflationScale` for `world` and `in`, or at
 /// the same sizes growing at another rate, when in.riskRate is 0: the static part is used), most
 /// critical (smallest h1) first; `order` maps rows back to barriers. Rows that hold at every
 /// input of problem's box (impliedByBox) are reported but left out of the rows. Bounded:
-/// O(kMaxRows^2) for the ordering.
-void buildBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in, float inflationScale,
-                      const BarrierMeasures& measures, FilterOutputs& out, RowProblem& problem, RowOrder& order);
+/// O(kMaxRows^2) for the ordering. `heading` is math::sinCos(in.state.theta).
+void buildBarrierRows(const FilterParams& params, const World& world, const FilterInputs& in,
+                      const math::SinCos& heading, float inflationScale, const BarrierMeasures& measures,
+                      FilterOutputs& out, RowProblem& problem, RowOrder& order);
 
 /// measureBarriers then buildBarrierRows: every barrier of `world` into out's reports and
 /// problem's rows. `memo` holds the goal directions (DirectionMemo; the result is the same with

@@ -80,6 +80,7 @@ private:
         bool valid = false;
         const World* world = nullptr;
         FilterInputs inputs{};
+        math::SinCos heading{0.0f, 1.0f};  ///< math::sinCos of the last measured run's heading
     };
 
     FilterParams params_;
