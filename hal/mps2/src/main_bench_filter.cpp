@@ -10,6 +10,7 @@
 // Exit status: 0 when they hold, 1 when one is exceeded, 2 when the counter is not counting
 // instructions. Instructions are not cycles (see docs/firmware.md).
 #include <cstdint>
+#include <new>
 
 #include "board/bench_episode.hpp"
 #include "board/console.hpp"
@@ -55,6 +56,9 @@ void placeObstacles(safety::World& world, int count) {
 }
 
 safety::World gWorld;
+/// The filter in static storage (2.7 KB with its scratch: too big for the 4 KiB stack budget),
+/// rebuilt per episode; it has a trivial destructor.
+alignas(safety::SafetyFilter) unsigned char gFilterSlot[sizeof(safety::SafetyFilter)];
 safety::FilterInputs gInputs;
 safety::FilterOutputs gOutputs;
 
@@ -105,7 +109,7 @@ __attribute__((noinline)) Figures measureControlTick(int obstacles, InstructionC
 __attribute__((noinline)) Figures measure(int obstacles, InstructionCounter& counter) {
     safety::FilterParams params;
     params.mode = safety::BarrierMode::Elliptical;
-    safety::SafetyFilter filter{params};
+    safety::SafetyFilter& filter = *new (gFilterSlot) safety::SafetyFilter{params};
     placeObstacles(gWorld, obstacles);
     gInputs.goal = Vec2f(12.0f, 0.0f);
     gInputs.risk = 1.0f;

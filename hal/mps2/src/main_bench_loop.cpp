@@ -12,6 +12,7 @@
 // when the counter is not counting instructions. Instructions are not cycles.
 #include <algorithm>
 #include <cstdint>
+#include <new>
 
 #include "board/bench_episode.hpp"
 #include "board/console.hpp"
@@ -56,6 +57,9 @@ std::uint16_t gSamples[kMaxSamples];
 // Static, filled field by field: temporaries of these would land on the 4 KiB stack.
 field::Field gField;
 safety::World gWorld;
+/// The filter in static storage (2.7 KB with its scratch: too big for the 4 KiB stack budget),
+/// rebuilt per episode; it has a trivial destructor.
+alignas(safety::SafetyFilter) unsigned char gFilterSlot[sizeof(safety::SafetyFilter)];
 safety::FilterInputs gInputs;
 safety::FilterOutputs gOutputs;
 earshot::app::LoopConfig gConfig;
@@ -99,7 +103,7 @@ __attribute__((noinline)) Stats measureStep(int m, InstructionCounter& counter) 
         field::makeField(m, static_cast<std::uint32_t>(e), gField);
         safety::FilterParams params;
         params.mode = modeOf(e);
-        safety::SafetyFilter filter{params};
+        safety::SafetyFilter& filter = *new (gFilterSlot) safety::SafetyFilter{params};
         earshot::control::WaypointTracker tracker;
         (void)tracker.load(&gField.goal, 1, 0.25f);
         gWorld.obstacles = gField.obstacles;
