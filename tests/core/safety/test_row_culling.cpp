@@ -141,8 +141,8 @@ TEST_CASE("a row left out of the QP holds at every corner and along every edge o
             }
         }
     }
-    MESSAGE("rows left out: " << culled << ", kept: " << kept << " (of those, holding on the whole box: "
-                              << keptSatisfiedEverywhere << ")");
+    MESSAGE("rows left out: " << culled << ", kept: " << kept
+                              << " (of those, holding on the whole box: " << keptSatisfiedEverywhere << ")");
     CHECK(culled > 10000);  // the test exercises the culling
     CHECK(kept > 5000);
 }

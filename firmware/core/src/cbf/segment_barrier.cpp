@@ -23,8 +23,9 @@ BarrierGeometry geometryOf(const SegmentBarrier& segment, const Vec2f& position)
         const float ux2 = ex * ex / len2;
         const float uy2 = ey * ey / len2;
         const float uxy = ex * ey / len2;
-        return BarrierGeometry{h1,   grad, 2.0f * inv * (1.0f - ux2), -2.0f * inv * uxy, 2.0f * inv * (1.0f - uy2),
-                               0.0f, Vec2f(0.0f, 0.0f), 0.0f};
+        return BarrierGeometry{
+            h1,  grad, 2.0f * inv * (1.0f - ux2), -2.0f * inv * uxy, 2.0f * inv * (1.0f - uy2), 0.0f, Vec2f(0.0f, 0.0f),
+            0.0f};
     }
     return BarrierGeometry{h1, grad, 2.0f * inv, 0.0f, 2.0f * inv, 0.0f, Vec2f(0.0f, 0.0f), 0.0f};
 }

@@ -111,8 +111,8 @@ void measureBarriers(const FilterParams& params, const World& world, const Filte
         // exactly {0, 1}: a circle's direction needs no trig.
         const float rate = o.dBaseM * in.riskRate * inflationScale;
         b.grows = rate != 0.0f;
-        b.geometry = rate != 0.0f ? cbf::geometryOfGrowing(shape.barrier, position, shape.semiMajorM,
-                                                           shape.semiMinorM, shape.direction, rate)
+        b.geometry = rate != 0.0f ? cbf::geometryOfGrowing(shape.barrier, position, shape.semiMajorM, shape.semiMinorM,
+                                                           shape.direction, rate)
                                   : cbf::geometryOf(shape.barrier, position);
     }
     for (int i = 0; i < walls; ++i) {

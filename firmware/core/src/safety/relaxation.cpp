@@ -4,8 +4,7 @@
 namespace earshot::safety {
 
 qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in, FilterOutputs& out,
-                          RowProblem& problem, RowOrder& order, DirectionMemo& memo,
-                          BarrierMeasures& measures) {
+                          RowProblem& problem, RowOrder& order, DirectionMemo& memo, BarrierMeasures& measures) {
     // The physical sizes (and input bounds) stay hard; the inflated margin gives way, as little
     // as possible: the largest feasible fraction of it.
     assembleBarrierRows(params, world, in, 0.0f, out, problem, order, memo, measures);
@@ -27,7 +26,8 @@ qp::Result relaxInflation(const FilterParams& params, const World& world, const 
             infeasibleScale = mid;
         }
     }
-    assembleBarrierRows(params, world, in, feasibleScale, out, problem, order, memo, measures);  // reports match the enforced sizes
+    assembleBarrierRows(params, world, in, feasibleScale, out, problem, order, memo,
+                        measures);  // reports match the enforced sizes
     out.relaxation = Relaxation::InflationScaled;
     return best;
 }

@@ -83,13 +83,13 @@ namespace {
 void SafetyFilter::stepAfterProbe(const World& world, const FilterInputs& in, FilterOutputs& out) {
     // Every input but the rate, bit for bit: the probe validated them and measured for them.
     const FilterInputs& p = probed_.inputs;
-    const bool reuse = probed_.valid && probed_.world == &world && world.obstacles.size() == measures_.obstacles &&
-                       world.walls.size() == measures_.walls && in.riskRate == 0.0f && sameBits(in.state.x, p.state.x) &&
-                       sameBits(in.state.y, p.state.y) && sameBits(in.state.v, p.state.v) &&
-                       sameBits(in.state.theta, p.state.theta) && sameBits(in.goal.x(), p.goal.x()) &&
-                       sameBits(in.goal.y(), p.goal.y()) && sameBits(in.steerTarget.x(), p.steerTarget.x()) &&
-                       sameBits(in.steerTarget.y(), p.steerTarget.y()) && in.steerOverride == p.steerOverride &&
-                       in.stopAtGoal == p.stopAtGoal && sameBits(in.risk, p.risk);
+    const bool reuse =
+        probed_.valid && probed_.world == &world && world.obstacles.size() == measures_.obstacles &&
+        world.walls.size() == measures_.walls && in.riskRate == 0.0f && sameBits(in.state.x, p.state.x) &&
+        sameBits(in.state.y, p.state.y) && sameBits(in.state.v, p.state.v) && sameBits(in.state.theta, p.state.theta) &&
+        sameBits(in.goal.x(), p.goal.x()) && sameBits(in.goal.y(), p.goal.y()) &&
+        sameBits(in.steerTarget.x(), p.steerTarget.x()) && sameBits(in.steerTarget.y(), p.steerTarget.y()) &&
+        in.steerOverride == p.steerOverride && in.stopAtGoal == p.stopAtGoal && sameBits(in.risk, p.risk);
     (void)run(world, in, out, false, reuse);
     record(out);
 }

@@ -25,8 +25,9 @@ struct BarrierEvaluation {
 /// (Lf here is the full drift of dh2/dt, time included). cosTheta/sinTheta of the heading.
 /// Inline: the filter evaluates every barrier of every assembly, and the result then stays in
 /// registers instead of travelling through memory.
-[[nodiscard]] [[gnu::always_inline]] inline BarrierEvaluation evaluate(const BarrierGeometry& g, const UnicycleState& state,
-                                                                     float cosTheta, float sinTheta, float c1, float c2) {
+[[nodiscard]] [[gnu::always_inline]] inline BarrierEvaluation evaluate(const BarrierGeometry& g,
+                                                                       const UnicycleState& state, float cosTheta,
+                                                                       float sinTheta, float c1, float c2) {
     const float gradAlong = g.grad.x() * cosTheta + g.grad.y() * sinTheta;
     const float gradAcross = -g.grad.x() * sinTheta + g.grad.y() * cosTheta;
     // e^T H e: the curvature of h1 along the heading.
@@ -41,7 +42,6 @@ struct BarrierEvaluation {
     const float lfH2 = v * c1 * gradAlong + v * v * curvature + c1 * g.h1Rate + 2.0f * v * rateAlong + g.h1RateRate;
     return BarrierEvaluation{g.h1, g.grad, lfH1, h2, lfH2, Vec2f(gradAlong, v * gradAcross), -lfH2 - c2 * h2};
 }
-
 
 /// Evaluates h1, h2 and the CBF constraint row for a unicycle state (Appendix A of the paper,
 /// for any symmetric Q). cosTheta/sinTheta are passed in so that many barriers share one sin/cos.

@@ -32,8 +32,9 @@ public:
 
     /// targetRisk: the detector's z (0 or 1; clamped to [0, 1], NaN counts as 1: assume risk).
     /// inputs: this tick's filter inputs (risk fields ignored). While the target is above the
-    /// risk, probes one growth rate per call with the filter (one evaluate(), no side effects,
-    /// into `scratch`, the loop's output buffer): the full step first, halved after each
+    /// risk, probes one growth rate per call with the filter (one SafetyFilter::probe(), which
+    /// stops as soon as it cannot be accepted, into `scratch`, the loop's output buffer; a rejected
+    /// probe leaves its barrier measures for SafetyFilter::stepAfterProbe): the full step first, halved after each
     /// rejected probe down to an eighth, then back to the full step once one is accepted; a
     /// rejected probe holds the risk for that tick. Shrinking is always allowed.
     RiskCommand update(float targetRisk, const World& world, const FilterInputs& inputs, const SafetyFilter& filter,

@@ -17,7 +17,7 @@ inline constexpr int kInflationBisections = 6;
 /// Otherwise returns the physical-size result (infeasible: rows dropped, relaxation level 2),
 /// with out's reports at the physical sizes. Bounded: at most 2 + kInflationBisections solves.
 [[nodiscard]] qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in,
-                                        FilterOutputs& out, RowProblem& problem, RowOrder& order,
-                                        DirectionMemo& memo, BarrierMeasures& measures);
+                                        FilterOutputs& out, RowProblem& problem, RowOrder& order, DirectionMemo& memo,
+                                        BarrierMeasures& measures);
 
 }  // namespace earshot::safety
