@@ -15,19 +15,23 @@ qp::Result relaxInflation(const FilterParams& params, const World& world, const 
     float feasibleScale = 0.0f;
     float infeasibleScale = 1.0f;
     qp::Result best = physical;
+    bool lastFeasible = true;  // the reports and rows are at the scale last assembled
     for (int k = 0; k < kInflationBisections; ++k) {
         const float mid = 0.5f * (feasibleScale + infeasibleScale);
         assembleBarrierRows(params, world, in, mid, out, problem, order, memo, measures);
         const qp::Result trial = qp::solve(problem, params.tolerances);
-        if (trial.status == qp::Status::Optimal) {
+        lastFeasible = trial.status == qp::Status::Optimal;
+        if (lastFeasible) {
             feasibleScale = mid;
             best = trial;
         } else {
             infeasibleScale = mid;
         }
     }
-    assembleBarrierRows(params, world, in, feasibleScale, out, problem, order, memo,
-                        measures);  // reports match the enforced sizes
+    if (!lastFeasible) {
+        // Reports match the enforced sizes (when the last trial was feasible they already do).
+        assembleBarrierRows(params, world, in, feasibleScale, out, problem, order, memo, measures);
+    }
     out.relaxation = Relaxation::InflationScaled;
     return best;
 }

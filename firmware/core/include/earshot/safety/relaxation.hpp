@@ -15,7 +15,8 @@ inline constexpr int kInflationBisections = 6;
 /// the largest feasible inflation scale (kInflationBisections steps), leaves out's reports and
 /// `problem` at that scale, sets out.relaxation = InflationScaled and returns that solution.
 /// Otherwise returns the physical-size result (infeasible: rows dropped, relaxation level 2),
-/// with out's reports at the physical sizes. Bounded: at most 2 + kInflationBisections solves.
+/// with out's reports at the physical sizes. Bounded: at most 1 + kInflationBisections solves and
+/// 2 + kInflationBisections assemblies (the last only when the last bisection step was infeasible).
 [[nodiscard]] qp::Result relaxInflation(const FilterParams& params, const World& world, const FilterInputs& in,
                                         FilterOutputs& out, RowProblem& problem, RowOrder& order, DirectionMemo& memo,
                                         BarrierMeasures& measures);
