@@ -16,22 +16,18 @@ namespace {
                                 const SafetyFilter& filter, FilterOutputs& scratch) {
     probe.risk = risk;
     probe.riskRate = rate;
-    filter.evaluate(world, probe, scratch);
-    if (scratch.status != FilterStatus::Ok || scratch.relaxation != Relaxation::None) {
+    // Clean: status Ok, no relaxation, every obstacle with h1 >= 0 and h2 >= 0. A probe that is
+    // not stops there (no relaxation chain for a candidate that is rejected anyway).
+    if (!filter.probe(world, probe, scratch)) {
         return false;
-    }
-    for (const BarrierReport& b : scratch.barriers) {
-        if (b.h1 < 0.0f || b.h2 < 0.0f) {
-            return false;
-        }
     }
     const float endRisk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
     const FilterParams& params = filter.params();
     const Vec2f position = probe.state.position();
-    for (const Obstacle& o : world.obstacles) {
+    for (int i = 0; i < world.obstacles.size(); ++i) {
+        const Obstacle& o = world.obstacles[i];
         const float inflation = o.dBaseM * endRisk * 1.0f + params.holdMarginM;
-        const ObstacleBarrier shape = obstacleBarrier(o, params.mode, inflation, params.aspect, probe.goal,
-                                                      params.goalClearanceM, params.majorCapM);
+        const ObstacleBarrier shape = filter.obstacleShape(i, o, inflation, probe.goal);
         if (cbf::geometryOf(shape.barrier, position).h1 < 0.0f) {
             return false;
         }
