@@ -89,7 +89,9 @@ TEST_CASE("route stage: an enclosed goal is Unreachable within a few ticks and t
         }
         CAPTURE(count);
         REQUIRE(firstUnreachable >= 0);
-        CHECK(firstUnreachable <= 3);
+        // The shapes, then the separation test at both clearances, each within a tick's
+        // budget (RouteParams::planWorkPerTick): a handful of ticks.
+        CHECK(firstUnreachable <= 8);
         CHECK(stage.faults().unreachable >= 1u);
         CHECK(stage.skipped() == 0);
         // Stopped where it was told (a few ticks of driving at most).

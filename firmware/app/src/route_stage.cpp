@@ -47,30 +47,46 @@ RouteStage::RouteStage(bool plan, const RouteParams& params, ControlPeriod perio
 void RouteStage::startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM) {
     clearanceM_ = clearanceM;  // the route being replaced, if any, is followed meanwhile
     blockedS_ = 0.0f;
-    searching_ = false;
-    straightTried_ = false;
-    nav::MapParams map = params_.map;
-    map.clearanceM = clearanceM;
-    if (map_.begin(world_, from, goal, map, nav::MapScope::Full) != nav::MapStatus::Ok) {
-        status_ = RouteStatus::Unreachable;  // goal inside a margin (or bad input): no route
-        return;
-    }
+    prepareJob(from, goal, clearanceM);
     status_ = RouteStatus::Planning;  // the map is built, then searched, over the next ticks
 }
 
+void RouteStage::prepareJob(const Vec2f& from, const Vec2f& goal, float clearanceM) {
+    jobFrom_ = from;
+    jobGoal_ = goal;
+    jobClearanceM_ = clearanceM;
+    jobBegun_ = false;
+    straightTried_ = false;
+    searching_ = false;
+}
+
 nav::PlanStatus RouteStage::planSome(int& budget) {
+    // Each part runs only when the tick's budget still holds its cost.
+    if (!jobBegun_) {
+        if (budget < kMapBeginWork) return nav::PlanStatus::Searching;
+        budget -= kMapBeginWork;
+        jobBegun_ = true;
+        nav::MapParams map = params_.map;
+        map.clearanceM = jobClearanceM_;
+        if (map_.begin(world_, jobFrom_, jobGoal_, map, nav::MapScope::Full) != nav::MapStatus::Ok) {
+            return nav::PlanStatus::Unreachable;  // goal inside a margin (or bad input): no route
+        }
+    }
     if (!straightTried_) {
+        if (budget < kStraightWork) return nav::PlanStatus::Searching;
+        budget -= kStraightWork;
         straightTried_ = true;  // the shapes alone answer a goal in view
-        budget -= kPlanBeginWork;
         if (planner_.straight(map_)) return nav::PlanStatus::Found;
     }
     if (!map_.ready()) {
+        if (budget <= 0) return nav::PlanStatus::Searching;
         budget -= map_.buildSome(budget);
         if (!map_.ready()) return nav::PlanStatus::Searching;
     }
     if (!searching_) {
+        if (budget < kPlannerBeginWork) return nav::PlanStatus::Searching;
+        budget -= kPlannerBeginWork;
         searching_ = true;
-        budget -= kPlanBeginWork;
         const nav::PlanStatus s = planner_.begin(map_);
         if (s != nav::PlanStatus::Searching) return s;
     }
@@ -148,10 +164,11 @@ void RouteStage::checkNextLeg(const control::WaypointTracker& tracker, int& budg
     const int k = legsChecked_;
     const Vec2f& waypoint = tracker.waypoint(k);
     if (!legBuilding_) {
+        if (budget < kMapBeginWork) return;
+        budget -= kMapBeginWork;
         nav::MapParams map = params_.map;
         map.clearanceM = params_.fallbackClearanceM;
         const nav::MapStatus status = map_.begin(world_, legFrom_, waypoint, map, nav::MapScope::SeparationOnly);
-        budget -= kPlanBeginWork;
         if (status != nav::MapStatus::Ok) {
             if (status == nav::MapStatus::GoalBlocked) {
                 noRoute_ |= 1u << static_cast<unsigned>(k);
@@ -206,16 +223,7 @@ void RouteStage::workWhileFollowing(const control::WaypointTracker& tracker, int
     if (nextPlanning_ != next) {
         nextPlanning_ = next;
         nextClearanceM_ = params_.map.clearanceM;
-        nav::MapParams map = params_.map;
-        if (map_.begin(world_, tracker.current(), tracker.waypoint(next), map, nav::MapScope::Full) !=
-            nav::MapStatus::Ok) {
-            nextFor_ = next;  // nothing to plan ahead: planned (and found unreachable) when it comes
-            nextReady_ = false;
-            return;
-        }
-        searching_ = false;
-        straightTried_ = false;
-        budget -= kPlanBeginWork;
+        prepareJob(tracker.current(), tracker.waypoint(next), nextClearanceM_);
     }
     const nav::PlanStatus s = planSome(budget);
     if (s == nav::PlanStatus::Found) {
@@ -225,11 +233,7 @@ void RouteStage::workWhileFollowing(const control::WaypointTracker& tracker, int
     } else if (s != nav::PlanStatus::Searching) {
         if (nextClearanceM_ > params_.fallbackClearanceM) {
             nextClearanceM_ = params_.fallbackClearanceM;
-            nav::MapParams map = params_.map;
-            map.clearanceM = nextClearanceM_;
-            (void)map_.begin(world_, tracker.current(), tracker.waypoint(next), map, nav::MapScope::Full);
-            searching_ = false;
-            straightTried_ = false;
+            prepareJob(tracker.current(), tracker.waypoint(next), nextClearanceM_);
         } else {
             nextFor_ = next;  // none ahead: the waypoint is planned again, and given up, when it comes
             nextReady_ = false;

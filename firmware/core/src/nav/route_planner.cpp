@@ -243,6 +243,7 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     active_ = exhaustive_ ? map.wrappableDiscs() : inTheWay;
     prep_ = Prep::Corners;
     prepCursor_ = 0;
+    corners_.clear();
     status_ = PlanStatus::Searching;
     return status_;
 }
@@ -254,9 +255,15 @@ int RoutePlanner::prepareSome(int budget) {
     while (prep_ != Prep::Done && used < budget) {
         switch (prep_) {
             case Prep::Corners:
-                findCorners();
-                used += kCornersWork;
-                prep_ = Prep::Dijkstra;
+                if (prepCursor_ < map_->capsuleCount()) {
+                    cornersOf(prepCursor_++);
+                    used += kCornersWork;
+                } else {
+                    cornerDistances();
+                    used += kCornerRoundWork;
+                    prep_ = Prep::Dijkstra;
+                    prepCursor_ = 0;
+                }
                 break;
             case Prep::Dijkstra:
                 used += kCornerRoundWork;
@@ -349,6 +356,7 @@ PlanStatus RoutePlanner::step(int budget) {
             status_ = PlanStatus::Exhausted;
             return status_;
         }
+        work += kDominanceWork;
         if (c.disc < n && dominated(c.disc, c.dir, leg.arriveNormal, c.g)) {
             continue;  // an earlier arrival on this disc reaches this point along the arc, no longer
         }
@@ -365,14 +373,13 @@ PlanStatus RoutePlanner::step(int budget) {
     return status_;
 }
 
-void RoutePlanner::findCorners() {
+void RoutePlanner::cornersOf(int w) {
     // The walls as lines: a shortest way around them turns only at a wall end where the lines
     // leave a free angle above 180 deg (a free end, the outside of a corner), not at a
     // junction. Ends shared by several walls are taken once.
     constexpr float kSameM = 1e-4f;
-    corners_.clear();
     const PlanningMap& map = *map_;
-    for (int w = 0; w < map.capsuleCount(); ++w) {
+    {
         for (const Vec2f& end : {map.capsule(w).a, map.capsule(w).b}) {
             bool seen = false;
             for (const Vec2f& c : corners_) seen = seen || (c - end).squaredNorm() < kSameM * kSameM;
@@ -403,7 +410,11 @@ void RoutePlanner::findCorners() {
             if (!seen && turns) (void)corners_.push(end);
         }
     }
+}
+
+void RoutePlanner::cornerDistances() {
     constexpr float kFar = 1e30f;
+    const PlanningMap& map = *map_;
     for (int i = 0; i < corners_.size(); ++i) {
         cornerToGoal_[i] = map.crossesWallLine(corners_[i], map.goal()) ? kFar : (corners_[i] - map.goal()).norm();
     }

@@ -75,12 +75,17 @@ public:
     [[nodiscard]] int skipped() const { return skipped_; }
 
 private:
-    /// Work units of PlanningMap::begin() or RoutePlanner::begin() (their O(shapes) parts).
-    static constexpr int kPlanBeginWork = 20;
+    /// Work units of PlanningMap::begin(), RoutePlanner::straight() and RoutePlanner::begin()
+    /// (their O(shapes) parts): each runs in a tick whose budget still holds it.
+    static constexpr int kMapBeginWork = 40;
+    static constexpr int kStraightWork = 15;
+    static constexpr int kPlannerBeginWork = 30;
     /// Turning faster than this [rad/s] is not stalled.
     static constexpr float kStallTurnRate = 0.05f;
 
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
+    /// Sets up a plan from `from` to `goal` for planSome() (no work yet).
+    void prepareJob(const Vec2f& from, const Vec2f& goal, float clearanceM);
     /// Builds the map, then searches it, within `budget` units (spent, or set to 0).
     nav::PlanStatus planSome(int& budget);
     /// The target while planning: slow to a stop on the current heading.
@@ -118,11 +123,15 @@ private:
     bool legBuilding_ = false;    ///< the map is being built for leg legsChecked_
     bool searching_ = false;      ///< the plan's map is ready and the planner has begun
     bool straightTried_ = false;  ///< the plan's straight line was tested
-    nav::Route route_{};          ///< the route being followed
-    int routeFor_ = -1;           ///< the waypoint route_ leads to (-1: none)
-    nav::Route next_{};           ///< the next waypoint's route, planned in advance
-    int nextFor_ = -1;            ///< the waypoint next_ (or a failed plan ahead) is for
-    int nextPlanning_ = -1;       ///< the waypoint being planned ahead
+    bool jobBegun_ = false;       ///< the plan's map has begun (PlanningMap::begin)
+    Vec2f jobFrom_ = Vec2f::Zero();
+    Vec2f jobGoal_ = Vec2f::Zero();
+    float jobClearanceM_ = 0.0f;
+    nav::Route route_{};     ///< the route being followed
+    int routeFor_ = -1;      ///< the waypoint route_ leads to (-1: none)
+    nav::Route next_{};      ///< the next waypoint's route, planned in advance
+    int nextFor_ = -1;       ///< the waypoint next_ (or a failed plan ahead) is for
+    int nextPlanning_ = -1;  ///< the waypoint being planned ahead
     bool nextReady_ = false;
     float nextClearanceM_ = 0.0f;
     Vec2f legFrom_ = Vec2f::Zero();  ///< where the next leg to check starts

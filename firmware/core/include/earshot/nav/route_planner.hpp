@@ -22,14 +22,15 @@
 
 namespace earshot::nav {
 
-inline constexpr int kMaxExpanded = 256;  ///< nodes the search can settle
+inline constexpr int kMaxExpanded = 128;  ///< nodes the search can settle
 inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open list
 /// Work units of RoutePlanner::step(). A unit is about 100 Cortex-M4 instructions (the route
 /// benchmark's figures, docs/navigation.md), so a budget in units bounds a tick's share.
-inline constexpr int kCheckWork = 8;     ///< a candidate's collision check (its arc, its tangent against every shape)
-inline constexpr int kOfferWork = 4;     ///< a tangent computed, tested near its ends and queued
-inline constexpr int kBoundWork = 4;     ///< one toGoalBound() (a disc's, or a candidate's when raised)
-inline constexpr int kCornersWork = 40;  ///< finding the wall corners
+inline constexpr int kCheckWork = 8;      ///< a candidate's collision check (its arc, its tangent against every shape)
+inline constexpr int kOfferWork = 4;      ///< a tangent computed, tested near its ends and queued
+inline constexpr int kBoundWork = 6;      ///< one toGoalBound() (a disc's, or a candidate's when raised)
+inline constexpr int kCornersWork = 10;   ///< one wall's ends tested as corners
+inline constexpr int kDominanceWork = 2;  ///< a settled arrival compared with earlier ones on its disc
 inline constexpr int kCornerRoundWork = 8;  ///< one Dijkstra round over them
 
 /// Which discs the search turns around: those found in the way (the planner's default, with
@@ -116,7 +117,8 @@ private:
     [[nodiscard]] bool dominated(int disc, int dir, const Vec2f& normal, float g) const;
     /// For toGoalBound(): the wall corners a shortest way around the walls turns at, and (one
     /// Dijkstra round per settleCorner(), true when done) each one's way to the goal.
-    void findCorners();
+    void cornersOf(int w);
+    void cornerDistances();
     bool settleCorner();
     /// discToGoal_[i]: a bound for disc i, for defer().
     void boundDisc(int i);
