@@ -275,6 +275,9 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         return giveUp(state, tracker);
     }
     int budget = params_.planWorkPerTick;
+    if (routeFor_ == tracker.index()) {
+        budget -= kFollowWork;  // the following below: sight tests and the blocked test
+    }
     const float thetaBefore = lastTheta_;
     lastTheta_ = state.theta;
     // A new waypoint (its route may be ready), or the end of an escape: plan from here.
@@ -331,11 +334,16 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     const nav::Route& route = route_;
     const int count = route.points.size();
     const float advance2 = params_.advanceRadiusM * params_.advanceRadiusM;
+    // At most kViewChecks sight tests a tick (each costs about a filter row; a route point
+    // further on is passed in the next ticks).
+    int views = 0;
     for (int guard = 0; guard < nav::kMaxRoutePoints && index_ + 1 < count; ++guard) {
         const float d2 = (route.points[index_] - p).squaredNorm();
         const bool reached = d2 <= 0.25f * advance2;  // at the point: on to the next, seen or not
         const bool near = d2 <= advance2;
-        if (!reached && !inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
+        if (!reached) {
+            if (views++ >= kViewChecks || !inView(p, route.points[index_ + 1], near ? 0.0f : 0.5f * clearanceM_)) break;
+        }
         ++index_;
     }
     if (index_ + 1 >= count && !route.complete && !replanning) {

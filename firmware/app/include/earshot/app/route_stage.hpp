@@ -77,9 +77,13 @@ public:
 private:
     /// Work units of PlanningMap::begin(), RoutePlanner::straight() and RoutePlanner::begin()
     /// (their O(shapes) parts): each runs in a tick whose budget still holds it.
-    static constexpr int kMapBeginWork = 40;
-    static constexpr int kStraightWork = 15;
+    static constexpr int kMapBeginWork = 48;
+    static constexpr int kStraightWork = 10;
     static constexpr int kPlannerBeginWork = 30;
+    /// Sight tests (inView) a tick while following, and the work units the following takes
+    /// (those tests and wayBlocked) from the tick's budget before any planning.
+    static constexpr int kViewChecks = 1;
+    static constexpr int kFollowWork = 12;
     /// Turning faster than this [rad/s] is not stalled.
     static constexpr float kStallTurnRate = 0.05f;
 
