@@ -122,6 +122,7 @@ void PlanningMap::ParityForest::reset(int n) {
     for (int i = 0; i < n_; ++i) {
         parent_[i] = static_cast<std::uint8_t>(i);
         parity_[i] = 0;
+        size_[i] = 1;
     }
 }
 
@@ -134,8 +135,12 @@ bool PlanningMap::ParityForest::join(int u, int v, bool odd) {
     if (ru == rv) {
         return cycle != 0;
     }
-    parent_[ru] = static_cast<std::uint8_t>(rv);
-    parity_[ru] = static_cast<std::uint8_t>(cycle);
+    // The smaller tree goes under the larger: depth stays below log2(n), so find() is short.
+    const int child = size_[ru] < size_[rv] ? ru : rv;
+    const int root = child == ru ? rv : ru;
+    parent_[child] = static_cast<std::uint8_t>(root);
+    parity_[child] = static_cast<std::uint8_t>(cycle);
+    size_[root] = static_cast<std::uint8_t>(size_[root] + size_[child]);
     return false;
 }
 
@@ -253,13 +258,13 @@ int PlanningMap::buildSome(int budget) {
     while (phase_ != Phase::Done && used < budget) {
         switch (phase_) {
             case Phase::Separation:
-                // One disc's links per step, then the walls' links with each other.
-                used += kSeparationWork;
+                // One disc's links per step, then one wall's links with the later walls.
+                used += cursor_ < discs_.size() ? kSeparationWork : kWallLinksWork;
                 if (separationStep(cursor_++)) {
                     separated_ = true;
                     phase_ = full_ && !stopWhenSeparated_ ? Phase::Neighbours : Phase::Done;
                     cursor_ = 0;
-                } else if (cursor_ > discs_.size()) {
+                } else if (cursor_ >= discs_.size() + capsules_.size()) {
                     phase_ = full_ ? Phase::Neighbours : Phase::Done;
                     cursor_ = 0;
                 }
@@ -595,7 +600,8 @@ bool PlanningMap::separationStep(int i) {
     // link between any two overlapping shapes. The union separates start and goal exactly when
     // some cycle of the skeleton crosses the segment start-goal an odd number of times. Each
     // capsule is one vertex (its end a); a link reaching it at q adds the crossings of a-q.
-    // Step i < discCount() joins disc i's links; step discCount() the capsules' with each other.
+    // Step i < discCount() joins disc i's links; step discCount() + w capsule w's with the
+    // later capsules.
     const Vec2f& s = start_;
     const Vec2f& g = goal_;
     const Vec2f sg = g - s;
@@ -628,19 +634,18 @@ bool PlanningMap::separationStep(int i) {
         }
         return false;
     }
-    for (int w = 0; w < capsules_.size(); ++w) {
-        for (int v = w + 1; v < capsules_.size(); ++v) {
-            const Capsule& cw = capsules_[w];
-            const Capsule& cv = capsules_[v];
-            Vec2f qw;
-            Vec2f qv;
-            closestPoints(cw.a, cw.b, cv.a, cv.b, qw, qv);
-            const float reach = cw.radiusM + cv.radiusM;
-            if ((qw - qv).squaredNorm() < reach * reach) {
-                const bool odd = crosses(cw.a, qw) != crosses(qw, qv);
-                if (forest_.join(n + w, n + v, odd != crosses(qv, cv.a))) {
-                    return true;
-                }
+    const int w = i - n;  // step n + w: capsule w's links with the later capsules
+    for (int v = w + 1; v < capsules_.size(); ++v) {
+        const Capsule& cw = capsules_[w];
+        const Capsule& cv = capsules_[v];
+        Vec2f qw;
+        Vec2f qv;
+        closestPoints(cw.a, cw.b, cv.a, cv.b, qw, qv);
+        const float reach = cw.radiusM + cv.radiusM;
+        if ((qw - qv).squaredNorm() < reach * reach) {
+            const bool odd = crosses(cw.a, qw) != crosses(qw, qv);
+            if (forest_.join(n + w, n + v, odd != crosses(qv, cv.a))) {
+                return true;
             }
         }
     }

@@ -224,6 +224,7 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     active_ = 0;
     pending_ = 0;
     foundLater_ = 0;
+    finishing_ = -1;
     expanding_ = -1;
     expandNext_ = 0;
     if (map.discCount() + 1 > kMaxDiscs + 1) {
@@ -290,6 +291,13 @@ PlanStatus RoutePlanner::step(int budget) {
     }
     const int n = map_->discCount();
     for (int work = 0; work < budget;) {
+        if (finishing_ >= 0) {
+            if (work > 0 && work + kFinishWork > budget) return status_;  // next call
+            finish(finishing_);
+            finishing_ = -1;
+            status_ = PlanStatus::Found;
+            return status_;
+        }
         if (prep_ != Prep::Done) {
             work += prepareSome(budget - work);
             continue;
@@ -363,9 +371,8 @@ PlanStatus RoutePlanner::step(int budget) {
         (void)expanded_.push(Node{leg.arriveNormal, c.g, static_cast<std::int16_t>(c.parent), c.disc, c.dir});
         const int node = expanded_.size() - 1;
         if (c.disc == n) {
-            finish(node);
-            status_ = PlanStatus::Found;
-            return status_;
+            finishing_ = node;  // the route is written out at the next unit of work: it costs kFinishWork
+            continue;
         }
         expanding_ = node;
         expandNext_ = 0;

@@ -41,11 +41,12 @@ struct MapParams {
 enum class MapScope : std::uint8_t { Full, SeparationOnly };
 
 /// Work units of PlanningMap::buildSome() (a unit is about 100 Cortex-M4 instructions, as for
-/// RoutePlanner::step): one disc's overlaps, one disc's coverage test, one disc's links in the
-/// separation test.
+/// RoutePlanner::step): one disc's overlaps, one disc's coverage test, one disc's (or wall's)
+/// links in the separation test.
 inline constexpr int kNeighboursWork = 8;
 inline constexpr int kCoverageWork = 12;
-inline constexpr int kSeparationWork = 6;
+inline constexpr int kSeparationWork = 8;
+inline constexpr int kWallLinksWork = 24;  ///< one wall's links with the later walls
 
 enum class MapStatus : std::uint8_t {
     Ok,
@@ -136,6 +137,7 @@ private:
         int n_ = 0;
         std::uint8_t parent_[kMaxDiscs + safety::kMaxWalls]{};
         std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
+        std::uint8_t size_[kMaxDiscs + safety::kMaxWalls]{};
     };
     struct Neighbours {
         Vector<std::int8_t, kMaxNeighbours> discs;
