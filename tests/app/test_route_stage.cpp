@@ -203,7 +203,10 @@ TEST_CASE("route stage: re-plans after an escape, counts obstacles it cannot hol
     control::WaypointTracker tracker;
     REQUIRE(tracker.load(&goal, 1, 0.25f) == 1);
     const UnicycleState s{1.0f, 2.0f, 0.3f, 0.0f};
-    (void)stage.update(s, tracker, false);
+    for (int tick = 0; tick < 20 && stage.status() != app::RouteStatus::Following; ++tick) {
+        (void)stage.update(s, tracker, false);  // the leg check, then the plan
+    }
+    REQUIRE(stage.status() == app::RouteStatus::Following);
     CHECK(stage.faults().replans == 0u);
     (void)stage.update(s, tracker, true);  // the resolver escapes...
     CHECK(stage.faults().replans == 0u);

@@ -266,6 +266,15 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (legsChecked_ == 0 && !legBuilding_) {
         legFrom_ = p;  // the first leg starts where the robot is
     }
+    // Before the first route, every leg is checked for a route at all (the robot holds): a
+    // waypoint with none is known within a few ticks of the start, at any tick rate.
+    int budget = params_.planWorkPerTick;
+    if (routeFor_ < 0 && legsChecked_ < tracker.count() && legsChecked_ < 32) {
+        checkNextLeg(tracker, budget);
+        if (legsChecked_ < tracker.count() && legsChecked_ < 32) {
+            return hold(state);
+        }
+    }
     const bool stopForLater = params_.onUnreachable == OnUnreachable::Stop && noRoute_ != 0u;
     const bool noRouteHere = tracker.index() < 32 && (noRoute_ >> static_cast<unsigned>(tracker.index()) & 1u) != 0u;
     if (stopForLater || noRouteHere) {
@@ -274,7 +283,6 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         waypoint_ = tracker.index();
         return giveUp(state, tracker);
     }
-    int budget = params_.planWorkPerTick;
     if (routeFor_ == tracker.index()) {
         budget -= kFollowWork;  // the following below: sight tests and the blocked test
     }
