@@ -256,10 +256,6 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
 int PlanningMap::buildSome(int budget) {
     int used = 0;
     while (phase_ != Phase::Done && used < budget) {
-        // A step that would overrun the budget waits for the next call (one always runs).
-        const int cost = phase_ == Phase::Separation ? (cursor_ < discs_.size() ? kSeparationWork : kWallLinksWork)
-                                                     : (phase_ == Phase::Neighbours ? kNeighboursWork : kCoverageWork);
-        if (used > 0 && used + cost > budget) break;
         switch (phase_) {
             case Phase::Separation:
                 // One disc's links per step, then one wall's links with the later walls.

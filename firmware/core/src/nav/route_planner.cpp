@@ -291,7 +291,6 @@ PlanStatus RoutePlanner::step(int budget) {
     }
     const int n = map_->discCount();
     for (int work = 0; work < budget;) {
-        if (work > 0 && work + kCheckWork > budget) break;  // the largest step would overrun: next call
         if (finishing_ >= 0) {
             if (work > 0 && work + kFinishWork > budget) return status_;  // next call
             finish(finishing_);
