@@ -146,7 +146,7 @@ void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
 int RoutePlanner::expandSome(int budget) {
     const int node = expanding_;
     const int n = map_->discCount();
-    const int own = expanded_[node].disc;
+    const int own = expanded_[node].disc < 0 ? -1 : expanded_[node].disc;  // -1: the start
     const Vec2f at = pointOf(node);
     const float atToGoal = (map_->goal() - at).norm();
     int used = 0;
@@ -170,7 +170,7 @@ int RoutePlanner::reofferSome(int budget) {
     int used = 1;  // at least one node per call, however small the budget
     while (reofferNode_ < expanded_.size()) {
         const int node = reofferNode_++;
-        const int own = expanded_[node].disc;
+        const int own = expanded_[node].disc < 0 ? -1 : expanded_[node].disc;
         const Vec2f at = pointOf(node);
         const float atToGoal = (map_->goal() - at).norm();
         for (int k = 0; k < map_->discCount(); ++k) {
