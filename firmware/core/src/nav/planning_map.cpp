@@ -111,6 +111,48 @@ bool nearCapsule(const Capsule& c, const Vec2f& p, const Vec2f& q, float reach) 
     return segmentsWithin(p, q, c.a, c.b, reach);
 }
 
+/// The free-space tests of one segment p-q against discs and capsules (segmentFree,
+/// segmentBlockers, segmentFreeNear): bounding boxes first, squared distances, no square roots.
+class SegmentTest {
+public:
+    SegmentTest(const Vec2f& p, const Vec2f& q)
+        : p_(p),
+          q_(q),
+          pq_(q - p),
+          len2_(pq_.squaredNorm()),
+          loX_(p.x() < q.x() ? p.x() : q.x()),
+          hiX_(p.x() < q.x() ? q.x() : p.x()),
+          loY_(p.y() < q.y() ? p.y() : q.y()),
+          hiY_(p.y() < q.y() ? q.y() : p.y()) {}
+
+    /// The segment enters disc d (touching its boundary does not count).
+    [[nodiscard]] bool hits(const Disc& d) const {
+        const float r = d.radiusM - kTouchM;
+        const Vec2f& c = d.center;
+        if (!(r > 0.0f) || c.x() < loX_ - r || c.x() > hiX_ + r || c.y() < loY_ - r || c.y() > hiY_ + r) return false;
+        const Vec2f pc = c - p_;
+        float t = len2_ > 0.0f ? pc.dot(pq_) / len2_ : 0.0f;
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        return (pc - pq_ * t).squaredNorm() < r * r;
+    }
+    /// The segment enters capsule c.
+    [[nodiscard]] bool hits(const Capsule& c) const {
+        const float r = c.radiusM;
+        if ((c.a.x() < loX_ - r && c.b.x() < loX_ - r) || (c.a.x() > hiX_ + r && c.b.x() > hiX_ + r) ||
+            (c.a.y() < loY_ - r && c.b.y() < loY_ - r) || (c.a.y() > hiY_ + r && c.b.y() > hiY_ + r)) {
+            return false;  // most walls are nowhere near a given tangent
+        }
+        return nearCapsule(c, p_, q_, r - kTouchM);
+    }
+
+private:
+    Vec2f p_;
+    Vec2f q_;
+    Vec2f pq_;
+    float len2_;
+    float loX_, hiX_, loY_, hiY_;
+};
+
 /// Signed depth of p inside a disc (> 0 inside).
 float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
 float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
@@ -388,36 +430,17 @@ bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
 }
 
 bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB, DiscSet& blockers) const {
-    const float loX = p.x() < q.x() ? p.x() : q.x();
-    const float hiX = p.x() < q.x() ? q.x() : p.x();
-    const float loY = p.y() < q.y() ? p.y() : q.y();
-    const float hiY = p.y() < q.y() ? q.y() : p.y();
-    const Vec2f pq = q - p;
-    const float len2 = pq.squaredNorm();
+    const SegmentTest segment(p, q);
     DiscSet set = 0;
     bool blocked = false;
     for (int k = 0; k < discs_.size(); ++k) {
-        if (k == skipA || k == skipB) continue;
-        const Disc& d = discs_[k];
-        const float r = d.radiusM - kTouchM;
-        const Vec2f& c = d.center;
-        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) continue;
-        const Vec2f pc = c - p;
-        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
-        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-        if ((pc - pq * t).squaredNorm() < r * r) {
+        if (k != skipA && k != skipB && segment.hits(discs_[k])) {
             set |= aroundBlockingDisc(k);
             blocked = true;
         }
     }
     for (int w = 0; w < capsules_.size(); ++w) {
-        const Capsule& c = capsules_[w];
-        const float r = c.radiusM;
-        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
-            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
-            continue;
-        }
-        if (nearCapsule(c, p, q, r - kTouchM)) {
+        if (segment.hits(capsules_[w])) {
             set |= aroundCapsule_[w];
             blocked = true;
         }
@@ -427,67 +450,20 @@ bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int
 }
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
-    const float loX = p.x() < q.x() ? p.x() : q.x();
-    const float hiX = p.x() < q.x() ? q.x() : p.x();
-    const float loY = p.y() < q.y() ? p.y() : q.y();
-    const float hiY = p.y() < q.y() ? q.y() : p.y();
-    const Vec2f pq = q - p;
-    const float len2 = pq.squaredNorm();
+    const SegmentTest segment(p, q);
     for (int k = 0; k < discs_.size(); ++k) {
-        if (k == skipA || k == skipB) continue;
-        const Disc& d = discs_[k];
-        const float r = d.radiusM - kTouchM;
-        const Vec2f& c = d.center;
-        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) continue;
-        // Squared distance from the centre to the segment (no square root).
-        const Vec2f pc = c - p;
-        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
-        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-        if ((pc - pq * t).squaredNorm() < r * r) {
-            return false;
-        }
+        if (k != skipA && k != skipB && segment.hits(discs_[k])) return false;
     }
     for (const Capsule& c : capsules_) {
-        // Bounding boxes first: most walls are nowhere near a given tangent.
-        const float r = c.radiusM;
-        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
-            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
-            continue;
-        }
-        if (nearCapsule(c, p, q, r - kTouchM)) {
-            return false;
-        }
+        if (segment.hits(c)) return false;
     }
     return true;
 }
 
 bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const {
-    const float loX = p.x() < q.x() ? p.x() : q.x();
-    const float hiX = p.x() < q.x() ? q.x() : p.x();
-    const float loY = p.y() < q.y() ? p.y() : q.y();
-    const float hiY = p.y() < q.y() ? q.y() : p.y();
-    const Vec2f pq = q - p;
-    const float len2 = pq.squaredNorm();
-    auto discBlocks = [&](int k) {
-        if (k == i || k == j) return false;
-        const Disc& d = discs_[k];
-        const float r = d.radiusM - kTouchM;
-        const Vec2f& c = d.center;
-        if (!(r > 0.0f) || c.x() < loX - r || c.x() > hiX + r || c.y() < loY - r || c.y() > hiY + r) return false;
-        const Vec2f pc = c - p;
-        float t = len2 > 0.0f ? pc.dot(pq) / len2 : 0.0f;
-        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-        return (pc - pq * t).squaredNorm() < r * r;
-    };
-    auto capsuleBlocks = [&](int k) {
-        const Capsule& c = capsules_[k];
-        const float r = c.radiusM;
-        if ((c.a.x() < loX - r && c.b.x() < loX - r) || (c.a.x() > hiX + r && c.b.x() > hiX + r) ||
-            (c.a.y() < loY - r && c.b.y() < loY - r) || (c.a.y() > hiY + r && c.b.y() > hiY + r)) {
-            return false;
-        }
-        return nearCapsule(c, p, q, r - kTouchM);
-    };
+    const SegmentTest segment(p, q);
+    auto discBlocks = [&](int k) { return k != i && k != j && segment.hits(discs_[k]); };
+    auto capsuleBlocks = [&](int k) { return segment.hits(capsules_[k]); };
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
         for (const std::int8_t k : neighbours_[owner].discs) {

@@ -3,7 +3,7 @@
 // Fixed-size Eigen aliases: the only Eigen types firmware code may use.
 #if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__) && !defined(EIGEN_STRONG_INLINE)
 // At -Os GCC leaves Eigen's expression templates (a 2-vector's difference, its assignment) as
-// calls: on the MCU they were 40 % of a route plan's instructions. Forced inline they fold into
+// calls, a large share of a route plan's instructions on the MCU. Forced inline they fold into
 // a few float operations; the arithmetic, and so host/MCU bit-exactness, is the same.
 #define EIGEN_STRONG_INLINE inline __attribute__((always_inline))
 #endif

@@ -70,8 +70,6 @@ public:
     /// The search turned around every disc (the focused search over the discs found in the way
     /// ended without a route although the shapes do not separate start and goal).
     [[nodiscard]] bool exhaustive() const { return exhaustive_; }
-    /// Discs the focused search turned around.
-    [[nodiscard]] DiscSet activeDiscs() const { return active_; }
 
 private:
     struct Node {
