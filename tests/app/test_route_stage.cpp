@@ -21,6 +21,8 @@ namespace {
 
 constexpr float kDt = 0.1f;
 constexpr float kSpeed = 0.5f;
+/// What a tick's filter leaves the route stage (a busy filter's tick).
+constexpr int kUnitsLeft = 80;
 
 double cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
 
@@ -80,6 +82,7 @@ TEST_CASE("route stage: an enclosed goal is Unreachable within a few ticks and t
         for (int tick = 0; tick < 50; ++tick) {
             (void)tracker.update(robot.state.position());
             const app::RouteTarget t = stage.update(robot.state, tracker, false);
+            stage.work(tracker, kUnitsLeft);
             if (t.unreachable && firstUnreachable < 0) firstUnreachable = tick;
             if (firstUnreachable >= 0) {
                 CHECK(t.unreachable);  // and stays so: the world does not change
@@ -89,8 +92,8 @@ TEST_CASE("route stage: an enclosed goal is Unreachable within a few ticks and t
         }
         CAPTURE(count);
         REQUIRE(firstUnreachable >= 0);
-        // The shapes, then the separation test at both clearances, each within a tick's
-        // budget (RouteParams::planWorkPerTick): a handful of ticks.
+        // The shapes, then the separation test at both clearances, each within what a busy
+        // filter leaves of a tick (kUnitsLeft): a handful of ticks.
         CHECK(firstUnreachable <= 8);
         CHECK(stage.faults().unreachable >= 1u);
         CHECK(stage.skipped() == 0);
@@ -115,6 +118,7 @@ TEST_CASE("route stage: with skip, the enclosed middle waypoint is given up and 
     int tick = 0;
     for (; tick < 3000 && !tracker.update(robot.state.position()); ++tick) {
         const app::RouteTarget t = stage.update(robot.state, tracker, false);
+        stage.work(tracker, kUnitsLeft);
         if (tracker.index() == 2) {
             sawThird = true;
             plannedThird = plannedThird || stage.status() == app::RouteStatus::Following ||
@@ -177,6 +181,7 @@ TEST_CASE("route stage: a reachable site with a wall and a doorway is followed p
                 CHECK_FALSE(crosses(before, t.point, w.a, w.b));
             }
         }
+        stage.work(tracker, kUnitsLeft);  // a plan found here is followed from the next tick
         robot.step(t);
         for (const safety::Wall& w : walls) {
             CHECK_FALSE(crosses(before, robot.state.position(), w.a, w.b));
@@ -205,6 +210,7 @@ TEST_CASE("route stage: re-plans after an escape, counts obstacles it cannot hol
     const UnicycleState s{1.0f, 2.0f, 0.3f, 0.0f};
     for (int tick = 0; tick < 20 && stage.status() != app::RouteStatus::Following; ++tick) {
         (void)stage.update(s, tracker, false);  // the leg check, then the plan
+        stage.work(tracker, kUnitsLeft);
     }
     REQUIRE(stage.status() == app::RouteStatus::Following);
     CHECK(stage.faults().replans == 0u);

@@ -85,7 +85,7 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     // 2. Risk: a faulted audio path or an invalid z means the hazard is assumed present.
     risk_ = enforceableRisk(risk, riskFaults_);
 
-    // 3. Tracker, 4. route and 5. filter, or the braking command.
+    // 3. Tracker, 4. route target, 5. filter and route planning, or the braking command.
     TickOutcome outcome = TickOutcome::Filtered;
     if (!verdict.usable) {
         const float v = odometry_.brakingSpeed(odom, verdict);
@@ -97,12 +97,16 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
         outcome = route_.skipped() > 0 ? TickOutcome::Unreachable : TickOutcome::GoalReached;
     } else {
         const RouteTarget target = route_.update(odom.state, tracker_, filterStage_.resolver().escaping());
+        int filterWork = 0;
         if (target.unreachable) {
             brake(odom.state.v);
             outcome = TickOutcome::Unreachable;
         } else {
             filterStage_.run(odom.state, tracker_.current(), target.point, target.stop, target.hold, risk_, outputs_);
+            filterWork = filterStage_.lastWork();
         }
+        // Route planning in what the filter left of the tick (its result serves the next ticks).
+        route_.work(tracker_, config_.route.tickWork - filterWork);
     }
 
     // 6. Actuator and telemetry.

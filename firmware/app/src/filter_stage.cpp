@@ -10,6 +10,29 @@ namespace {
 /// Barriers this close (h1 below it) and facing the way to the target turn the aim.
 constexpr float kTouchingH1 = 0.1f;
 
+/// Cortex-M4 instructions per item of SafetyFilter::work(), and of the rest of a filtered tick
+/// (odometry, tracker, route following, resolver, governor, actuation), fitted from above to
+/// fw_bench_route's ticks (docs/navigation.md): an estimate that is never below the cost there.
+constexpr std::uint32_t kTickBaseInsns = 1000;
+constexpr std::uint32_t kMeasureInsns = 210;    ///< one obstacle or wall measured
+constexpr std::uint32_t kBuildInsns = 222;      ///< one barrier row built
+constexpr std::uint32_t kSolveInsns = 90;       ///< one row through a QP solve
+constexpr std::uint32_t kGrowingInsns = 185;    ///< one growing obstacle's time terms
+constexpr std::uint32_t kDirectionInsns = 195;  ///< one goal direction computed
+constexpr std::uint32_t kEscapeInsns = 3100;    ///< an escape chosen (clearance at both sides)
+constexpr std::uint32_t kInsnsPerWorkUnit = 100;
+
+int workUnits(const safety::FilterWork& a, const safety::FilterWork& b, std::uint32_t escapes) {
+    // Wrapping differences: the counters only grow.
+    const std::uint32_t insns = kTickBaseInsns + kMeasureInsns * (b.shapesMeasured - a.shapesMeasured) +
+                                kBuildInsns * (b.rowsBuilt - a.rowsBuilt) +
+                                kSolveInsns * (b.rowsSolved - a.rowsSolved) +
+                                kGrowingInsns * (b.shapesGrowing - a.shapesGrowing) +
+                                kDirectionInsns * (b.directions - a.directions) + kEscapeInsns * escapes;
+    const std::uint32_t units = (insns + kInsnsPerWorkUnit - 1u) / kInsnsPerWorkUnit;
+    return units < 100000u ? static_cast<int>(units) : 100000;
+}
+
 /// If the way to `target` leads into a barrier the robot touches, the aim turned along that
 /// barrier (its tangent, on the target's side) is written to `aim` and true is returned.
 bool alongBarrier(const UnicycleState& state, const Vec2f& target, const safety::FilterOutputs& reports, Vec2f& aim) {
@@ -54,6 +77,8 @@ FilterStage::FilterStage(const LoopConfig& config)
 
 void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, bool hold,
                       float risk, safety::FilterOutputs& outputs) {
+    const safety::FilterWork workBefore = filter_.work();
+    const std::uint32_t escapesBefore = resolver_.escapes();
     inputs_.state = state;
     // The ellipses point at the aim along a route; while holding, at the waypoint (a fixed
     // point: the hold's aim moves with the robot, and a barrier that turned with it each tick
@@ -104,6 +129,7 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
         inputs_.riskRate = 0.0f;
         filter_.step(world_, inputs_, outputs);
     }
+    lastWork_ = workUnits(workBefore, filter_.work(), resolver_.escapes() - escapesBefore);
     if (outputs.status == safety::FilterStatus::InvalidInput) {
         math::saturatingAdd(faults_.invalid);
     } else if (outputs.status == safety::FilterStatus::Infeasible) {

@@ -250,9 +250,53 @@ void RouteStage::takeMap() {
     }
 }
 
+void RouteStage::work(const control::WaypointTracker& tracker, int unitsLeft) {
+    if (!plan_) {
+        return;
+    }
+    // In the planner's units; at least its largest step (PlanningMap::begin), so that every
+    // tick gets on with the plan however busy the filter.
+    const int left = unitsLeft - (followedThisTick_ ? kFollowWork : 0);
+    int budget = left * kTickUnitInsns / kPlanUnitInsns;
+    budget = budget > kMapBeginWork ? budget : kMapBeginWork;
+    followedThisTick_ = false;
+    // Before the first route, every leg is checked for a route at all (the robot holds): a
+    // waypoint with none is known within a few ticks of the start, at any tick rate.
+    if (routeFor_ < 0 && legsChecked_ < tracker.count() && legsChecked_ < 32) {
+        checkNextLeg(tracker, budget);
+        return;
+    }
+    if (waypoint_ != tracker.index()) {
+        return;  // update() has not taken this waypoint up yet
+    }
+    if (status_ == RouteStatus::Planning) {
+        const nav::PlanStatus s = planSome(budget);
+        if (s == nav::PlanStatus::Found) {
+            follow(planner_.route());
+            if (legsChecked_ == tracker.index() && !legBuilding_ && legsChecked_ < 32) {
+                legFrom_ = tracker.current();  // this leg has a route: no need to check it
+                ++legsChecked_;
+            }
+        } else if (s == nav::PlanStatus::Unreachable || s == nav::PlanStatus::Exhausted) {
+            if (s == nav::PlanStatus::Exhausted) {
+                math::saturatingAdd(faults_.exhausted);
+            }
+            if (clearanceM_ > params_.fallbackClearanceM) {
+                startPlan(position_, tracker.current(), params_.fallbackClearanceM);  // a narrower way, if any
+            } else {
+                status_ = RouteStatus::Unreachable;
+                giveUpPending_ = true;
+            }
+        }
+    } else if (status_ == RouteStatus::Following) {
+        workWhileFollowing(tracker, budget);
+    }
+}
+
 RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping) {
     const Vec2f& waypoint = tracker.current();
     const bool last = tracker.index() + 1 >= tracker.count();
+    followedThisTick_ = false;
     if (!plan_) {
         return RouteTarget{waypoint, false, false};
     }
@@ -260,20 +304,21 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (!math::isFinite(p)) {
         return RouteTarget{waypoint, last, false};  // the filter brakes on bad input
     }
+    position_ = p;
+    if (giveUpPending_) {
+        giveUpPending_ = false;
+        if (waypoint_ == tracker.index()) {
+            return giveUp(state, tracker);
+        }
+    }
     if (status_ == RouteStatus::Unreachable && waypoint_ == tracker.index()) {
         return RouteTarget{p, false, true};  // stays stopped: the world does not change
     }
     if (legsChecked_ == 0 && !legBuilding_) {
         legFrom_ = p;  // the first leg starts where the robot is
     }
-    // Before the first route, every leg is checked for a route at all (the robot holds): a
-    // waypoint with none is known within a few ticks of the start, at any tick rate.
-    int budget = params_.planWorkPerTick;
     if (routeFor_ < 0 && legsChecked_ < tracker.count() && legsChecked_ < 32) {
-        checkNextLeg(tracker, budget);
-        if (legsChecked_ < tracker.count() && legsChecked_ < 32) {
-            return hold(state);
-        }
+        return hold(state);  // the legs are checked first (work())
     }
     const bool stopForLater = params_.onUnreachable == OnUnreachable::Stop && noRoute_ != 0u;
     const bool noRouteHere = tracker.index() < 32 && (noRoute_ >> static_cast<unsigned>(tracker.index()) & 1u) != 0u;
@@ -282,9 +327,6 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         // waypoint is given up when it comes.
         waypoint_ = tracker.index();
         return giveUp(state, tracker);
-    }
-    if (routeFor_ == tracker.index()) {
-        budget -= kFollowWork;  // the following below: sight tests and the blocked test
     }
     const float thetaBefore = lastTheta_;
     lastTheta_ = state.theta;
@@ -306,25 +348,6 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
         takeMap();
         startPlan(p, waypoint, params_.map.clearanceM);
     }
-    if (status_ == RouteStatus::Planning) {
-        const nav::PlanStatus s = planSome(budget);
-        if (s == nav::PlanStatus::Found) {
-            follow(planner_.route());
-            if (legsChecked_ == tracker.index() && !legBuilding_ && legsChecked_ < 32) {
-                legFrom_ = waypoint;  // this leg has a route: no need to check it
-                ++legsChecked_;
-            }
-        } else if (s == nav::PlanStatus::Unreachable || s == nav::PlanStatus::Exhausted) {
-            if (s == nav::PlanStatus::Exhausted) {
-                math::saturatingAdd(faults_.exhausted);
-            }
-            if (clearanceM_ > params_.fallbackClearanceM) {
-                startPlan(p, waypoint, params_.fallbackClearanceM);  // a narrower way, if any
-            } else {
-                status_ = RouteStatus::Unreachable;
-            }
-        }
-    }
     if (status_ == RouteStatus::Unreachable) {
         return giveUp(state, tracker);
     }
@@ -332,10 +355,8 @@ RouteTarget RouteStage::update(const UnicycleState& state, control::WaypointTrac
     if (replanning && routeFor_ != waypoint_) {
         return hold(state);  // nothing to follow yet
     }
-    if (!replanning) {
-        workWhileFollowing(tracker, budget);
-    }
     // Following (while a re-plan is made too, the route it replaces).
+    followedThisTick_ = true;
 
     // Following: pass the current point when it is near, and skip ahead while the point after
     // it is in clear view (never past one the robot could not drive to straight).

@@ -42,6 +42,7 @@ const GoalDirection& DirectionMemo::obstacle(int slot, const Vec2f& center, cons
     if (!key.valid || key.x != x || key.y != y) {
         obstacles_[slot] = goalDirection(center, goal);
         key = Key{x, y, true};
+        ++computed_;
     }
     return obstacles_[slot];
 }
@@ -55,6 +56,7 @@ float DirectionMemo::wall(int slot, const Vec2f& a, const Vec2f& b) {
     if (!key.valid || key.x != x || key.y != y) {
         walls_[slot] = math::atan2(dy, dx);
         key = Key{x, y, true};
+        ++computed_;
     }
     return walls_[slot];
 }

@@ -18,13 +18,17 @@ cbf::QuadraticBarrier reportedBarrier(const Vec2f& center, const BarrierReport& 
                                         : cbf::makeEllipse(center, b.semiMajorM, b.semiMinorM, b.phiRad);
 }
 
-/// Smallest h1 over all circles/ellipses and walls of `in` at point p (static sizes, full risk).
+/// Smallest h1 over all circles/ellipses and walls of `in` at point p (static sizes, full risk)
+/// where it is negative; where it is not, a value >= 0 (a barrier whose larger semi-axis does not
+/// reach p has h1 > 0 there and is not evaluated), which is all the escape's choice needs.
 float clearanceAt(const World& world, const FilterOutputs& previous, const Vec2f& p, int skip) {
     float worst = 1e30f;
     for (int i = 0; i < world.obstacles.size() && i < previous.barriers.size(); ++i) {
         if (i == skip) continue;
         const Obstacle& o = world.obstacles[i];
         const BarrierReport& b = previous.barriers[i];
+        const float reach = b.semiMajorM > b.semiMinorM ? b.semiMajorM : b.semiMinorM;
+        if ((p - o.center).squaredNorm() > 1.02f * reach * reach) continue;  // 1 % slack for rounding
         const float h = cbf::geometryOf(reportedBarrier(o.center, b), p).h1;
         worst = h < worst ? h : worst;
     }

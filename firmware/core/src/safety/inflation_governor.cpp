@@ -24,9 +24,16 @@ namespace {
     const float endRisk = math::clampFinite(risk + rate * dtS, 0.0f, 1.0f);
     const FilterParams& params = filter.params();
     const Vec2f position = probe.state.position();
+    const float elongation = params.mode == BarrierMode::Elliptical && params.aspect > 1.0f ? params.aspect : 1.0f;
     for (int i = 0; i < world.obstacles.size(); ++i) {
         const Obstacle& o = world.obstacles[i];
         const float inflation = o.dBaseM * endRisk * 1.0f + params.holdMarginM;
+        // Outside the disc of the larger semi-axis (at most elongation r + inflation) h1 > 0:
+        // only a barrier that may hold the robot needs its shape (with 1 % slack for rounding).
+        const float reach = elongation * o.radiusM + inflation;
+        if (reach > 0.0f && (position - o.center).squaredNorm() > 1.02f * reach * reach) {
+            continue;
+        }
         const ObstacleBarrier shape = filter.obstacleShape(i, o, inflation, probe.goal);
         if (cbf::geometryOf(shape.barrier, position).h1 < 0.0f) {
             return false;

@@ -33,6 +33,10 @@ namespace {
     return mode == BarrierMode::Nominal || mode == BarrierMode::Circular || mode == BarrierMode::Elliptical;
 }
 
+/// Shapes' worth of measuring that the physical fallback's command (its rays and retreat
+/// headings) or its approach test (kFallbackSamples points) takes, for FilterWork.
+constexpr std::uint32_t kFallbackWork = 1u + static_cast<std::uint32_t>(kFallbackSamples);
+
 void markDropped(const qp::Result& r, int rows, const RowOrder& order, FilterOutputs& out) {
     const int obstacles = out.barriers.size();
     for (int k = 0; k < rows; ++k) {
@@ -99,6 +103,8 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond the barrier counts are stale and not part of the result.
     resetOutputs(out, dtS_);
+    ++work_.runs;
+    const auto shapes = static_cast<std::uint32_t>(world.obstacles.size() + world.walls.size());
     probed_.valid = false;  // measures serve only the run right after their probe
     const control::NominalGains& gains = params_.nominal;
 
@@ -126,6 +132,8 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     // The heading's sin and cos, once per run (a probe's serve its held step: same heading).
     if (!reuseMeasures) {
         measureBarriers(params_, world, in, 1.0f, memo_, measures_);
+        work_.shapesMeasured += shapes;
+        work_.shapesGrowing += in.riskRate > 0.0f ? static_cast<std::uint32_t>(world.obstacles.size()) : 0u;
         probed_.heading = math::sinCos(in.state.theta);
     }
     const math::SinCos heading = probed_.heading;
@@ -138,6 +146,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
         }
     }
     buildBarrierRows(params_, world, in, heading, 1.0f, measures_, out, problem, order);
+    work_.rowsBuilt += shapes;
 
     if (params_.relax && params_.mode != BarrierMode::Nominal) {
         Vec2f recovery;
@@ -155,6 +164,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     }
 
     qp::Result r = qp::solve(problem, params_.tolerances);
+    work_.rowsSolved += static_cast<std::uint32_t>(problem.count);
     if (probing && r.status != qp::Status::Optimal) {
         out.qpStatus = r.status;
         out.status = FilterStatus::Infeasible;
@@ -162,6 +172,10 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     }
     if (r.status == qp::Status::Infeasible && params_.relax && in.risk > 0.0f) {
         r = relaxInflation(params_, world, in, out, problem, order, memo_, measures_);
+        // At most every bisection and the physical level, each measured, built and solved.
+        work_.shapesMeasured += shapes * static_cast<std::uint32_t>(kInflationBisections + 2);
+        work_.rowsBuilt += shapes * static_cast<std::uint32_t>(kInflationBisections + 2);
+        work_.rowsSolved += shapes * static_cast<std::uint32_t>(kInflationBisections + 1);
     }
     if (r.status == qp::Status::Infeasible && params_.relax) {
         // The last levels of the chain never drop a row. Elliptical: the physical circles
@@ -171,6 +185,9 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
             circles.mode = BarrierMode::Circular;
             assembleBarrierRows(circles, world, in, 0.0f, out, problem, order, memo_, measures_);
             const qp::Result physical = qp::solve(problem, params_.tolerances);
+            work_.shapesMeasured += shapes;
+            work_.rowsBuilt += shapes;
+            work_.rowsSolved += static_cast<std::uint32_t>(problem.count);
             if (physical.status == qp::Status::Optimal) {
                 out.qpStatus = physical.status;
                 out.status = FilterStatus::Infeasible;
@@ -185,12 +202,16 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
             out.status = FilterStatus::Infeasible;
             out.relaxation = Relaxation::PhysicalFallback;
             out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
+            work_.shapesMeasured += shapes * kFallbackWork;
             out.vCommandMps = in.state.v + out.u.x() * dtS_;
             return true;
         }
     }
     out.qpStatus = r.status;
     out.u = r.u;
+    if (!params_.relax) {
+        work_.shapesMeasured += shapes * kFallbackWork;  // the approach test below, at most
+    }
     if (!params_.relax && r.status != qp::Status::InvalidInput &&
         (r.status == qp::Status::Infeasible ||
          ((insideOwnBarrier(out) || closingOutsideSafeSet(out, params_.c1)) &&
@@ -201,6 +222,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
         out.status = r.status == qp::Status::Infeasible ? FilterStatus::Infeasible : FilterStatus::Ok;
         out.relaxation = Relaxation::PhysicalFallback;
         out.u = physicalFallbackCommand(world, in.state, params_, dtS_);
+        work_.shapesMeasured += shapes * kFallbackWork;
         out.vCommandMps = in.state.v + out.u.x() * dtS_;
         return true;
     }
@@ -223,6 +245,7 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
 
 ObstacleBarrier SafetyFilter::obstacleShape(int slot, const Obstacle& obstacle, float inflationM,
                                             const Vec2f& goal) const {
+    ++work_.shapesMeasured;
     const GoalDirection none;
     const GoalDirection& toGoal =
         params_.mode == BarrierMode::Elliptical ? memo_.obstacle(slot, obstacle.center, goal) : none;

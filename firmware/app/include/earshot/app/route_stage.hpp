@@ -25,7 +25,9 @@ enum class OnUnreachable : std::uint8_t {
 struct RouteParams {
     nav::MapParams map{};              ///< planning clearance beyond the full margins
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
-    int planWorkPerTick = 60;     ///< route work units per tick (about 100 M4 instructions each; map build, search)
+    /// Work units a whole tick may take (about 100 Cortex-M4 instructions each): the route
+    /// stage plans in what the filter stage and its own following leave of them.
+    int tickWork = 235;
     float advanceRadiusM = 0.3f;  ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
     float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled
@@ -63,8 +65,13 @@ public:
 
     /// This tick's target for the robot at `state`, heading for tracker.current(). With
     /// OnUnreachable::Skip the tracker is advanced past an unreachable waypoint. `escaping`:
-    /// the deadlock resolver is steering an escape (a re-plan follows its end).
+    /// the deadlock resolver is steering an escape (a re-plan follows its end). Chooses only:
+    /// the planning itself is work()'s.
     RouteTarget update(const UnicycleState& state, control::WaypointTracker& tracker, bool escaping);
+    /// The tick's planning, after the filter: `unitsLeft` is what the tick's other stages left
+    /// of RouteParams::tickWork (the planner gets at least its largest step). A plan found here is followed
+    /// from the next tick's update(); a waypoint found unreachable is given up there.
+    void work(const control::WaypointTracker& tracker, int unitsLeft);
 
     [[nodiscard]] RouteStatus status() const { return status_; }
     [[nodiscard]] const nav::Route& route() const { return route_; }
@@ -78,10 +85,15 @@ private:
     /// Work units of PlanningMap::begin(), RoutePlanner::straight() and RoutePlanner::begin()
     /// (their O(shapes) parts): each runs in a tick whose budget still holds it.
     static constexpr int kMapBeginWork = 48;
-    static constexpr int kStraightWork = 10;
+    /// Cortex-M4 instructions of a tick's work unit (RouteParams::tickWork, FilterStage) and, at
+    /// most, of a unit of the map and the planner (fw_bench_route, docs/navigation.md): their
+    /// units are counted per step and are not all the same size.
+    static constexpr int kTickUnitInsns = 100;
+    static constexpr int kPlanUnitInsns = 190;
+    static constexpr int kStraightWork = 12;
     static constexpr int kPlannerBeginWork = 30;
     /// Sight tests (inView) a tick while following, and the work units the following takes
-    /// (those tests and wayBlocked) from the tick's budget before any planning.
+    /// (those tests and wayBlocked) from what the tick leaves for planning.
     static constexpr int kViewChecks = 1;
     static constexpr int kFollowWork = 12;
     /// Turning faster than this [rad/s] is not stalled.
@@ -121,7 +133,10 @@ private:
     float clearanceM_ = 0.0f;
     float blockedS_ = 0.0f;
     bool wasEscaping_ = false;
-    float lastTheta_ = 0.0f;  ///< the heading a tick ago (turning in place is not stalling)
+    bool followedThisTick_ = false;   ///< update() ran the following (kFollowWork of the tick)
+    bool giveUpPending_ = false;      ///< work() found the waypoint unreachable: update() gives it up
+    Vec2f position_ = Vec2f::Zero();  ///< the robot's position at the last update()
+    float lastTheta_ = 0.0f;          ///< the heading a tick ago (turning in place is not stalling)
     int skipped_ = 0;
     int legsChecked_ = 0;
     bool legBuilding_ = false;    ///< the map is being built for leg legsChecked_

@@ -26,13 +26,13 @@ inline constexpr int kMaxExpanded = 128;  ///< nodes the search can settle
 inline constexpr int kMaxOpen = 512;      ///< candidates waiting in the open list
 /// Work units of RoutePlanner::step(). A unit is about 100 Cortex-M4 instructions (the route
 /// benchmark's figures, docs/navigation.md), so a budget in units bounds a tick's share.
-inline constexpr int kCheckWork = 20;     ///< a candidate's collision check (its arc, its tangent against every shape)
-inline constexpr int kOfferWork = 4;      ///< a tangent computed, tested near its ends and queued
-inline constexpr int kBoundWork = 6;      ///< one toGoalBound() (a disc's, or a candidate's when raised)
+inline constexpr int kCheckWork = 25;     ///< a candidate's collision check (its arc, its tangent against every shape)
+inline constexpr int kOfferWork = 7;      ///< a tangent computed, tested near its ends and queued
+inline constexpr int kBoundWork = 9;      ///< one toGoalBound() (a disc's, or a candidate's when raised)
 inline constexpr int kCornersWork = 10;   ///< one wall's ends tested as corners
-inline constexpr int kDominanceWork = 2;  ///< a settled arrival compared with earlier ones on its disc
+inline constexpr int kDominanceWork = 4;  ///< a settled arrival compared with earlier ones on its disc
 inline constexpr int kFinishWork = 30;    ///< writing the found route out (tangents, arc polygons)
-inline constexpr int kCornerRoundWork = 8;  ///< one Dijkstra round over them
+inline constexpr int kCornerRoundWork = 25;  ///< one Dijkstra round over them
 
 /// Which discs the search turns around: those found in the way (the planner's default, with
 /// Exhaustive as its fallback), or every disc from the start (a reference for tests).

@@ -62,6 +62,8 @@ public:
     [[nodiscard]] const GoalDirection& obstacle(int slot, const Vec2f& center, const Vec2f& goal);
     /// atan2(b - a) of wall slot `slot` (0 <= slot < kMaxWalls), the wall's reported direction.
     [[nodiscard]] float wall(int slot, const Vec2f& a, const Vec2f& b);
+    /// Directions computed so far, not found in the memo (a wrapping count).
+    [[nodiscard]] std::uint32_t computed() const { return computed_; }
 
 private:
     struct Key {
@@ -73,6 +75,7 @@ private:
     GoalDirection obstacles_[kMaxObstacles];
     Key wallKeys_[kMaxWalls];
     float walls_[kMaxWalls] = {};
+    std::uint32_t computed_ = 0;
 };
 
 /// Circle of radius r + inflation, or (Elliptical) the ellipse with semi-axes aspect r +

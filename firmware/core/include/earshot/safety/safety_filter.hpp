@@ -26,6 +26,18 @@ struct FilterFaults {
     std::uint32_t physicalFallback = 0;
 };
 
+/// What the filter's evaluations have done since it was made (wrapping counters): a
+/// deterministic measure of its cost, for a caller that shares a tick's time with it (the route
+/// stage plans in what the filter leaves of a tick, docs/navigation.md).
+struct FilterWork {
+    std::uint32_t runs = 0;            ///< evaluations (steps, probes)
+    std::uint32_t shapesMeasured = 0;  ///< obstacles and walls measured, or shaped (obstacleShape)
+    std::uint32_t rowsBuilt = 0;       ///< barrier rows built from measures
+    std::uint32_t rowsSolved = 0;      ///< rows over all QP solves
+    std::uint32_t shapesGrowing = 0;   ///< of those measured, obstacles with a growing margin (time terms)
+    std::uint32_t directions = 0;      ///< goal directions computed (not found in the memo)
+};
+
 class SafetyFilter {
 public:
     explicit SafetyFilter(const FilterParams& params = FilterParams{}, ControlPeriod period = ControlPeriod{});
@@ -66,6 +78,11 @@ public:
     [[nodiscard]] const FilterParams& params() const { return params_; }
     [[nodiscard]] ControlPeriod period() const { return period_; }
     [[nodiscard]] const FilterFaults& faults() const { return faults_; }
+    [[nodiscard]] FilterWork work() const {
+        FilterWork w = work_;
+        w.directions = memo_.computed();
+        return w;
+    }
     /// True when the last step() was commanded by the paper modes' physical fallback.
     [[nodiscard]] bool fallbackEngaged() const { return fallbackEngaged_; }
 
@@ -97,6 +114,7 @@ private:
     mutable BarrierMeasures measures_;
     mutable ProbedInputs probed_;
     mutable RowProblem problem_;
+    mutable FilterWork work_;
 };
 
 }  // namespace earshot::safety
