@@ -155,17 +155,29 @@ void buildBarrierRows(const FilterParams& params, const World& world, const Filt
     out.walls.resize(walls);
     out.inflationScale = inflationScale;
     // Rows in order of criticality (smallest h1 first), so the infeasible fallback drops the
-    // least critical barriers. Insertion sort over at most kMaxRows, bounded; it moves only the
+    // least critical barriers. Insertion sort over at most kMaxProblemRows, bounded; it moves only the
     // keys and the row indices, and each row is written to the problem once, at the end.
-    float rowH1[kMaxRows];
-    float builtX[kMaxRows];  // rows by barrier, as plain floats (no zero-initialised HalfPlanes)
-    float builtY[kMaxRows];
-    float builtOffset[kMaxRows];
+    float rowH1[kMaxProblemRows];
+    float builtX[kMaxProblemRows];  // rows by barrier, as plain floats (no zero-initialised HalfPlanes)
+    float builtY[kMaxProblemRows];
+    float builtOffset[kMaxProblemRows];
+    std::uint8_t builtOrigin[kMaxProblemRows];  // the order[] entry of built row b
     const float lowerX = problem.lower.x();
     const float lowerY = problem.lower.y();
     const float upperX = problem.upper.x();
     const float upperY = problem.upper.y();
     int n = 0;
+    // A row joins the problem in order of its key (insertion sort, bounded by kMaxProblemRows).
+    auto insert = [&](int built, float key) {
+        int k = n++;
+        while (k > 0 && rowH1[k - 1] > key) {
+            rowH1[k] = rowH1[k - 1];
+            order[static_cast<unsigned>(k)] = order[static_cast<unsigned>(k - 1)];
+            --k;
+        }
+        rowH1[k] = key;
+        order[static_cast<unsigned>(k)] = static_cast<std::uint8_t>(built);
+    };
     for (int i = 0; i < m + walls; ++i) {
         const BarrierMeasure& b = measures.barriers[i];
         BarrierReport& r = i < m ? out.barriers[i] : out.walls[i - m];
@@ -183,21 +195,36 @@ void buildBarrierRows(const FilterParams& params, const World& world, const Filt
         builtX[i] = e.lgH2.x();
         builtY[i] = e.lgH2.y();
         builtOffset[i] = e.rhs;
+        builtOrigin[i] = static_cast<std::uint8_t>(i);
         if (impliedByBoxScalar(e.lgH2.x(), e.lgH2.y(), e.rhs, lowerX, lowerY, upperX, upperY)) {
             continue;  // holds at every input of the box: cannot change the QP's solution
         }
         // Criticality of a wall: its clearance is a margin, contact is at h1 = -1. Sorting
         // walls by h1 + 1 puts an obstacle's physical violation (h1 < 0) ahead of a wall's
         // clearance violation when the fallback must drop rows.
-        const float key = i < m ? e.h1 : e.h1 + 1.0f;
-        int k = n++;
-        while (k > 0 && rowH1[k - 1] > key) {
-            rowH1[k] = rowH1[k - 1];
-            order[static_cast<unsigned>(k)] = order[static_cast<unsigned>(k - 1)];
-            --k;
+        insert(i, i < m ? e.h1 : e.h1 + 1.0f);
+    }
+    if (params.relax && params.mode != BarrierMode::Nominal) {
+        // Guards: inside a barrier (h1 < 0) only its recovery holds the robot, and an
+        // ellipse's gradient is not radial: the physical circle keeps the obstacle out.
+        const Vec2f position = state.position();
+        int guards = 0;
+        for (int i = 0; i < m && guards < kMaxGuardRows; ++i) {
+            if (!(out.barriers[i].h1 < 0.0f)) continue;
+            const Obstacle& o = world.obstacles[i];
+            const float radius = o.radiusM + params.holdMarginM;
+            const cbf::BarrierGeometry g = cbf::geometryOf(cbf::makeCircle(o.center, radius), position);
+            if (!(g.h1 >= 0.0f)) continue;  // inside the circle too: the barrier's recovery alone
+            const cbf::BarrierEvaluation e = cbf::evaluate(g, state, heading.cos, heading.sin, params.c1, params.c2);
+            const int b = m + walls + guards++;
+            builtX[b] = e.lgH2.x();
+            builtY[b] = e.lgH2.y();
+            builtOffset[b] = e.rhs;
+            builtOrigin[b] = static_cast<std::uint8_t>(kGuardRow + i);
+            if (!impliedByBoxScalar(e.lgH2.x(), e.lgH2.y(), e.rhs, lowerX, lowerY, upperX, upperY)) {
+                insert(b, e.h1);
+            }
         }
-        rowH1[k] = key;
-        order[static_cast<unsigned>(k)] = static_cast<std::uint8_t>(i);
     }
     for (int k = 0; k < n; ++k) {
         const unsigned b = order[static_cast<unsigned>(k)];
@@ -205,6 +232,7 @@ void buildBarrierRows(const FilterParams& params, const World& world, const Filt
         row.normal.x() = builtX[b];
         row.normal.y() = builtY[b];
         row.offset = builtOffset[b];
+        order[static_cast<unsigned>(k)] = builtOrigin[b];
     }
     problem.count = n;
 }

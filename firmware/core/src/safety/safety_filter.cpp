@@ -41,7 +41,8 @@ void markDropped(const qp::Result& r, int rows, const RowOrder& order, FilterOut
     const int obstacles = out.barriers.size();
     for (int k = 0; k < rows; ++k) {
         if ((r.droppedMask & (1u << static_cast<unsigned>(k))) != 0u) {
-            const int barrier = order[static_cast<unsigned>(k)];
+            int barrier = order[static_cast<unsigned>(k)];
+            barrier = barrier >= kGuardRow ? barrier - kGuardRow : barrier;  // a guard: its obstacle
             if (barrier < obstacles) {
                 out.barriers[barrier].dropped = true;
             } else {

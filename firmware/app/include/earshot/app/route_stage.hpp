@@ -27,7 +27,7 @@ struct RouteParams {
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
     /// Work units a whole tick may take (about 100 Cortex-M4 instructions each): the route
     /// stage plans in what the filter stage and its own following leave of them.
-    int tickWork = 235;
+    int tickWork = 215;
     float advanceRadiusM = 0.3f;  ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
     float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled

@@ -18,10 +18,20 @@
 
 namespace earshot::safety {
 
-using RowProblem = qp::BasicProblem<kMaxRows>;
+/// Guard rows (with relax): an obstacle whose barrier holds the robot also gets the circle of
+/// its physical radius (plus the hold margin) as a row, while the robot is outside it, so that
+/// no way out of a barrier leads into the obstacle (docs/safety.md). At most this many a tick
+/// (the most critical first, as the rows are ordered), within the QP's 32 rows.
+inline constexpr int kMaxGuardRows =
+    qp::kMaxSupportedRows - kMaxRows < kMaxObstacles ? qp::kMaxSupportedRows - kMaxRows : kMaxObstacles;
+inline constexpr int kMaxProblemRows = kMaxRows + kMaxGuardRows;
+using RowProblem = qp::BasicProblem<kMaxProblemRows>;
 
-/// Which barrier each QP row came from: obstacle i is i, wall j is obstacles.size() + j.
-using RowOrder = std::array<std::uint8_t, kMaxRows>;
+/// Which barrier each QP row came from: obstacle i is i, wall j is obstacles.size() + j, and
+/// obstacle i's guard row kGuardRow + i.
+using RowOrder = std::array<std::uint8_t, kMaxProblemRows>;
+inline constexpr int kGuardRow = 128;
+static_assert(kMaxObstacles <= kGuardRow && kMaxRows <= kGuardRow, "row origins fit a byte");
 
 /// The shape the filter gives one obstacle at a given inflation [m].
 struct ObstacleBarrier {
