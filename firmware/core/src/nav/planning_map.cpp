@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/nav/planning_map.hpp"
 
+#include <bit>
 #include <cmath>
 
 #include "earshot/math/scalar.hpp"
@@ -43,6 +44,17 @@ constexpr float kCoverageDirections[kCoverageSamples][2] = {
     {0.965925813f, -0.258819044f},
 };
 constexpr float kArcSamplesPerRad = 6.0f;
+/// The shape index's boxes are widened by this [m], far above the rounding of the box tests
+/// for coordinates within kIndexedM; beyond that every shape is a candidate.
+constexpr float kIndexMarginM = 1e-3f;
+constexpr float kIndexedM = 1000.0f;
+
+/// Bit k of a set, none for k < 0 (no disc).
+[[gnu::always_inline]] inline std::uint32_t bitOf(int k) {
+    return k >= 0 && k < 32 ? std::uint32_t{1} << static_cast<unsigned>(k) : 0u;
+}
+/// The lowest index in a non-empty set.
+[[gnu::always_inline]] inline int lowest(std::uint32_t set) { return std::countr_zero(set); }
 
 [[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -125,6 +137,10 @@ public:
           loY_(p.y() < q.y() ? p.y() : q.y()),
           hiY_(p.y() < q.y() ? q.y() : p.y()) {}
 
+    [[nodiscard]] float loX() const { return loX_; }
+    [[nodiscard]] float hiX() const { return hiX_; }
+    [[nodiscard]] float loY() const { return loY_; }
+    [[nodiscard]] float hiY() const { return hiY_; }
     /// The segment enters disc d (touching its boundary does not count).
     [[nodiscard]] bool hits(const Disc& d) const {
         const float r = d.radiusM - kTouchM;
@@ -195,6 +211,83 @@ int PlanningMap::ParityForest::find(int v, int& parity) const {
     return v;
 }
 
+int PlanningMap::AxisIndex::cell(float v) const {
+    float t = (v - origin) * scale;  // non-decreasing in v, so the columns keep the boxes' order
+    t = t > 0.0f ? t : 0.0f;         // NaN too
+    t = t < static_cast<float>(kCells - 1) ? t : static_cast<float>(kCells - 1);
+    return static_cast<int>(t);
+}
+
+void PlanningMap::AxisIndex::reset(float lo, float hi) {
+    origin = lo;
+    scale = hi > lo ? static_cast<float>(kCells) / (hi - lo) : 0.0f;
+    for (int c = 0; c < kCells; ++c) {
+        discFrom[c] = 0;
+        discTo[c] = 0;
+        capsuleFrom[c] = 0;
+        capsuleTo[c] = 0;
+    }
+}
+
+void PlanningMap::AxisIndex::close() {
+    for (int c = 1; c < kCells; ++c) {
+        discFrom[c] |= discFrom[c - 1];
+        capsuleFrom[c] |= capsuleFrom[c - 1];
+    }
+    for (int c = kCells - 2; c >= 0; --c) {
+        discTo[c] |= discTo[c + 1];
+        capsuleTo[c] |= capsuleTo[c + 1];
+    }
+}
+
+void PlanningMap::buildIndex() {
+    // Each shape's box, widened by kIndexMarginM: a segment's box test against the shape
+    // (hits(), crossesWallLine()) can pass only if it meets this box, whatever the rounding.
+    struct Box {
+        float loX, hiX, loY, hiY;
+    };
+    auto discBox = [&](int k) {
+        const Disc& d = discs_[k];
+        const float r = d.radiusM + kIndexMarginM;
+        return Box{d.center.x() - r, d.center.x() + r, d.center.y() - r, d.center.y() + r};
+    };
+    auto capsuleBox = [&](int w) {
+        const Capsule& c = capsules_[w];
+        const float r = c.radiusM + kIndexMarginM;
+        return Box{(c.a.x() < c.b.x() ? c.a.x() : c.b.x()) - r, (c.a.x() < c.b.x() ? c.b.x() : c.a.x()) + r,
+                   (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) - r, (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) + r};
+    };
+    Box all{kIndexedM, -kIndexedM, kIndexedM, -kIndexedM};
+    auto extend = [&](const Box& b) {
+        all.loX = b.loX < all.loX ? b.loX : all.loX;
+        all.hiX = b.hiX > all.hiX ? b.hiX : all.hiX;
+        all.loY = b.loY < all.loY ? b.loY : all.loY;
+        all.hiY = b.hiY > all.hiY ? b.hiY : all.hiY;
+    };
+    for (int k = 0; k < discs_.size(); ++k) extend(discBox(k));
+    for (int w = 0; w < capsules_.size(); ++w) extend(capsuleBox(w));
+    // Coordinates beyond kIndexedM: one column holding every shape.
+    const bool indexed = all.loX >= -kIndexedM && all.hiX <= kIndexedM && all.loY >= -kIndexedM && all.hiY <= kIndexedM;
+    xIndex_.reset(indexed ? all.loX : 0.0f, indexed ? all.hiX : 0.0f);
+    yIndex_.reset(indexed ? all.loY : 0.0f, indexed ? all.hiY : 0.0f);
+    for (int k = 0; k < discs_.size(); ++k) {
+        const Box b = discBox(k);
+        xIndex_.discFrom[xIndex_.cell(b.loX)] |= bitOf(k);
+        xIndex_.discTo[xIndex_.cell(b.hiX)] |= bitOf(k);
+        yIndex_.discFrom[yIndex_.cell(b.loY)] |= bitOf(k);
+        yIndex_.discTo[yIndex_.cell(b.hiY)] |= bitOf(k);
+    }
+    for (int w = 0; w < capsules_.size(); ++w) {
+        const Box b = capsuleBox(w);
+        xIndex_.capsuleFrom[xIndex_.cell(b.loX)] |= bitOf(w);
+        xIndex_.capsuleTo[xIndex_.cell(b.hiX)] |= bitOf(w);
+        yIndex_.capsuleFrom[yIndex_.cell(b.loY)] |= bitOf(w);
+        yIndex_.capsuleTo[yIndex_.cell(b.hiY)] |= bitOf(w);
+    }
+    xIndex_.close();
+    yIndex_.close();
+}
+
 float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return (p - closestOnSegment(p, a, b)).norm();
 }
@@ -220,7 +313,6 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
                              MapScope scope) {
     discs_.clear();
     capsules_.clear();
-    neighbours_.clear();
     wrappable_ = 0;
     phase_ = Phase::Done;
     cursor_ = 0;
@@ -287,6 +379,8 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
             }
         }
     }
+    for (int i = 0; i < discs_.size(); ++i) neighbours_[i] = Neighbours{};  // the separation test records overlaps
+    buildIndex();
     // The "no route" test first: a separated map needs nothing else.
     phase_ = Phase::Separation;
     full_ = scope == MapScope::Full;
@@ -300,13 +394,14 @@ int PlanningMap::buildSome(int budget) {
     while (phase_ != Phase::Done && used < budget) {
         switch (phase_) {
             case Phase::Separation:
-                // One disc's links per step, then one wall's links with the later walls.
+                // One disc's links per step, then one wall's links with the later walls. A
+                // whole map (build()) records every disc's overlaps even once separated.
                 used += cursor_ < discs_.size() ? kSeparationWork : kWallLinksWork;
-                if (separationStep(cursor_++)) {
-                    separated_ = true;
-                    phase_ = full_ && !stopWhenSeparated_ ? Phase::Neighbours : Phase::Done;
+                separated_ = separationStep(cursor_++) || separated_;
+                if (separated_ && (!full_ || stopWhenSeparated_)) {
+                    phase_ = Phase::Done;
                     cursor_ = 0;
-                } else if (cursor_ >= discs_.size() + capsules_.size()) {
+                } else if (cursor_ >= discs_.size() + (separated_ ? 0 : capsules_.size())) {
                     phase_ = full_ ? Phase::Neighbours : Phase::Done;
                     cursor_ = 0;
                 }
@@ -337,23 +432,10 @@ int PlanningMap::buildSome(int budget) {
 }
 
 void PlanningMap::neighboursOf(int i) {
-    // Overlaps first: only a disc's neighbours can block its arcs or cover its circle.
-    Neighbours n;
-    for (int k = 0; k < discs_.size(); ++k) {
-        const float reach = discs_[i].radiusM + discs_[k].radiusM;
-        if (k != i && (discs_[k].center - discs_[i].center).squaredNorm() < reach * reach) {
-            n.complete = n.discs.push(static_cast<std::int8_t>(k)) && n.complete;
-        }
-    }
-    for (int k = 0; k < capsules_.size(); ++k) {
-        const Capsule& c = capsules_[k];
-        const float reach = discs_[i].radiusM + c.radiusM;
-        const float side = c.normal.dot(discs_[i].center - c.a);
-        if (side < reach && side > -reach && pointSegmentDistance(discs_[i].center, c.a, c.b) < reach) {
-            n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
-        }
-    }
-    (void)neighbours_.push(n);
+    // Only a disc's neighbours (its overlaps, recorded by the separation test) can block its
+    // arcs or cover its circle; more than kMaxNeighbours of either kind stand for every shape.
+    Neighbours& n = neighbours_[i];
+    n.complete = std::popcount(n.discs) <= kMaxNeighbours && std::popcount(n.capsules) <= kMaxNeighbours;
 }
 
 void PlanningMap::coverageOf(int i) {
@@ -362,7 +444,7 @@ void PlanningMap::coverageOf(int i) {
     // it stays an obstacle but is not wrappable. A wall's own end cap does not count.
     Neighbours& n = neighbours_[i];
     const Disc& d = discs_[i];
-    bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
+    bool touching = d.radiusM > 0.0f && !(n.discs == 0u && n.capsules == 0u && n.complete);
     for (int s = 0; s < kCoverageSamples && touching; ++s) {
         const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
         // Inside or on the boundary of some shape: squared distances, no square roots.
@@ -381,8 +463,8 @@ void PlanningMap::coverageOf(int i) {
                                 (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
         };
         if (n.complete) {
-            for (const std::int8_t k : n.discs) overDisc(k);
-            for (const std::int8_t k : n.capsules) overCapsule(k);
+            for (DiscSet m = n.discs; m != 0u; m &= m - 1u) overDisc(lowest(m));
+            for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) overCapsule(lowest(m));
         } else {
             for (int k = 0; k < discs_.size(); ++k) {
                 if (k != i) overDisc(k);
@@ -402,22 +484,24 @@ void PlanningMap::aroundSets() {
     for (int i = 0; i < discs_.size(); ++i) {
         const Neighbours& n = neighbours_[i];
         const DiscSet bit = (DiscSet{1} << static_cast<unsigned>(i)) & wrappable_;
-        for (const std::int8_t w : n.capsules) aroundCapsule_[w] |= bit;
+        for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) aroundCapsule_[lowest(m)] |= bit;
         if (!n.complete) {
             for (int w = 0; w < capsules_.size(); ++w) aroundCapsule_[w] |= bit;
         }
     }
     for (int i = 0; i < discs_.size(); ++i) {
         Neighbours& n = neighbours_[i];
-        DiscSet around = n.complete ? 0 : wrappable_;
-        for (const std::int8_t k : n.discs) around |= DiscSet{1} << static_cast<unsigned>(k);
-        for (const std::int8_t w : n.capsules) around |= aroundCapsule_[w];
+        DiscSet around = (n.complete ? 0 : wrappable_) | n.discs;
+        for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) around |= aroundCapsule_[lowest(m)];
         n.around = around & wrappable_;
     }
 }
 
 bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
-    for (const Capsule& c : capsules_) {
+    const Span span = spanOf(p.x() < q.x() ? p.x() : q.x(), p.x() < q.x() ? q.x() : p.x(),
+                             p.y() < q.y() ? p.y() : q.y(), p.y() < q.y() ? q.y() : p.y());
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        const Capsule& c = capsules_[lowest(m)];
         if ((c.a.x() < p.x() && c.a.x() < q.x() && c.b.x() < p.x() && c.b.x() < q.x()) ||
             (c.a.x() > p.x() && c.a.x() > q.x() && c.b.x() > p.x() && c.b.x() > q.x()) ||
             (c.a.y() < p.y() && c.a.y() < q.y() && c.b.y() < p.y() && c.b.y() < q.y()) ||
@@ -429,17 +513,22 @@ bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
     return false;
 }
 
+// The segment tests run only on the index's candidates (those it leaves out are outside the
+// segment's box, which hits() would reject), in index order as before.
 bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB, DiscSet& blockers) const {
     const SegmentTest segment(p, q);
+    const Span span = spanOf(segment.loX(), segment.hiX(), segment.loY(), segment.hiY());
     DiscSet set = 0;
     bool blocked = false;
-    for (int k = 0; k < discs_.size(); ++k) {
-        if (k != skipA && k != skipB && segment.hits(discs_[k])) {
+    for (DiscSet m = discsIn(span) & ~(bitOf(skipA) | bitOf(skipB)); m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
+        if (segment.hits(discs_[k])) {
             set |= aroundBlockingDisc(k);
             blocked = true;
         }
     }
-    for (int w = 0; w < capsules_.size(); ++w) {
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        const int w = lowest(m);
         if (segment.hits(capsules_[w])) {
             set |= aroundCapsule_[w];
             blocked = true;
@@ -451,29 +540,32 @@ bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
     const SegmentTest segment(p, q);
-    for (int k = 0; k < discs_.size(); ++k) {
-        if (k != skipA && k != skipB && segment.hits(discs_[k])) return false;
+    const Span span = spanOf(segment.loX(), segment.hiX(), segment.loY(), segment.hiY());
+    for (DiscSet m = discsIn(span) & ~(bitOf(skipA) | bitOf(skipB)); m != 0u; m &= m - 1u) {
+        if (segment.hits(discs_[lowest(m)])) return false;
     }
-    for (const Capsule& c : capsules_) {
-        if (segment.hits(c)) return false;
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        if (segment.hits(capsules_[lowest(m)])) return false;
     }
     return true;
 }
 
 bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const {
+    // Only the (few) neighbours: no index.
     const SegmentTest segment(p, q);
-    auto discBlocks = [&](int k) { return k != i && k != j && segment.hits(discs_[k]); };
-    auto capsuleBlocks = [&](int k) { return segment.hits(capsules_[k]); };
+    const DiscSet skip = bitOf(i) | bitOf(j);
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
-        for (const std::int8_t k : neighbours_[owner].discs) {
-            if (discBlocks(k)) {
+        for (DiscSet m = neighbours_[owner].discs & ~skip; m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
+            if (segment.hits(discs_[k])) {
                 blockers = aroundBlockingDisc(k);
                 return false;
             }
         }
-        for (const std::int8_t k : neighbours_[owner].capsules) {
-            if (capsuleBlocks(k)) {
+        for (CapsuleSet m = neighbours_[owner].capsules; m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
+            if (segment.hits(capsules_[k])) {
                 blockers = aroundCapsule_[k];
                 return false;
             }
@@ -499,14 +591,16 @@ bool PlanningMap::boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) co
         }
         return true;
     }
-    for (const std::int8_t k : n.discs) {
+    for (DiscSet m = n.discs; m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
         const float reach = discs_[k].radiusM - kTouchM;
         if (reach > 0.0f && (p - discs_[k].center).squaredNorm() < reach * reach) {
             blockers = aroundBlockingDisc(k);
             return false;
         }
     }
-    for (const std::int8_t k : n.capsules) {
+    for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
         const Capsule& c = capsules_[k];
         const float reach = c.radiusM - kTouchM;
         const float side = c.normal.dot(p - c.a);
@@ -540,8 +634,8 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
         return beta - w < angle - slack || beta + w > math::kTwoPi + slack;
     };
     if (n.complete) {
-        for (const std::int8_t k : n.discs) {
-            if (blockedBy(discs_[k])) return false;
+        for (DiscSet m = n.discs; m != 0u; m &= m - 1u) {
+            if (blockedBy(discs_[lowest(m)])) return false;
         }
     } else {
         for (int k = 0; k < discs_.size(); ++k) {
@@ -549,7 +643,7 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
         }
     }
     // Capsules: sampled along the arc (a wall's straight side is not a circle).
-    if (n.capsules.empty() && n.complete) {
+    if (n.capsules == 0u && n.complete) {
         return true;
     }
     const int samples = 2 + static_cast<int>(angle * kArcSamplesPerRad);
@@ -558,8 +652,8 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
     for (int j = 0; j <= samples; ++j) {
         const Vec2f p = d.center + normal * d.radiusM;
         if (n.complete) {
-            for (const std::int8_t k : n.capsules) {
-                if (depthIn(capsules_[k], p) > kTouchM) return false;
+            for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) {
+                if (depthIn(capsules_[lowest(m)], p) > kTouchM) return false;
             }
         } else {
             for (int k = 0; k < capsules_.size(); ++k) {
@@ -590,25 +684,39 @@ bool PlanningMap::separationStep(int i) {
     };
     const int n = discs_.size();
     if (i < n) {
+        // Disc i's overlaps are also its neighbours (both ways for discs). Once separated (a
+        // whole map still being built) they are only recorded; otherwise a separated map
+        // needs nothing more.
+        const bool record = full_ && !stopWhenSeparated_;
+        bool found = separated_;
+        const Disc& d = discs_[i];
         for (int k = i + 1; k < n; ++k) {
-            const float reach = discs_[i].radiusM + discs_[k].radiusM;
-            if ((discs_[k].center - discs_[i].center).squaredNorm() < reach * reach &&
-                forest_.join(i, k, crosses(discs_[i].center, discs_[k].center))) {
-                return true;
+            const float reach = d.radiusM + discs_[k].radiusM;
+            if ((discs_[k].center - d.center).squaredNorm() < reach * reach) {
+                neighbours_[i].discs |= bitOf(k);
+                neighbours_[k].discs |= bitOf(i);
+                if (!found && forest_.join(i, k, crosses(d.center, discs_[k].center))) {
+                    if (!record) return true;
+                    found = true;
+                }
             }
         }
         for (int w = 0; w < capsules_.size(); ++w) {
             const Capsule& c = capsules_[w];
-            const float reach = discs_[i].radiusM + c.radiusM;
-            const float across = c.normal.dot(discs_[i].center - c.a);
+            const float reach = d.radiusM + c.radiusM;
+            const float across = c.normal.dot(d.center - c.a);
             if (!(across < reach && across > -reach)) continue;  // beyond the wall's line: no overlap
-            const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
-            if ((q - discs_[i].center).squaredNorm() < reach * reach &&
-                forest_.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
-                return true;
+            const Vec2f q = closestOnSegment(d.center, c.a, c.b);
+            const float gap2 = (q - d.center).squaredNorm();
+            // A neighbour by distance (the square root, as pointSegmentDistance), a link by
+            // squared distance: the two can differ by a rounding.
+            if (std::sqrt(gap2) < reach) neighbours_[i].capsules |= bitOf(w);
+            if (gap2 < reach * reach && !found && forest_.join(i, n + w, crosses(d.center, q) != crosses(c.a, q))) {
+                if (!record) return true;
+                found = true;
             }
         }
-        return false;
+        return found && !separated_;
     }
     const int w = i - n;  // step n + w: capsule w's links with the later capsules
     for (int v = w + 1; v < capsules_.size(); ++v) {

@@ -40,47 +40,55 @@ bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
     return tangent(from, fromR, fromDir, to.center, to.radiusM, dir, leg);
 }
 
+void RoutePlanner::shed() {
+    // Full: keep the better half (a linear-time selection, then the heap rebuilt), so the cost
+    // spread over the pushes that filled it stays O(1) each. Counted: the route may then not
+    // be the shortest.
+    overflowed_ = true;
+    Candidate* first = open_.begin();
+    const auto byF = [](const Candidate& a, const Candidate& b) { return a.f < b.f; };
+    std::nth_element(first, first + kMaxOpen / 2, first + kMaxOpen, byF);
+    open_.resize(kMaxOpen / 2);
+    std::make_heap(first, first + kMaxOpen / 2, [](const Candidate& a, const Candidate& b) { return a.f > b.f; });
+}
+
+// The heap's sift loops walk pointers into the array (the open list is the planner's most
+// frequent operation); the comparisons, and so the order of equal keys, are as ever.
 void RoutePlanner::push(const Candidate& c) {
-    if (open_.full()) {
-        // Full: keep the better half (a linear-time selection, then the heap rebuilt), so the
-        // cost spread over the pushes that filled it stays O(1) each. Counted: the route may
-        // then not be the shortest.
-        overflowed_ = true;
-        Candidate* first = open_.begin();
-        const auto byF = [](const Candidate& a, const Candidate& b) { return a.f < b.f; };
-        std::nth_element(first, first + kMaxOpen / 2, first + kMaxOpen, byF);
-        open_.resize(kMaxOpen / 2);
-        std::make_heap(first, first + kMaxOpen / 2, [](const Candidate& a, const Candidate& b) { return a.f > b.f; });
-    }
-    int k = open_.size();
-    (void)open_.push(c);
-    while (k > 0) {
-        const int up = (k - 1) / 2;
-        if (!(c.f < open_[up].f)) break;
-        open_[k] = open_[up];
+    if (open_.full()) shed();
+    unsigned k = static_cast<unsigned>(open_.size());
+    open_.resize(open_.size() + 1);
+    Candidate* const h = open_.data();
+    const float f = c.f;
+    while (k > 0u) {
+        const unsigned up = (k - 1u) >> 1u;
+        if (!(f < h[up].f)) break;
+        h[k] = h[up];
         k = up;
     }
-    open_[k] = c;
+    h[k] = c;
     peakOpen_ = open_.size() > peakOpen_ ? open_.size() : peakOpen_;
 }
 
 RoutePlanner::Candidate RoutePlanner::pop() {
-    const Candidate top = open_[0];
-    const Candidate last = open_[open_.size() - 1];
-    open_.resize(open_.size() - 1);
-    const int n = open_.size();
-    int k = 0;
-    while (true) {
-        int child = 2 * k + 1;
-        if (child >= n) break;
-        if (child + 1 < n && open_[child + 1].f < open_[child].f) ++child;
-        if (!(open_[child].f < last.f)) break;
-        open_[k] = open_[child];
+    Candidate* const h = open_.data();
+    const Candidate top = h[0];
+    const unsigned n = static_cast<unsigned>(open_.size() - 1);
+    open_.resize(static_cast<int>(n));
+    const Candidate last = h[n];
+    const float f = last.f;
+    unsigned k = 0;
+    for (unsigned child = 1; child < n; child = 2u * k + 1u) {
+        const Candidate* c = h + child;
+        if (child + 1u < n && c[1].f < c[0].f) {
+            ++c;
+            ++child;
+        }
+        if (!(c->f < f)) break;
+        h[k] = *c;
         k = child;
     }
-    if (n > 0) {
-        open_[k] = last;
-    }
+    if (n > 0u) h[k] = last;
     return top;
 }
 

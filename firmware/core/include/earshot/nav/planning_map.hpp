@@ -139,17 +139,55 @@ private:
         std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
         std::uint8_t size_[kMaxDiscs + safety::kMaxWalls]{};
     };
+    /// A set of capsules, bit w for capsule w.
+    using CapsuleSet = std::uint32_t;
+    static_assert(safety::kMaxWalls <= 32, "a CapsuleSet holds every capsule");
     struct Neighbours {
-        Vector<std::int8_t, kMaxNeighbours> discs;
-        Vector<std::int8_t, kMaxNeighbours> capsules;
-        bool complete = true;  ///< false: more neighbours than kMaxNeighbours (arcs then check all)
+        DiscSet discs = 0;        ///< overlapping discs (recorded by the separation test)
+        CapsuleSet capsules = 0;  ///< overlapping capsules
+        bool complete = true;     ///< false: more neighbours than kMaxNeighbours (arcs then check all)
         bool wrappable = true;
         DiscSet around = 0;  ///< see aroundDisc()
     };
+    /// The shapes whose bounding boxes (widened by a margin well above rounding) reach a grid
+    /// column, along one axis: from[c] those that start at or before column c, to[c] those
+    /// that end at or after it. A segment's candidates along the axis are from[its last
+    /// column] & to[its first]: a shape left out is surely outside the segment's box, so the
+    /// segment tests (whose first step is that box test) skip it without changing an answer.
+    static constexpr int kCells = 32;
+    struct AxisIndex {
+        float origin = 0.0f;
+        float scale = 0.0f;  ///< columns per metre
+        DiscSet discFrom[kCells]{};
+        DiscSet discTo[kCells]{};
+        CapsuleSet capsuleFrom[kCells]{};
+        CapsuleSet capsuleTo[kCells]{};
+        [[nodiscard]] int cell(float v) const;
+        void reset(float lo, float hi);
+        void close();  ///< turns the start and end columns into from and to
+    };
+    /// The grid columns and rows of a box [loX, hiX] x [loY, hiY].
+    struct Span {
+        int x0, x1, y0, y1;
+    };
+    [[nodiscard]] Span spanOf(float loX, float hiX, float loY, float hiY) const {
+        return Span{xIndex_.cell(loX), xIndex_.cell(hiX), yIndex_.cell(loY), yIndex_.cell(hiY)};
+    }
+    /// The discs (capsules) whose boxes can meet a box of that span: all when not indexed_.
+    [[nodiscard]] DiscSet discsIn(const Span& s) const {
+        return xIndex_.discFrom[s.x1] & xIndex_.discTo[s.x0] & yIndex_.discFrom[s.y1] & yIndex_.discTo[s.y0];
+    }
+    [[nodiscard]] CapsuleSet capsulesIn(const Span& s) const {
+        return xIndex_.capsuleFrom[s.x1] & xIndex_.capsuleTo[s.x0] & yIndex_.capsuleFrom[s.y1] &
+               yIndex_.capsuleTo[s.y0];
+    }
+    void buildIndex();
 
     Vector<Disc, kMaxDiscs> discs_;
     Vector<Capsule, safety::kMaxWalls> capsules_;
-    Vector<Neighbours, kMaxDiscs> neighbours_;
+    Neighbours neighbours_[kMaxDiscs]{};
+    AxisIndex xIndex_;
+    AxisIndex yIndex_;
     void neighboursOf(int i);
     void coverageOf(int i);
     void aroundSets();

@@ -96,6 +96,8 @@ private:
     /// The tangent from expanded node `parent` to (disc, dir); false if none.
     [[nodiscard]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
     void push(const Candidate& c);
+    /// A full open list drops its worse half (see push()).
+    [[gnu::noinline]] void shed();
     /// Offers the tangent from expanded node `node` to (disc, dir) to the open list, if its
     /// local tests pass (a failed one activates the discs around the ends).
     void offer(int node, int disc, int dir);
