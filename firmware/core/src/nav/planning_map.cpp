@@ -58,7 +58,8 @@ constexpr float kIndexedM = 1000.0f;
 
 [[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+// The small geometry helpers are inlined: the map's tests call them about a thousand times a plan.
+[[gnu::always_inline]] inline Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     const Vec2f ab = b - a;
     const float len2 = ab.squaredNorm();
     float t = len2 > 0.0f ? (p - a).dot(ab) / len2 : 0.0f;
@@ -66,7 +67,7 @@ Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return a + ab * t;
 }
 
-bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
+[[gnu::always_inline]] inline bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
     const Vec2f ab = b - a;
     const float d1 = cross(ab, p - a);
     const float d2 = cross(ab, q - a);
@@ -100,7 +101,7 @@ void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& 
     }
 }
 
-float squaredDistanceToSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+[[gnu::always_inline]] inline float squaredDistanceToSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return (p - closestOnSegment(p, a, b)).squaredNorm();
 }
 
@@ -169,9 +170,24 @@ private:
     float loX_, hiX_, loY_, hiY_;
 };
 
+/// Point p inside or on the boundary of a shape (within kTouchM), for the coverage test.
+[[gnu::always_inline]] inline bool onOrInside(const Disc& d, const Vec2f& p) {
+    const float reach = d.radiusM + kTouchM;
+    return (p - d.center).squaredNorm() < reach * reach;
+}
+[[gnu::always_inline]] inline bool onOrInside(const Capsule& c, const Vec2f& p) {
+    const float reach = c.radiusM + kTouchM;
+    const float side = c.normal.dot(p - c.a);
+    return side < reach && side > -reach && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach;
+}
+/// The set of indices 0 .. n-1.
+[[gnu::always_inline]] inline std::uint32_t setOf(int n) { return n >= 32 ? ~0u : (std::uint32_t{1} << n) - 1u; }
+
 /// Signed depth of p inside a disc (> 0 inside).
-float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
-float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
+[[gnu::always_inline]] inline float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
+[[gnu::always_inline]] inline float depthIn(const Capsule& c, const Vec2f& p) {
+    return c.radiusM - (p - closestOnSegment(p, c.a, c.b)).norm();
+}
 
 }  // namespace
 
@@ -445,31 +461,34 @@ void PlanningMap::coverageOf(int i) {
     Neighbours& n = neighbours_[i];
     const Disc& d = discs_[i];
     bool touching = d.radiusM > 0.0f && !(n.discs == 0u && n.capsules == 0u && n.complete);
+    const DiscSet discs = n.complete ? n.discs : setOf(discs_.size()) & ~bitOf(i);
+    CapsuleSet capsules = n.complete ? n.capsules : setOf(capsules_.size());
+    for (CapsuleSet m = capsules; m != 0u; m &= m - 1u) {
+        const Capsule& c = capsules_[lowest(m)];
+        if ((c.a - d.center).squaredNorm() < kTouchM * kTouchM || (c.b - d.center).squaredNorm() < kTouchM * kTouchM) {
+            capsules &= ~bitOf(lowest(m));
+        }
+    }
+    // Inside or on the boundary of some shape: squared distances, no square roots. The shape
+    // that holds a sample likely holds the next one: it is tried first (any order gives the
+    // same answer).
+    int lastDisc = -1;
+    int lastCapsule = -1;
     for (int s = 0; s < kCoverageSamples && touching; ++s) {
         const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
-        // Inside or on the boundary of some shape: squared distances, no square roots.
-        bool within = false;
-        auto overDisc = [&](int k) {
-            const float reach = discs_[k].radiusM + kTouchM;
-            within = within || (p - discs_[k].center).squaredNorm() < reach * reach;
-        };
-        auto overCapsule = [&](int k) {
-            const Capsule& c = capsules_[k];
-            const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
-                                (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
-            const float reach = c.radiusM + kTouchM;
-            const float side = c.normal.dot(p - c.a);
-            within = within || (!ownEnd && side < reach && side > -reach &&
-                                (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
-        };
-        if (n.complete) {
-            for (DiscSet m = n.discs; m != 0u; m &= m - 1u) overDisc(lowest(m));
-            for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) overCapsule(lowest(m));
-        } else {
-            for (int k = 0; k < discs_.size(); ++k) {
-                if (k != i) overDisc(k);
+        bool within = (lastDisc >= 0 && onOrInside(discs_[lastDisc], p)) ||
+                      (lastCapsule >= 0 && onOrInside(capsules_[lastCapsule], p));
+        if (!within) {
+            lastDisc = -1;
+            lastCapsule = -1;
+            for (DiscSet m = discs; m != 0u && !within; m &= m - 1u) {
+                within = onOrInside(discs_[lowest(m)], p);
+                lastDisc = within ? lowest(m) : -1;
             }
-            for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
+            for (CapsuleSet m = capsules; m != 0u && !within; m &= m - 1u) {
+                within = onOrInside(capsules_[lowest(m)], p);
+                lastCapsule = within ? lowest(m) : -1;
+            }
         }
         touching = within;
     }

@@ -27,7 +27,7 @@ int RoutePlanner::idOf(int parent, int disc, int dir) const {
     return (((src * 2 + (srcDir > 0 ? 1 : 0)) * (n + 1) + disc) * 2) + (dir > 0 ? 1 : 0);
 }
 
-bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
+inline bool RoutePlanner::legOf(int parent, int disc, int dir, Tangent& leg) const {
     const Node& p = expanded_[parent];
     const bool fromStart = p.disc < 0;
     const Vec2f& from = fromStart ? map_->start() : map_->disc(p.disc).center;

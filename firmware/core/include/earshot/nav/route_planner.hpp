@@ -94,7 +94,7 @@ private:
     [[nodiscard]] bool closed(int id) const { return (closed_[id >> 5] >> (id & 31)) & 1u; }
     void close(int id) { closed_[id >> 5] |= 1u << (id & 31); }
     /// The tangent from expanded node `parent` to (disc, dir); false if none.
-    [[nodiscard]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
+    [[nodiscard]] [[gnu::always_inline]] bool legOf(int parent, int disc, int dir, Tangent& leg) const;
     void push(const Candidate& c);
     /// A full open list drops its worse half (see push()).
     [[gnu::noinline]] void shed();

@@ -4,6 +4,8 @@
 // circle i turning in direction si and arrives on circle j turning in direction sj (+1
 // counter-clockwise: the circle on the robot's left; -1 clockwise). A point is a circle of
 // radius 0. No trigonometry: the tangent normal is the centre line rotated by acos(delta).
+#include <cmath>
+
 #include "earshot/math/types.hpp"
 
 namespace earshot::nav {
@@ -17,8 +19,31 @@ struct Tangent {
 };
 
 /// False when no such tangent exists (one circle inside the other, or the crossing tangents
-/// of overlapping circles).
-[[nodiscard]] bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj, int sj, Tangent& out);
+/// of overlapping circles). Inline: the planner computes hundreds per plan.
+[[nodiscard]] inline bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj, int sj, Tangent& out) {
+    const Vec2f d = cj - ci;
+    const float l = d.norm();
+    if (!(l > 1e-6f)) {
+        return false;
+    }
+    // With n_i the normal at departure and u = si perp(n_i) the direction of travel, the
+    // tangent touches circle j at normal n_j = sigma n_i (sigma = si sj) and n_i . d = ri - sigma rj.
+    const float sigma = si == sj ? 1.0f : -1.0f;
+    const float delta = (ri - sigma * rj) / l;
+    if (!(delta >= -1.0f && delta <= 1.0f)) {
+        return false;
+    }
+    const Vec2f u = d / l;
+    const float cosA = delta;
+    const float sinA = (si > 0 ? -1.0f : 1.0f) * std::sqrt(1.0f - delta * delta);
+    const Vec2f n(u.x() * cosA - u.y() * sinA, u.x() * sinA + u.y() * cosA);
+    out.departNormal = n;
+    out.arriveNormal = n * sigma;
+    out.depart = ci + n * ri;
+    out.arrive = cj + out.arriveNormal * rj;
+    out.lengthM = (out.arrive - out.depart).norm();
+    return true;
+}
 
 /// The angle [0, 2 pi) turned from unit normal `from` to unit normal `to` in direction dir.
 [[nodiscard]] float turnAngle(const Vec2f& from, const Vec2f& to, int dir);
