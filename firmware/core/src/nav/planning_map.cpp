@@ -288,17 +288,21 @@ void PlanningMap::buildIndex() {
     yIndex_.reset(indexed ? all.loY : 0.0f, indexed ? all.hiY : 0.0f);
     for (int k = 0; k < discs_.size(); ++k) {
         const Box b = discBox(k);
-        xIndex_.discFrom[xIndex_.cell(b.loX)] |= bitOf(k);
-        xIndex_.discTo[xIndex_.cell(b.hiX)] |= bitOf(k);
-        yIndex_.discFrom[yIndex_.cell(b.loY)] |= bitOf(k);
-        yIndex_.discTo[yIndex_.cell(b.hiY)] |= bitOf(k);
+        const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
+        discSpan_[k] = span;
+        xIndex_.discFrom[span.x0] |= bitOf(k);
+        xIndex_.discTo[span.x1] |= bitOf(k);
+        yIndex_.discFrom[span.y0] |= bitOf(k);
+        yIndex_.discTo[span.y1] |= bitOf(k);
     }
     for (int w = 0; w < capsules_.size(); ++w) {
         const Box b = capsuleBox(w);
-        xIndex_.capsuleFrom[xIndex_.cell(b.loX)] |= bitOf(w);
-        xIndex_.capsuleTo[xIndex_.cell(b.hiX)] |= bitOf(w);
-        yIndex_.capsuleFrom[yIndex_.cell(b.loY)] |= bitOf(w);
-        yIndex_.capsuleTo[yIndex_.cell(b.hiY)] |= bitOf(w);
+        const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
+        capsuleSpan_[w] = span;
+        xIndex_.capsuleFrom[span.x0] |= bitOf(w);
+        xIndex_.capsuleTo[span.x1] |= bitOf(w);
+        yIndex_.capsuleFrom[span.y0] |= bitOf(w);
+        yIndex_.capsuleTo[span.y1] |= bitOf(w);
     }
     xIndex_.close();
     yIndex_.close();
@@ -706,10 +710,13 @@ bool PlanningMap::separationStep(int i) {
         // Disc i's overlaps are also its neighbours (both ways for discs). Once separated (a
         // whole map still being built) they are only recorded; otherwise a separated map
         // needs nothing more.
+        // Only the index's candidates: a shape whose widened box misses disc i's is farther
+        // than both radii by more than a rounding, so its overlap tests would fail.
         const bool record = full_ && !stopWhenSeparated_;
         bool found = separated_;
         const Disc& d = discs_[i];
-        for (int k = i + 1; k < n; ++k) {
+        for (DiscSet m = discsIn(discSpan_[i]) & ~setOf(i + 1); m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
             const float reach = d.radiusM + discs_[k].radiusM;
             if ((discs_[k].center - d.center).squaredNorm() < reach * reach) {
                 neighbours_[i].discs |= bitOf(k);
@@ -720,7 +727,8 @@ bool PlanningMap::separationStep(int i) {
                 }
             }
         }
-        for (int w = 0; w < capsules_.size(); ++w) {
+        for (CapsuleSet m = capsulesIn(discSpan_[i]); m != 0u; m &= m - 1u) {
+            const int w = lowest(m);
             const Capsule& c = capsules_[w];
             const float reach = d.radiusM + c.radiusM;
             const float across = c.normal.dot(d.center - c.a);
@@ -737,8 +745,9 @@ bool PlanningMap::separationStep(int i) {
         }
         return found && !separated_;
     }
-    const int w = i - n;  // step n + w: capsule w's links with the later capsules
-    for (int v = w + 1; v < capsules_.size(); ++v) {
+    const int w = i - n;  // step n + w: capsule w's links with the later capsules (index candidates)
+    for (CapsuleSet m = capsulesIn(capsuleSpan_[w]) & ~setOf(w + 1); m != 0u; m &= m - 1u) {
+        const int v = lowest(m);
         const Capsule& cw = capsules_[w];
         const Capsule& cv = capsules_[v];
         Vec2f qw;

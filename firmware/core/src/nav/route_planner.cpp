@@ -2,6 +2,7 @@
 #include "earshot/nav/route_planner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "earshot/math/scalar.hpp"
@@ -401,8 +402,9 @@ void RoutePlanner::cornersOf(int w) {
             // The directions the walls leave this point in (up to two per wall).
             Vec2f rays[2 * safety::kMaxWalls];
             int count = 0;
-            for (int v = 0; v < map.capsuleCount() && !seen; ++v) {
-                const Capsule& c = map.capsule(v);
+            // Only the walls near this end can end at it or pass through it.
+            for (std::uint32_t near = seen ? 0u : map.capsulesNear(end, 0.0f); near != 0u; near &= near - 1u) {
+                const Capsule& c = map.capsule(std::countr_zero(near));
                 const bool atA = (c.a - end).squaredNorm() < kSameM * kSameM;
                 const bool atB = (c.b - end).squaredNorm() < kSameM * kSameM;
                 if (atA || atB) {
@@ -463,8 +465,9 @@ void RoutePlanner::boundDisc(int i) {
     const Disc& d = map.disc(i);
     float bound = (map.goal() - d.center).norm();
     bool crossed = false;
-    for (int w = 0; w < map.capsuleCount() && !crossed; ++w) {
-        const Capsule& c = map.capsule(w);
+    // Only the walls near the disc can come within its radius of its centre.
+    for (std::uint32_t near = map.capsulesNear(d.center, d.radiusM); near != 0u && !crossed; near &= near - 1u) {
+        const Capsule& c = map.capsule(std::countr_zero(near));
         const bool ownEnd =
             (c.a - d.center).squaredNorm() < kSameM * kSameM || (c.b - d.center).squaredNorm() < kSameM * kSameM;
         crossed = !ownEnd && pointSegmentDistance(d.center, c.a, c.b) < d.radiusM;

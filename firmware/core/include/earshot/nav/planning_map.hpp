@@ -118,6 +118,13 @@ public:
     /// Every wrappable disc.
     [[nodiscard]] DiscSet wrappableDiscs() const { return wrappable_; }
 
+    /// A superset of the capsules (bit w for capsule w) that come within `reach` plus their
+    /// radius of point p (those farther by more than a rounding are left out): the others
+    /// need no distance test.
+    [[nodiscard]] std::uint32_t capsulesNear(const Vec2f& p, float reach) const {
+        return capsulesIn(spanOf(p.x() - reach, p.x() + reach, p.y() - reach, p.y() + reach));
+    }
+
     /// True when segment p-q properly crosses the centre line of some wall (its capsule's
     /// segment; touching an end does not count).
     [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
@@ -168,10 +175,11 @@ private:
     };
     /// The grid columns and rows of a box [loX, hiX] x [loY, hiY].
     struct Span {
-        int x0, x1, y0, y1;
+        std::uint8_t x0, x1, y0, y1;
     };
     [[nodiscard]] Span spanOf(float loX, float hiX, float loY, float hiY) const {
-        return Span{xIndex_.cell(loX), xIndex_.cell(hiX), yIndex_.cell(loY), yIndex_.cell(hiY)};
+        return Span{static_cast<std::uint8_t>(xIndex_.cell(loX)), static_cast<std::uint8_t>(xIndex_.cell(hiX)),
+                    static_cast<std::uint8_t>(yIndex_.cell(loY)), static_cast<std::uint8_t>(yIndex_.cell(hiY))};
     }
     /// The discs (capsules) whose boxes can meet a box of that span: all when not indexed_.
     [[nodiscard]] DiscSet discsIn(const Span& s) const {
@@ -188,6 +196,8 @@ private:
     Neighbours neighbours_[kMaxDiscs]{};
     AxisIndex xIndex_;
     AxisIndex yIndex_;
+    Span discSpan_[kMaxDiscs]{};  ///< each disc's widened box, as indexed
+    Span capsuleSpan_[safety::kMaxWalls]{};
     void neighboursOf(int i);
     void coverageOf(int i);
     void aroundSets();
