@@ -6,6 +6,7 @@
 // three questions: is a segment free, is an arc of one of its discs free, and can the start
 // reach the goal at all (docs/navigation.md).
 #include <cstdint>
+#include <type_traits>
 
 #include "earshot/container/vector.hpp"
 #include "earshot/math/types.hpp"
@@ -146,8 +147,10 @@ private:
         std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
         std::uint8_t size_[kMaxDiscs + safety::kMaxWalls]{};
     };
-    /// A set of capsules, bit w for capsule w.
-    using CapsuleSet = std::uint32_t;
+    /// A set of capsules, bit w for capsule w, in the smallest word that holds them (the index
+    /// keeps 256 of these).
+    using CapsuleSet = std::conditional_t<safety::kMaxWalls <= 8, std::uint8_t,
+                                          std::conditional_t<safety::kMaxWalls <= 16, std::uint16_t, std::uint32_t>>;
     static_assert(safety::kMaxWalls <= 32, "a CapsuleSet holds every capsule");
     struct Neighbours {
         DiscSet discs = 0;        ///< overlapping discs (recorded by the separation test)
@@ -186,8 +189,8 @@ private:
         return xIndex_.discFrom[s.x1] & xIndex_.discTo[s.x0] & yIndex_.discFrom[s.y1] & yIndex_.discTo[s.y0];
     }
     [[nodiscard]] CapsuleSet capsulesIn(const Span& s) const {
-        return xIndex_.capsuleFrom[s.x1] & xIndex_.capsuleTo[s.x0] & yIndex_.capsuleFrom[s.y1] &
-               yIndex_.capsuleTo[s.y0];
+        return static_cast<CapsuleSet>(xIndex_.capsuleFrom[s.x1] & xIndex_.capsuleTo[s.x0] & yIndex_.capsuleFrom[s.y1] &
+                                       yIndex_.capsuleTo[s.y0]);
     }
     void buildIndex();
 
