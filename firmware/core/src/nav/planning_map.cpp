@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "earshot/nav/planning_map.hpp"
 
+#include <bit>
 #include <cmath>
 
 #include "earshot/math/scalar.hpp"
@@ -43,10 +44,22 @@ constexpr float kCoverageDirections[kCoverageSamples][2] = {
     {0.965925813f, -0.258819044f},
 };
 constexpr float kArcSamplesPerRad = 6.0f;
+/// The shape index's boxes are widened by this [m], far above the rounding of the box tests
+/// for coordinates within kIndexedM; beyond that every shape is a candidate.
+constexpr float kIndexMarginM = 1e-3f;
+constexpr float kIndexedM = 1000.0f;
+
+/// Bit k of a set, none for k < 0 (no disc).
+[[gnu::always_inline]] inline std::uint32_t bitOf(int k) {
+    return k >= 0 && k < 32 ? std::uint32_t{1} << static_cast<unsigned>(k) : 0u;
+}
+/// The lowest index in a non-empty set.
+[[gnu::always_inline]] inline int lowest(std::uint32_t set) { return std::countr_zero(set); }
 
 [[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+// The small geometry helpers are inlined: the map's tests call them about a thousand times a plan.
+[[gnu::always_inline]] inline Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     const Vec2f ab = b - a;
     const float len2 = ab.squaredNorm();
     float t = len2 > 0.0f ? (p - a).dot(ab) / len2 : 0.0f;
@@ -54,7 +67,7 @@ Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return a + ab * t;
 }
 
-bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
+[[gnu::always_inline]] inline bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
     const Vec2f ab = b - a;
     const float d1 = cross(ab, p - a);
     const float d2 = cross(ab, q - a);
@@ -88,7 +101,7 @@ void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& 
     }
 }
 
-float squaredDistanceToSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+[[gnu::always_inline]] inline float squaredDistanceToSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return (p - closestOnSegment(p, a, b)).squaredNorm();
 }
 
@@ -125,6 +138,10 @@ public:
           loY_(p.y() < q.y() ? p.y() : q.y()),
           hiY_(p.y() < q.y() ? q.y() : p.y()) {}
 
+    [[nodiscard]] float loX() const { return loX_; }
+    [[nodiscard]] float hiX() const { return hiX_; }
+    [[nodiscard]] float loY() const { return loY_; }
+    [[nodiscard]] float hiY() const { return hiY_; }
     /// The segment enters disc d (touching its boundary does not count).
     [[nodiscard]] bool hits(const Disc& d) const {
         const float r = d.radiusM - kTouchM;
@@ -153,9 +170,24 @@ private:
     float loX_, hiX_, loY_, hiY_;
 };
 
+/// Point p inside or on the boundary of a shape (within kTouchM), for the coverage test.
+[[gnu::always_inline]] inline bool onOrInside(const Disc& d, const Vec2f& p) {
+    const float reach = d.radiusM + kTouchM;
+    return (p - d.center).squaredNorm() < reach * reach;
+}
+[[gnu::always_inline]] inline bool onOrInside(const Capsule& c, const Vec2f& p) {
+    const float reach = c.radiusM + kTouchM;
+    const float side = c.normal.dot(p - c.a);
+    return side < reach && side > -reach && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach;
+}
+/// The set of indices 0 .. n-1.
+[[gnu::always_inline]] inline std::uint32_t setOf(int n) { return n >= 32 ? ~0u : (std::uint32_t{1} << n) - 1u; }
+
 /// Signed depth of p inside a disc (> 0 inside).
-float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
-float depthIn(const Capsule& c, const Vec2f& p) { return c.radiusM - pointSegmentDistance(p, c.a, c.b); }
+[[gnu::always_inline]] inline float depthIn(const Disc& d, const Vec2f& p) { return d.radiusM - (p - d.center).norm(); }
+[[gnu::always_inline]] inline float depthIn(const Capsule& c, const Vec2f& p) {
+    return c.radiusM - (p - closestOnSegment(p, c.a, c.b)).norm();
+}
 
 }  // namespace
 
@@ -195,6 +227,87 @@ int PlanningMap::ParityForest::find(int v, int& parity) const {
     return v;
 }
 
+int PlanningMap::AxisIndex::cell(float v) const {
+    float t = (v - origin) * scale;  // non-decreasing in v, so the columns keep the boxes' order
+    t = t > 0.0f ? t : 0.0f;         // NaN too
+    t = t < static_cast<float>(kCells - 1) ? t : static_cast<float>(kCells - 1);
+    return static_cast<int>(t);
+}
+
+void PlanningMap::AxisIndex::reset(float lo, float hi) {
+    origin = lo;
+    scale = hi > lo ? static_cast<float>(kCells) / (hi - lo) : 0.0f;
+    for (int c = 0; c < kCells; ++c) {
+        discFrom[c] = 0;
+        discTo[c] = 0;
+        capsuleFrom[c] = 0;
+        capsuleTo[c] = 0;
+    }
+}
+
+void PlanningMap::AxisIndex::close() {
+    for (int c = 1; c < kCells; ++c) {
+        discFrom[c] |= discFrom[c - 1];
+        capsuleFrom[c] |= capsuleFrom[c - 1];
+    }
+    for (int c = kCells - 2; c >= 0; --c) {
+        discTo[c] |= discTo[c + 1];
+        capsuleTo[c] |= capsuleTo[c + 1];
+    }
+}
+
+void PlanningMap::buildIndex() {
+    // Each shape's box, widened by kIndexMarginM: a segment's box test against the shape
+    // (hits(), crossesWallLine()) can pass only if it meets this box, whatever the rounding.
+    struct Box {
+        float loX, hiX, loY, hiY;
+    };
+    auto discBox = [&](int k) {
+        const Disc& d = discs_[k];
+        const float r = d.radiusM + kIndexMarginM;
+        return Box{d.center.x() - r, d.center.x() + r, d.center.y() - r, d.center.y() + r};
+    };
+    auto capsuleBox = [&](int w) {
+        const Capsule& c = capsules_[w];
+        const float r = c.radiusM + kIndexMarginM;
+        return Box{(c.a.x() < c.b.x() ? c.a.x() : c.b.x()) - r, (c.a.x() < c.b.x() ? c.b.x() : c.a.x()) + r,
+                   (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) - r, (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) + r};
+    };
+    Box all{kIndexedM, -kIndexedM, kIndexedM, -kIndexedM};
+    auto extend = [&](const Box& b) {
+        all.loX = b.loX < all.loX ? b.loX : all.loX;
+        all.hiX = b.hiX > all.hiX ? b.hiX : all.hiX;
+        all.loY = b.loY < all.loY ? b.loY : all.loY;
+        all.hiY = b.hiY > all.hiY ? b.hiY : all.hiY;
+    };
+    for (int k = 0; k < discs_.size(); ++k) extend(discBox(k));
+    for (int w = 0; w < capsules_.size(); ++w) extend(capsuleBox(w));
+    // Coordinates beyond kIndexedM: one column holding every shape.
+    const bool indexed = all.loX >= -kIndexedM && all.hiX <= kIndexedM && all.loY >= -kIndexedM && all.hiY <= kIndexedM;
+    xIndex_.reset(indexed ? all.loX : 0.0f, indexed ? all.hiX : 0.0f);
+    yIndex_.reset(indexed ? all.loY : 0.0f, indexed ? all.hiY : 0.0f);
+    for (int k = 0; k < discs_.size(); ++k) {
+        const Box b = discBox(k);
+        const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
+        discSpan_[k] = span;
+        xIndex_.discFrom[span.x0] |= bitOf(k);
+        xIndex_.discTo[span.x1] |= bitOf(k);
+        yIndex_.discFrom[span.y0] |= bitOf(k);
+        yIndex_.discTo[span.y1] |= bitOf(k);
+    }
+    for (int w = 0; w < capsules_.size(); ++w) {
+        const Box b = capsuleBox(w);
+        const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
+        capsuleSpan_[w] = span;
+        xIndex_.capsuleFrom[span.x0] |= bitOf(w);
+        xIndex_.capsuleTo[span.x1] |= bitOf(w);
+        yIndex_.capsuleFrom[span.y0] |= bitOf(w);
+        yIndex_.capsuleTo[span.y1] |= bitOf(w);
+    }
+    xIndex_.close();
+    yIndex_.close();
+}
+
 float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
     return (p - closestOnSegment(p, a, b)).norm();
 }
@@ -220,7 +333,6 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
                              MapScope scope) {
     discs_.clear();
     capsules_.clear();
-    neighbours_.clear();
     wrappable_ = 0;
     phase_ = Phase::Done;
     cursor_ = 0;
@@ -287,6 +399,8 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
             }
         }
     }
+    for (int i = 0; i < discs_.size(); ++i) neighbours_[i] = Neighbours{};  // the separation test records overlaps
+    buildIndex();
     // The "no route" test first: a separated map needs nothing else.
     phase_ = Phase::Separation;
     full_ = scope == MapScope::Full;
@@ -300,13 +414,14 @@ int PlanningMap::buildSome(int budget) {
     while (phase_ != Phase::Done && used < budget) {
         switch (phase_) {
             case Phase::Separation:
-                // One disc's links per step, then one wall's links with the later walls.
+                // One disc's links per step, then one wall's links with the later walls. A
+                // whole map (build()) records every disc's overlaps even once separated.
                 used += cursor_ < discs_.size() ? kSeparationWork : kWallLinksWork;
-                if (separationStep(cursor_++)) {
-                    separated_ = true;
-                    phase_ = full_ && !stopWhenSeparated_ ? Phase::Neighbours : Phase::Done;
+                separated_ = separationStep(cursor_++) || separated_;
+                if (separated_ && (!full_ || stopWhenSeparated_)) {
+                    phase_ = Phase::Done;
                     cursor_ = 0;
-                } else if (cursor_ >= discs_.size() + capsules_.size()) {
+                } else if (cursor_ >= discs_.size() + (separated_ ? 0 : capsules_.size())) {
                     phase_ = full_ ? Phase::Neighbours : Phase::Done;
                     cursor_ = 0;
                 }
@@ -337,23 +452,10 @@ int PlanningMap::buildSome(int budget) {
 }
 
 void PlanningMap::neighboursOf(int i) {
-    // Overlaps first: only a disc's neighbours can block its arcs or cover its circle.
-    Neighbours n;
-    for (int k = 0; k < discs_.size(); ++k) {
-        const float reach = discs_[i].radiusM + discs_[k].radiusM;
-        if (k != i && (discs_[k].center - discs_[i].center).squaredNorm() < reach * reach) {
-            n.complete = n.discs.push(static_cast<std::int8_t>(k)) && n.complete;
-        }
-    }
-    for (int k = 0; k < capsules_.size(); ++k) {
-        const Capsule& c = capsules_[k];
-        const float reach = discs_[i].radiusM + c.radiusM;
-        const float side = c.normal.dot(discs_[i].center - c.a);
-        if (side < reach && side > -reach && pointSegmentDistance(discs_[i].center, c.a, c.b) < reach) {
-            n.complete = n.capsules.push(static_cast<std::int8_t>(k)) && n.complete;
-        }
-    }
-    (void)neighbours_.push(n);
+    // Only a disc's neighbours (its overlaps, recorded by the separation test) can block its
+    // arcs or cover its circle; more than kMaxNeighbours of either kind stand for every shape.
+    Neighbours& n = neighbours_[i];
+    n.complete = std::popcount(n.discs) <= kMaxNeighbours && std::popcount(n.capsules) <= kMaxNeighbours;
 }
 
 void PlanningMap::coverageOf(int i) {
@@ -362,32 +464,35 @@ void PlanningMap::coverageOf(int i) {
     // it stays an obstacle but is not wrappable. A wall's own end cap does not count.
     Neighbours& n = neighbours_[i];
     const Disc& d = discs_[i];
-    bool touching = d.radiusM > 0.0f && !(n.discs.empty() && n.capsules.empty() && n.complete);
+    bool touching = d.radiusM > 0.0f && !(n.discs == 0u && n.capsules == 0u && n.complete);
+    const DiscSet discs = n.complete ? n.discs : setOf(discs_.size()) & ~bitOf(i);
+    CapsuleSet capsules = n.complete ? n.capsules : setOf(capsules_.size());
+    for (CapsuleSet m = capsules; m != 0u; m &= m - 1u) {
+        const Capsule& c = capsules_[lowest(m)];
+        if ((c.a - d.center).squaredNorm() < kTouchM * kTouchM || (c.b - d.center).squaredNorm() < kTouchM * kTouchM) {
+            capsules &= ~bitOf(lowest(m));
+        }
+    }
+    // Inside or on the boundary of some shape: squared distances, no square roots. The shape
+    // that holds a sample likely holds the next one: it is tried first (any order gives the
+    // same answer).
+    int lastDisc = -1;
+    int lastCapsule = -1;
     for (int s = 0; s < kCoverageSamples && touching; ++s) {
         const Vec2f p = d.center + Vec2f(kCoverageDirections[s][0], kCoverageDirections[s][1]) * d.radiusM;
-        // Inside or on the boundary of some shape: squared distances, no square roots.
-        bool within = false;
-        auto overDisc = [&](int k) {
-            const float reach = discs_[k].radiusM + kTouchM;
-            within = within || (p - discs_[k].center).squaredNorm() < reach * reach;
-        };
-        auto overCapsule = [&](int k) {
-            const Capsule& c = capsules_[k];
-            const bool ownEnd = (c.a - d.center).squaredNorm() < kTouchM * kTouchM ||
-                                (c.b - d.center).squaredNorm() < kTouchM * kTouchM;
-            const float reach = c.radiusM + kTouchM;
-            const float side = c.normal.dot(p - c.a);
-            within = within || (!ownEnd && side < reach && side > -reach &&
-                                (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach);
-        };
-        if (n.complete) {
-            for (const std::int8_t k : n.discs) overDisc(k);
-            for (const std::int8_t k : n.capsules) overCapsule(k);
-        } else {
-            for (int k = 0; k < discs_.size(); ++k) {
-                if (k != i) overDisc(k);
+        bool within = (lastDisc >= 0 && onOrInside(discs_[lastDisc], p)) ||
+                      (lastCapsule >= 0 && onOrInside(capsules_[lastCapsule], p));
+        if (!within) {
+            lastDisc = -1;
+            lastCapsule = -1;
+            for (DiscSet m = discs; m != 0u && !within; m &= m - 1u) {
+                within = onOrInside(discs_[lowest(m)], p);
+                lastDisc = within ? lowest(m) : -1;
             }
-            for (int k = 0; k < capsules_.size(); ++k) overCapsule(k);
+            for (CapsuleSet m = capsules; m != 0u && !within; m &= m - 1u) {
+                within = onOrInside(capsules_[lowest(m)], p);
+                lastCapsule = within ? lowest(m) : -1;
+            }
         }
         touching = within;
     }
@@ -402,22 +507,24 @@ void PlanningMap::aroundSets() {
     for (int i = 0; i < discs_.size(); ++i) {
         const Neighbours& n = neighbours_[i];
         const DiscSet bit = (DiscSet{1} << static_cast<unsigned>(i)) & wrappable_;
-        for (const std::int8_t w : n.capsules) aroundCapsule_[w] |= bit;
+        for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) aroundCapsule_[lowest(m)] |= bit;
         if (!n.complete) {
             for (int w = 0; w < capsules_.size(); ++w) aroundCapsule_[w] |= bit;
         }
     }
     for (int i = 0; i < discs_.size(); ++i) {
         Neighbours& n = neighbours_[i];
-        DiscSet around = n.complete ? 0 : wrappable_;
-        for (const std::int8_t k : n.discs) around |= DiscSet{1} << static_cast<unsigned>(k);
-        for (const std::int8_t w : n.capsules) around |= aroundCapsule_[w];
+        DiscSet around = (n.complete ? 0 : wrappable_) | n.discs;
+        for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) around |= aroundCapsule_[lowest(m)];
         n.around = around & wrappable_;
     }
 }
 
 bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
-    for (const Capsule& c : capsules_) {
+    const Span span = spanOf(p.x() < q.x() ? p.x() : q.x(), p.x() < q.x() ? q.x() : p.x(),
+                             p.y() < q.y() ? p.y() : q.y(), p.y() < q.y() ? q.y() : p.y());
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        const Capsule& c = capsules_[lowest(m)];
         if ((c.a.x() < p.x() && c.a.x() < q.x() && c.b.x() < p.x() && c.b.x() < q.x()) ||
             (c.a.x() > p.x() && c.a.x() > q.x() && c.b.x() > p.x() && c.b.x() > q.x()) ||
             (c.a.y() < p.y() && c.a.y() < q.y() && c.b.y() < p.y() && c.b.y() < q.y()) ||
@@ -429,17 +536,22 @@ bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
     return false;
 }
 
+// The segment tests run only on the index's candidates (those it leaves out are outside the
+// segment's box, which hits() would reject), in index order as before.
 bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int skipB, DiscSet& blockers) const {
     const SegmentTest segment(p, q);
+    const Span span = spanOf(segment.loX(), segment.hiX(), segment.loY(), segment.hiY());
     DiscSet set = 0;
     bool blocked = false;
-    for (int k = 0; k < discs_.size(); ++k) {
-        if (k != skipA && k != skipB && segment.hits(discs_[k])) {
+    for (DiscSet m = discsIn(span) & ~(bitOf(skipA) | bitOf(skipB)); m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
+        if (segment.hits(discs_[k])) {
             set |= aroundBlockingDisc(k);
             blocked = true;
         }
     }
-    for (int w = 0; w < capsules_.size(); ++w) {
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        const int w = lowest(m);
         if (segment.hits(capsules_[w])) {
             set |= aroundCapsule_[w];
             blocked = true;
@@ -451,29 +563,32 @@ bool PlanningMap::segmentBlockers(const Vec2f& p, const Vec2f& q, int skipA, int
 
 bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int skipB) const {
     const SegmentTest segment(p, q);
-    for (int k = 0; k < discs_.size(); ++k) {
-        if (k != skipA && k != skipB && segment.hits(discs_[k])) return false;
+    const Span span = spanOf(segment.loX(), segment.hiX(), segment.loY(), segment.hiY());
+    for (DiscSet m = discsIn(span) & ~(bitOf(skipA) | bitOf(skipB)); m != 0u; m &= m - 1u) {
+        if (segment.hits(discs_[lowest(m)])) return false;
     }
-    for (const Capsule& c : capsules_) {
-        if (segment.hits(c)) return false;
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        if (segment.hits(capsules_[lowest(m)])) return false;
     }
     return true;
 }
 
 bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const {
+    // Only the (few) neighbours: no index.
     const SegmentTest segment(p, q);
-    auto discBlocks = [&](int k) { return k != i && k != j && segment.hits(discs_[k]); };
-    auto capsuleBlocks = [&](int k) { return segment.hits(capsules_[k]); };
+    const DiscSet skip = bitOf(i) | bitOf(j);
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
-        for (const std::int8_t k : neighbours_[owner].discs) {
-            if (discBlocks(k)) {
+        for (DiscSet m = neighbours_[owner].discs & ~skip; m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
+            if (segment.hits(discs_[k])) {
                 blockers = aroundBlockingDisc(k);
                 return false;
             }
         }
-        for (const std::int8_t k : neighbours_[owner].capsules) {
-            if (capsuleBlocks(k)) {
+        for (CapsuleSet m = neighbours_[owner].capsules; m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
+            if (segment.hits(capsules_[k])) {
                 blockers = aroundCapsule_[k];
                 return false;
             }
@@ -499,14 +614,16 @@ bool PlanningMap::boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) co
         }
         return true;
     }
-    for (const std::int8_t k : n.discs) {
+    for (DiscSet m = n.discs; m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
         const float reach = discs_[k].radiusM - kTouchM;
         if (reach > 0.0f && (p - discs_[k].center).squaredNorm() < reach * reach) {
             blockers = aroundBlockingDisc(k);
             return false;
         }
     }
-    for (const std::int8_t k : n.capsules) {
+    for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) {
+        const int k = lowest(m);
         const Capsule& c = capsules_[k];
         const float reach = c.radiusM - kTouchM;
         const float side = c.normal.dot(p - c.a);
@@ -540,8 +657,8 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
         return beta - w < angle - slack || beta + w > math::kTwoPi + slack;
     };
     if (n.complete) {
-        for (const std::int8_t k : n.discs) {
-            if (blockedBy(discs_[k])) return false;
+        for (DiscSet m = n.discs; m != 0u; m &= m - 1u) {
+            if (blockedBy(discs_[lowest(m)])) return false;
         }
     } else {
         for (int k = 0; k < discs_.size(); ++k) {
@@ -549,7 +666,7 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
         }
     }
     // Capsules: sampled along the arc (a wall's straight side is not a circle).
-    if (n.capsules.empty() && n.complete) {
+    if (n.capsules == 0u && n.complete) {
         return true;
     }
     const int samples = 2 + static_cast<int>(angle * kArcSamplesPerRad);
@@ -558,8 +675,8 @@ bool PlanningMap::arcFree(int i, const Vec2f& from, float angle, int dir) const 
     for (int j = 0; j <= samples; ++j) {
         const Vec2f p = d.center + normal * d.radiusM;
         if (n.complete) {
-            for (const std::int8_t k : n.capsules) {
-                if (depthIn(capsules_[k], p) > kTouchM) return false;
+            for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) {
+                if (depthIn(capsules_[lowest(m)], p) > kTouchM) return false;
             }
         } else {
             for (int k = 0; k < capsules_.size(); ++k) {
@@ -590,28 +707,47 @@ bool PlanningMap::separationStep(int i) {
     };
     const int n = discs_.size();
     if (i < n) {
-        for (int k = i + 1; k < n; ++k) {
-            const float reach = discs_[i].radiusM + discs_[k].radiusM;
-            if ((discs_[k].center - discs_[i].center).squaredNorm() < reach * reach &&
-                forest_.join(i, k, crosses(discs_[i].center, discs_[k].center))) {
-                return true;
+        // Disc i's overlaps are also its neighbours (both ways for discs). Once separated (a
+        // whole map still being built) they are only recorded; otherwise a separated map
+        // needs nothing more.
+        // Only the index's candidates: a shape whose widened box misses disc i's is farther
+        // than both radii by more than a rounding, so its overlap tests would fail.
+        const bool record = full_ && !stopWhenSeparated_;
+        bool found = separated_;
+        const Disc& d = discs_[i];
+        for (DiscSet m = discsIn(discSpan_[i]) & ~setOf(i + 1); m != 0u; m &= m - 1u) {
+            const int k = lowest(m);
+            const float reach = d.radiusM + discs_[k].radiusM;
+            if ((discs_[k].center - d.center).squaredNorm() < reach * reach) {
+                neighbours_[i].discs |= bitOf(k);
+                neighbours_[k].discs |= bitOf(i);
+                if (!found && forest_.join(i, k, crosses(d.center, discs_[k].center))) {
+                    if (!record) return true;
+                    found = true;
+                }
             }
         }
-        for (int w = 0; w < capsules_.size(); ++w) {
+        for (CapsuleSet m = capsulesIn(discSpan_[i]); m != 0u; m &= m - 1u) {
+            const int w = lowest(m);
             const Capsule& c = capsules_[w];
-            const float reach = discs_[i].radiusM + c.radiusM;
-            const float across = c.normal.dot(discs_[i].center - c.a);
+            const float reach = d.radiusM + c.radiusM;
+            const float across = c.normal.dot(d.center - c.a);
             if (!(across < reach && across > -reach)) continue;  // beyond the wall's line: no overlap
-            const Vec2f q = closestOnSegment(discs_[i].center, c.a, c.b);
-            if ((q - discs_[i].center).squaredNorm() < reach * reach &&
-                forest_.join(i, n + w, crosses(discs_[i].center, q) != crosses(c.a, q))) {
-                return true;
+            const Vec2f q = closestOnSegment(d.center, c.a, c.b);
+            const float gap2 = (q - d.center).squaredNorm();
+            // A neighbour by distance (the square root, as pointSegmentDistance), a link by
+            // squared distance: the two can differ by a rounding.
+            if (std::sqrt(gap2) < reach) neighbours_[i].capsules |= bitOf(w);
+            if (gap2 < reach * reach && !found && forest_.join(i, n + w, crosses(d.center, q) != crosses(c.a, q))) {
+                if (!record) return true;
+                found = true;
             }
         }
-        return false;
+        return found && !separated_;
     }
-    const int w = i - n;  // step n + w: capsule w's links with the later capsules
-    for (int v = w + 1; v < capsules_.size(); ++v) {
+    const int w = i - n;  // step n + w: capsule w's links with the later capsules (index candidates)
+    for (CapsuleSet m = capsulesIn(capsuleSpan_[w]) & ~setOf(w + 1); m != 0u; m &= m - 1u) {
+        const int v = lowest(m);
         const Capsule& cw = capsules_[w];
         const Capsule& cv = capsules_[v];
         Vec2f qw;

@@ -6,6 +6,7 @@
 // three questions: is a segment free, is an arc of one of its discs free, and can the start
 // reach the goal at all (docs/navigation.md).
 #include <cstdint>
+#include <type_traits>
 
 #include "earshot/container/vector.hpp"
 #include "earshot/math/types.hpp"
@@ -118,6 +119,13 @@ public:
     /// Every wrappable disc.
     [[nodiscard]] DiscSet wrappableDiscs() const { return wrappable_; }
 
+    /// A superset of the capsules (bit w for capsule w) that come within `reach` plus their
+    /// radius of point p (those farther by more than a rounding are left out): the others
+    /// need no distance test.
+    [[nodiscard]] std::uint32_t capsulesNear(const Vec2f& p, float reach) const {
+        return capsulesIn(spanOf(p.x() - reach, p.x() + reach, p.y() - reach, p.y() + reach));
+    }
+
     /// True when segment p-q properly crosses the centre line of some wall (its capsule's
     /// segment; touching an end does not count).
     [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
@@ -139,17 +147,60 @@ private:
         std::uint8_t parity_[kMaxDiscs + safety::kMaxWalls]{};
         std::uint8_t size_[kMaxDiscs + safety::kMaxWalls]{};
     };
+    /// A set of capsules, bit w for capsule w, in the smallest word that holds them (the index
+    /// keeps 256 of these).
+    using CapsuleSet = std::conditional_t<safety::kMaxWalls <= 8, std::uint8_t,
+                                          std::conditional_t<safety::kMaxWalls <= 16, std::uint16_t, std::uint32_t>>;
+    static_assert(safety::kMaxWalls <= 32, "a CapsuleSet holds every capsule");
     struct Neighbours {
-        Vector<std::int8_t, kMaxNeighbours> discs;
-        Vector<std::int8_t, kMaxNeighbours> capsules;
-        bool complete = true;  ///< false: more neighbours than kMaxNeighbours (arcs then check all)
+        DiscSet discs = 0;        ///< overlapping discs (recorded by the separation test)
+        CapsuleSet capsules = 0;  ///< overlapping capsules
+        bool complete = true;     ///< false: more neighbours than kMaxNeighbours (arcs then check all)
         bool wrappable = true;
         DiscSet around = 0;  ///< see aroundDisc()
     };
+    /// The shapes whose bounding boxes (widened by a margin well above rounding) reach a grid
+    /// column, along one axis: from[c] those that start at or before column c, to[c] those
+    /// that end at or after it. A segment's candidates along the axis are from[its last
+    /// column] & to[its first]: a shape left out is surely outside the segment's box, so the
+    /// segment tests (whose first step is that box test) skip it without changing an answer.
+    static constexpr int kCells = 32;
+    struct AxisIndex {
+        float origin = 0.0f;
+        float scale = 0.0f;  ///< columns per metre
+        DiscSet discFrom[kCells]{};
+        DiscSet discTo[kCells]{};
+        CapsuleSet capsuleFrom[kCells]{};
+        CapsuleSet capsuleTo[kCells]{};
+        [[nodiscard]] int cell(float v) const;
+        void reset(float lo, float hi);
+        void close();  ///< turns the start and end columns into from and to
+    };
+    /// The grid columns and rows of a box [loX, hiX] x [loY, hiY].
+    struct Span {
+        std::uint8_t x0, x1, y0, y1;
+    };
+    [[nodiscard]] Span spanOf(float loX, float hiX, float loY, float hiY) const {
+        return Span{static_cast<std::uint8_t>(xIndex_.cell(loX)), static_cast<std::uint8_t>(xIndex_.cell(hiX)),
+                    static_cast<std::uint8_t>(yIndex_.cell(loY)), static_cast<std::uint8_t>(yIndex_.cell(hiY))};
+    }
+    /// The discs (capsules) whose boxes can meet a box of that span: all when not indexed_.
+    [[nodiscard]] DiscSet discsIn(const Span& s) const {
+        return xIndex_.discFrom[s.x1] & xIndex_.discTo[s.x0] & yIndex_.discFrom[s.y1] & yIndex_.discTo[s.y0];
+    }
+    [[nodiscard]] CapsuleSet capsulesIn(const Span& s) const {
+        return static_cast<CapsuleSet>(xIndex_.capsuleFrom[s.x1] & xIndex_.capsuleTo[s.x0] & yIndex_.capsuleFrom[s.y1] &
+                                       yIndex_.capsuleTo[s.y0]);
+    }
+    void buildIndex();
 
     Vector<Disc, kMaxDiscs> discs_;
     Vector<Capsule, safety::kMaxWalls> capsules_;
-    Vector<Neighbours, kMaxDiscs> neighbours_;
+    Neighbours neighbours_[kMaxDiscs]{};
+    AxisIndex xIndex_;
+    AxisIndex yIndex_;
+    Span discSpan_[kMaxDiscs]{};  ///< each disc's widened box, as indexed
+    Span capsuleSpan_[safety::kMaxWalls]{};
     void neighboursOf(int i);
     void coverageOf(int i);
     void aroundSets();
