@@ -254,12 +254,22 @@ void RouteStage::work(const control::WaypointTracker& tracker, int unitsLeft) {
     if (!plan_) {
         return;
     }
-    // In the planner's units; at least its largest step (PlanningMap::begin), so that every
-    // tick gets on with the plan however busy the filter.
+    // In the planner's units. A busy tick may leave too little for the next step; after
+    // kMaxStarvedTicks ticks without progress, that step runs anyway (its largest is
+    // PlanningMap::begin), so that a plan always gets on.
     const int left = unitsLeft - (followedThisTick_ ? kFollowWork : 0);
-    int budget = left * kTickUnitInsns / kPlanUnitInsns;
-    budget = budget > kMapBeginWork ? budget : kMapBeginWork;
+    int budget = left > 0 ? left * kTickUnitInsns / kPlanUnitInsns : 0;
+    const bool pending = status_ == RouteStatus::Planning || (routeFor_ < 0 && legsChecked_ < tracker.count());
+    if (starvedTicks_ >= kMaxStarvedTicks) {
+        budget = budget > kMapBeginWork ? budget : kMapBeginWork;
+    }
     followedThisTick_ = false;
+    const int given = budget;
+    workSome(tracker, budget);
+    starvedTicks_ = pending && budget == given ? starvedTicks_ + 1 : 0;
+}
+
+void RouteStage::workSome(const control::WaypointTracker& tracker, int& budget) {
     // Before the first route, every leg is checked for a route at all (the robot holds): a
     // waypoint with none is known within a few ticks of the start, at any tick rate.
     if (routeFor_ < 0 && legsChecked_ < tracker.count() && legsChecked_ < 32) {

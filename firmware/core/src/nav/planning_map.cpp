@@ -256,9 +256,10 @@ void PlanningMap::AxisIndex::close() {
     }
 }
 
-void PlanningMap::buildIndex() {
+bool PlanningMap::indexStep(int step) {
     // Each shape's box, widened by kIndexMarginM: a segment's box test against the shape
     // (hits(), crossesWallLine()) can pass only if it meets this box, whatever the rounding.
+    // Three steps: the extent, the discs, the capsules (then the columns are closed).
     struct Box {
         float loX, hiX, loY, hiY;
     };
@@ -273,27 +274,34 @@ void PlanningMap::buildIndex() {
         return Box{(c.a.x() < c.b.x() ? c.a.x() : c.b.x()) - r, (c.a.x() < c.b.x() ? c.b.x() : c.a.x()) + r,
                    (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) - r, (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) + r};
     };
-    Box all{kIndexedM, -kIndexedM, kIndexedM, -kIndexedM};
-    auto extend = [&](const Box& b) {
-        all.loX = b.loX < all.loX ? b.loX : all.loX;
-        all.hiX = b.hiX > all.hiX ? b.hiX : all.hiX;
-        all.loY = b.loY < all.loY ? b.loY : all.loY;
-        all.hiY = b.hiY > all.hiY ? b.hiY : all.hiY;
-    };
-    for (int k = 0; k < discs_.size(); ++k) extend(discBox(k));
-    for (int w = 0; w < capsules_.size(); ++w) extend(capsuleBox(w));
-    // Coordinates beyond kIndexedM: one column holding every shape.
-    const bool indexed = all.loX >= -kIndexedM && all.hiX <= kIndexedM && all.loY >= -kIndexedM && all.hiY <= kIndexedM;
-    xIndex_.reset(indexed ? all.loX : 0.0f, indexed ? all.hiX : 0.0f);
-    yIndex_.reset(indexed ? all.loY : 0.0f, indexed ? all.hiY : 0.0f);
-    for (int k = 0; k < discs_.size(); ++k) {
-        const Box b = discBox(k);
-        const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
-        discSpan_[k] = span;
-        xIndex_.discFrom[span.x0] |= bitOf(k);
-        xIndex_.discTo[span.x1] |= bitOf(k);
-        yIndex_.discFrom[span.y0] |= bitOf(k);
-        yIndex_.discTo[span.y1] |= bitOf(k);
+    if (step == 0) {
+        Box all{kIndexedM, -kIndexedM, kIndexedM, -kIndexedM};
+        auto extend = [&](const Box& b) {
+            all.loX = b.loX < all.loX ? b.loX : all.loX;
+            all.hiX = b.hiX > all.hiX ? b.hiX : all.hiX;
+            all.loY = b.loY < all.loY ? b.loY : all.loY;
+            all.hiY = b.hiY > all.hiY ? b.hiY : all.hiY;
+        };
+        for (int k = 0; k < discs_.size(); ++k) extend(discBox(k));
+        for (int w = 0; w < capsules_.size(); ++w) extend(capsuleBox(w));
+        // Coordinates beyond kIndexedM: one column holding every shape.
+        const bool indexed =
+            all.loX >= -kIndexedM && all.hiX <= kIndexedM && all.loY >= -kIndexedM && all.hiY <= kIndexedM;
+        xIndex_.reset(indexed ? all.loX : 0.0f, indexed ? all.hiX : 0.0f);
+        yIndex_.reset(indexed ? all.loY : 0.0f, indexed ? all.hiY : 0.0f);
+        return false;
+    }
+    if (step == 1) {
+        for (int k = 0; k < discs_.size(); ++k) {
+            const Box b = discBox(k);
+            const Span span = spanOf(b.loX, b.hiX, b.loY, b.hiY);
+            discSpan_[k] = span;
+            xIndex_.discFrom[span.x0] |= bitOf(k);
+            xIndex_.discTo[span.x1] |= bitOf(k);
+            yIndex_.discFrom[span.y0] |= bitOf(k);
+            yIndex_.discTo[span.y1] |= bitOf(k);
+        }
+        return false;
     }
     for (int w = 0; w < capsules_.size(); ++w) {
         const Box b = capsuleBox(w);
@@ -306,6 +314,7 @@ void PlanningMap::buildIndex() {
     }
     xIndex_.close();
     yIndex_.close();
+    return true;
 }
 
 float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
@@ -400,9 +409,9 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
         }
     }
     for (int i = 0; i < discs_.size(); ++i) neighbours_[i] = Neighbours{};  // the separation test records overlaps
-    buildIndex();
-    // The "no route" test first: a separated map needs nothing else.
-    phase_ = Phase::Separation;
+    // The index first (buildSome), then the "no route" test: a separated map needs nothing else.
+    indexed_ = false;
+    phase_ = Phase::Index;
     full_ = scope == MapScope::Full;
     stopWhenSeparated_ = true;
     forest_.reset(discs_.size() + capsules_.size());
@@ -413,6 +422,14 @@ int PlanningMap::buildSome(int budget) {
     int used = 0;
     while (phase_ != Phase::Done && used < budget) {
         switch (phase_) {
+            case Phase::Index:
+                used += kIndexWork;
+                if (indexStep(cursor_++)) {
+                    indexed_ = true;
+                    phase_ = Phase::Separation;
+                    cursor_ = 0;
+                }
+                break;
             case Phase::Separation:
                 // One disc's links per step, then one wall's links with the later walls. A
                 // whole map (build()) records every disc's overlaps even once separated.

@@ -206,11 +206,12 @@ void buildBarrierRows(const FilterParams& params, const World& world, const Filt
     }
     if (params.relax && params.mode != BarrierMode::Nominal) {
         // Guards: inside a barrier (h1 < 0) only its recovery holds the robot, and an
-        // ellipse's gradient is not radial: the physical circle keeps the obstacle out.
+        // ellipse's gradient is not radial: its physical circle keeps the obstacle out.
         const Vec2f position = state.position();
         int guards = 0;
         for (int i = 0; i < m && guards < kMaxGuardRows; ++i) {
-            if (!(out.barriers[i].h1 < 0.0f)) continue;
+            const BarrierReport& r = out.barriers[i];
+            if (!(r.h1 < 0.0f) || !(r.semiMajorM > r.semiMinorM)) continue;  // a circle's recovery is radial
             const Obstacle& o = world.obstacles[i];
             const float radius = o.radiusM + params.holdMarginM;
             const cbf::BarrierGeometry g = cbf::geometryOf(cbf::makeCircle(o.center, radius), position);

@@ -27,7 +27,7 @@ struct RouteParams {
     float fallbackClearanceM = 0.04f;  ///< tried when no route keeps map.clearanceM
     /// Work units a whole tick may take (about 100 Cortex-M4 instructions each): the route
     /// stage plans in what the filter stage and its own following leave of them.
-    int tickWork = 215;
+    int tickWork = 220;
     float advanceRadiusM = 0.3f;  ///< a route point within this distance is passed
     float blockedTimeS = 1.5f;  ///< re-plan once the way to the next point is blocked (or the robot stalled) this long
     float stallSpeedMps = 0.02f;  ///< slower than this counts as stalled
@@ -89,7 +89,9 @@ private:
     /// most, of a unit of the map and the planner (fw_bench_route, docs/navigation.md): their
     /// units are counted per step and are not all the same size.
     static constexpr int kTickUnitInsns = 100;
-    static constexpr int kPlanUnitInsns = 190;
+    static constexpr int kPlanUnitInsns = 120;
+    /// Ticks a pending plan may go without progress before its next step runs regardless.
+    static constexpr int kMaxStarvedTicks = 2;
     static constexpr int kStraightWork = 12;
     static constexpr int kPlannerBeginWork = 30;
     /// Sight tests (inView) a tick while following, and the work units the following takes
@@ -99,6 +101,8 @@ private:
     /// Turning faster than this [rad/s] is not stalled.
     static constexpr float kStallTurnRate = 0.05f;
 
+    /// work() within `budget` planner units (spent, or set to 0).
+    void workSome(const control::WaypointTracker& tracker, int& budget);
     void startPlan(const Vec2f& from, const Vec2f& goal, float clearanceM);
     /// Sets up a plan from `from` to `goal` for planSome() (no work yet).
     void prepareJob(const Vec2f& from, const Vec2f& goal, float clearanceM);
@@ -133,8 +137,10 @@ private:
     float clearanceM_ = 0.0f;
     float blockedS_ = 0.0f;
     bool wasEscaping_ = false;
-    bool followedThisTick_ = false;   ///< update() ran the following (kFollowWork of the tick)
-    bool giveUpPending_ = false;      ///< work() found the waypoint unreachable: update() gives it up
+    bool followedThisTick_ = false;  ///< update() ran the following (kFollowWork of the tick)
+    bool giveUpPending_ = false;
+    int starvedTicks_ =
+        0;  ///< ticks in a row a pending plan made no progress (work())      ///< work() found the waypoint unreachable: update() gives it up
     Vec2f position_ = Vec2f::Zero();  ///< the robot's position at the last update()
     float lastTheta_ = 0.0f;          ///< the heading a tick ago (turning in place is not stalling)
     int skipped_ = 0;

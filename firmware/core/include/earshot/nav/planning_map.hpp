@@ -48,6 +48,7 @@ inline constexpr int kNeighboursWork = 8;
 inline constexpr int kCoverageWork = 12;
 inline constexpr int kSeparationWork = 8;
 inline constexpr int kWallLinksWork = 24;  ///< one wall's links with the later walls
+inline constexpr int kIndexWork = 26;      ///< a step of the grid index of the shapes' boxes (three, first)
 
 enum class MapStatus : std::uint8_t {
     Ok,
@@ -131,7 +132,7 @@ public:
     [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
 
 private:
-    enum class Phase : std::uint8_t { Separation, Neighbours, Coverage, Done };
+    enum class Phase : std::uint8_t { Index, Separation, Neighbours, Coverage, Done };
     /// Union-find over the skeleton's vertices with each vertex's crossing parity to its root.
     class ParityForest {
     public:
@@ -186,13 +187,19 @@ private:
     }
     /// The discs (capsules) whose boxes can meet a box of that span: all when not indexed_.
     [[nodiscard]] DiscSet discsIn(const Span& s) const {
+        if (!indexed_) return allOf(discs_.size());
         return xIndex_.discFrom[s.x1] & xIndex_.discTo[s.x0] & yIndex_.discFrom[s.y1] & yIndex_.discTo[s.y0];
     }
     [[nodiscard]] CapsuleSet capsulesIn(const Span& s) const {
+        if (!indexed_) return static_cast<CapsuleSet>(allOf(capsules_.size()));
         return static_cast<CapsuleSet>(xIndex_.capsuleFrom[s.x1] & xIndex_.capsuleTo[s.x0] & yIndex_.capsuleFrom[s.y1] &
                                        yIndex_.capsuleTo[s.y0]);
     }
-    void buildIndex();
+    /// One of the index's three steps (0, 1, 2); true after the last.
+    bool indexStep(int step);
+    /// Bits 0 .. n-1.
+    [[nodiscard]] static std::uint32_t allOf(int n) { return n >= 32 ? ~0u : (std::uint32_t{1} << n) - 1u; }
+    bool indexed_ = false;  ///< the index is built (the build's first step): before, queries test every shape
 
     Vector<Disc, kMaxDiscs> discs_;
     Vector<Capsule, safety::kMaxWalls> capsules_;

@@ -18,7 +18,7 @@
 
 namespace earshot::safety {
 
-/// Guard rows (with relax): an obstacle whose barrier holds the robot also gets the circle of
+/// Guard rows (with relax): an obstacle whose ellipse holds the robot also gets the circle of
 /// its physical radius (plus the hold margin) as a row, while the robot is outside it, so that
 /// no way out of a barrier leads into the obstacle (docs/safety.md). At most this many a tick
 /// (the most critical first, as the rows are ordered), within the QP's 32 rows.
