@@ -18,6 +18,10 @@ constexpr float kArcStepRad = math::kPi / 6.0f;
 /// Longest route the reconstruction follows back (tangents), bounded like everything else.
 constexpr int kMaxLegs = 64;
 
+/// Bit k of a set, none for k < 0 (the start); bits 0 .. k-1.
+[[gnu::always_inline]] inline DiscSet bitOf(int k) { return k >= 0 ? DiscSet{1} << static_cast<unsigned>(k) : 0u; }
+[[gnu::always_inline]] inline DiscSet lowBits(int k) { return k >= 32 ? ~DiscSet{0} : (DiscSet{1} << k) - 1u; }
+
 }  // namespace
 
 int RoutePlanner::idOf(int parent, int disc, int dir) const {
@@ -159,11 +163,19 @@ int RoutePlanner::expandSome(int budget) {
     const Vec2f at = pointOf(node);
     const float atToGoal = (map_->goal() - at).norm();
     int used = 0;
-    for (; expandNext_ < n && used < budget; ++expandNext_) {
-        const int k = expandNext_;
-        if (k == own || ((active_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
+    // The active discs from expandNext_ on, by their bits; the same defers, units and resume
+    // point as a scan of every disc.
+    DiscSet todo = active_ & ~bitOf(own) & ~lowBits(expandNext_);
+    while (used < budget) {
+        if (todo == 0u) {
+            expandNext_ = n;
+            break;
+        }
+        const int k = std::countr_zero(todo);
+        todo &= todo - 1u;
         defer(node, k, at, atToGoal);
         ++used;
+        expandNext_ = k + 1;
     }
     if (expandNext_ >= n) {
         if (own >= 0) {
@@ -180,12 +192,15 @@ int RoutePlanner::reofferSome(int budget) {
     while (reofferNode_ < expanded_.size()) {
         const int node = reofferNode_++;
         const int own = expanded_[node].disc < 0 ? -1 : expanded_[node].disc;
-        const Vec2f at = pointOf(node);
-        const float atToGoal = (map_->goal() - at).norm();
-        for (int k = 0; k < map_->discCount(); ++k) {
-            if (k == own || ((pending_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
-            defer(node, k, at, atToGoal);
-            ++used;
+        // The pending discs by their bits (in order), not a scan of every disc.
+        DiscSet todo = pending_ & ~bitOf(own);
+        if (todo != 0u) {
+            const Vec2f at = pointOf(node);
+            const float atToGoal = (map_->goal() - at).norm();
+            for (; todo != 0u; todo &= todo - 1u) {
+                defer(node, std::countr_zero(todo), at, atToGoal);
+                ++used;
+            }
         }
         if (used >= budget) break;
     }
