@@ -155,8 +155,9 @@ public:
     /// The segment enters capsule c.
     [[nodiscard]] bool hits(const Capsule& c) const {
         const float r = c.radiusM;
-        if ((c.a.x() < loX_ - r && c.b.x() < loX_ - r) || (c.a.x() > hiX_ + r && c.b.x() > hiX_ + r) ||
-            (c.a.y() < loY_ - r && c.b.y() < loY_ - r) || (c.a.y() > hiY_ + r && c.b.y() > hiY_ + r)) {
+        // Both ends beyond one side of the widened box (as their pairs of comparisons).
+        if ((c.a.x() < c.b.x() ? c.b.x() : c.a.x()) < loX_ - r || (c.a.x() < c.b.x() ? c.a.x() : c.b.x()) > hiX_ + r ||
+            (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) < loY_ - r || (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) > hiY_ + r) {
             return false;  // most walls are nowhere near a given tangent
         }
         return nearCapsule(c, p_, q_, r - kTouchM);
@@ -225,13 +226,6 @@ int PlanningMap::ParityForest::find(int v, int& parity) const {
         v = parent_[v];
     }
     return v;
-}
-
-int PlanningMap::AxisIndex::cell(float v) const {
-    float t = (v - origin) * scale;  // non-decreasing in v, so the columns keep the boxes' order
-    t = t > 0.0f ? t : 0.0f;         // NaN too
-    t = t < static_cast<float>(kCells - 1) ? t : static_cast<float>(kCells - 1);
-    return static_cast<int>(t);
 }
 
 void PlanningMap::AxisIndex::reset(float lo, float hi) {
@@ -537,15 +531,20 @@ void PlanningMap::aroundSets() {
     }
 }
 
-bool PlanningMap::crossesWallLine(const Vec2f& p, const Vec2f& q) const {
-    const Span span = spanOf(p.x() < q.x() ? p.x() : q.x(), p.x() < q.x() ? q.x() : p.x(),
-                             p.y() < q.y() ? p.y() : q.y(), p.y() < q.y() ? q.y() : p.y());
+bool PlanningMap::crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q, const Cell& qc) const {
+    // The cells are non-decreasing in the coordinates: the span of the segment's box is that
+    // of its ends' cells.
+    const Span span{pc.x < qc.x ? pc.x : qc.x, pc.x < qc.x ? qc.x : pc.x, pc.y < qc.y ? pc.y : qc.y,
+                    pc.y < qc.y ? qc.y : pc.y};
+    const float loX = p.x() < q.x() ? p.x() : q.x();
+    const float hiX = p.x() < q.x() ? q.x() : p.x();
+    const float loY = p.y() < q.y() ? p.y() : q.y();
+    const float hiY = p.y() < q.y() ? q.y() : p.y();
     for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
         const Capsule& c = capsules_[lowest(m)];
-        if ((c.a.x() < p.x() && c.a.x() < q.x() && c.b.x() < p.x() && c.b.x() < q.x()) ||
-            (c.a.x() > p.x() && c.a.x() > q.x() && c.b.x() > p.x() && c.b.x() > q.x()) ||
-            (c.a.y() < p.y() && c.a.y() < q.y() && c.b.y() < p.y() && c.b.y() < q.y()) ||
-            (c.a.y() > p.y() && c.a.y() > q.y() && c.b.y() > p.y() && c.b.y() > q.y())) {
+        // Both wall ends beyond one side of the segment's box (as their four comparisons).
+        if ((c.a.x() < c.b.x() ? c.b.x() : c.a.x()) < loX || (c.a.x() < c.b.x() ? c.a.x() : c.b.x()) > hiX ||
+            (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) < loY || (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) > hiY) {
             continue;
         }
         if (segmentsIntersect(p, q, c.a, c.b)) return true;
@@ -593,7 +592,9 @@ bool PlanningMap::segmentFree(const Vec2f& p, const Vec2f& q, int skipA, int ski
 bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, DiscSet& blockers) const {
     // Only the (few) neighbours: no index.
     const SegmentTest segment(p, q);
-    const DiscSet skip = bitOf(i) | bitOf(j);
+    // A shape in both neighbour lists is tested once: it missed the first time.
+    DiscSet skip = bitOf(i) | bitOf(j);
+    CapsuleSet tested = 0;
     for (const int owner : {i, j}) {
         if (owner < 0 || !neighbours_[owner].complete) continue;
         for (DiscSet m = neighbours_[owner].discs & ~skip; m != 0u; m &= m - 1u) {
@@ -603,7 +604,10 @@ bool PlanningMap::segmentFreeNear(const Vec2f& p, const Vec2f& q, int i, int j, 
                 return false;
             }
         }
-        for (CapsuleSet m = neighbours_[owner].capsules; m != 0u; m &= m - 1u) {
+        skip |= neighbours_[owner].discs;
+        const CapsuleSet capsules = neighbours_[owner].capsules & static_cast<CapsuleSet>(~tested);
+        tested |= neighbours_[owner].capsules;
+        for (CapsuleSet m = capsules; m != 0u; m &= m - 1u) {
             const int k = lowest(m);
             if (segment.hits(capsules_[k])) {
                 blockers = aroundCapsule_[k];

@@ -78,22 +78,21 @@ void RoutePlanner::push(const Candidate& c) {
 RoutePlanner::Candidate RoutePlanner::pop() {
     Candidate* const h = open_.data();
     const Candidate top = h[0];
-    const unsigned n = static_cast<unsigned>(open_.size() - 1);
-    open_.resize(static_cast<int>(n));
+    const int n = open_.size() - 1;
+    open_.resize(n);
+    if (n == 0) return top;
     const Candidate last = h[n];
     const float f = last.f;
-    unsigned k = 0;
-    for (unsigned child = 1; child < n; child = 2u * k + 1u) {
-        const Candidate* c = h + child;
-        if (child + 1u < n && c[1].f < c[0].f) {
-            ++c;
-            ++child;
-        }
+    // The hole walks down by pointers: child = 2 hole + 1 (the comparisons are as ever).
+    Candidate* hole = h;
+    const Candidate* const end = h + n;
+    for (Candidate* c = h + 1; c < end; c = hole + (hole - h) + 1) {
+        if (c + 1 < end && c[1].f < c[0].f) ++c;
         if (!(c->f < f)) break;
-        h[k] = *c;
-        k = child;
+        *hole = *c;
+        hole = c;
     }
-    if (n > 0u) h[k] = last;
+    *hole = last;
     return top;
 }
 
@@ -447,8 +446,12 @@ void RoutePlanner::cornersOf(int w) {
 void RoutePlanner::cornerDistances() {
     constexpr float kFar = 1e30f;
     const PlanningMap& map = *map_;
+    goalCell_ = map.cellOf(map.goal());
     for (int i = 0; i < corners_.size(); ++i) {
-        cornerToGoal_[i] = map.crossesWallLine(corners_[i], map.goal()) ? kFar : (corners_[i] - map.goal()).norm();
+        cornerCell_[i] = map.cellOf(corners_[i]);
+        cornerToGoal_[i] = map.crossesWallLine(corners_[i], cornerCell_[i], map.goal(), goalCell_)
+                               ? kFar
+                               : (corners_[i] - map.goal()).norm();
     }
     settled_ = 0;
 }
@@ -466,7 +469,10 @@ bool RoutePlanner::settleCorner() {
     for (int i = 0; i < corners_.size(); ++i) {
         if (((settled_ >> static_cast<unsigned>(i)) & 1u) != 0u) continue;
         const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
-        if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
+        if (via < cornerToGoal_[i] &&
+            !map.crossesWallLine(corners_[i], cornerCell_[i], corners_[best], cornerCell_[best])) {
+            cornerToGoal_[i] = via;
+        }
     }
     return false;
 }
@@ -499,14 +505,18 @@ float RoutePlanner::toGoalBound(const Vec2f& a) const {
     // the corner in sight that gives the shortest way (the corners tried in order of it).
     const Vec2f& goal = map_->goal();
     const float straight = (goal - a).norm();
-    if (corners_.empty() || !map_->crossesWallLine(a, goal)) return straight;
+    if (corners_.empty()) return straight;
+    const PlanningMap::Cell cell = map_->cellOf(a);  // placed once for all its tests
+    if (!map_->crossesWallLine(a, cell, goal, goalCell_)) return straight;
     float via[kMaxCorners];
     for (int i = 0; i < corners_.size(); ++i) via[i] = (corners_[i] - a).norm() + cornerToGoal_[i];
     for (int round = 0; round < corners_.size(); ++round) {
         int best = 0;
         for (int i = 1; i < corners_.size(); ++i) best = via[i] < via[best] ? i : best;
         if (!(via[best] < 1e29f)) break;
-        if (!map_->crossesWallLine(a, corners_[best])) return via[best] > straight ? via[best] : straight;
+        if (!map_->crossesWallLine(a, cell, corners_[best], cornerCell_[best])) {
+            return via[best] > straight ? via[best] : straight;
+        }
         via[best] = 1e30f;
     }
     return straight;  // no corner in sight (rounding at a wall line): the straight line still bounds

@@ -129,7 +129,20 @@ public:
 
     /// True when segment p-q properly crosses the centre line of some wall (its capsule's
     /// segment; touching an end does not count).
-    [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const;
+    [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Vec2f& q) const {
+        return crossesWallLine(p, cellOf(p), q, cellOf(q));
+    }
+    /// A point's column and row in the shape index (once the map is ready), so that a point
+    /// tested many times (the goal, a wall corner) is placed once.
+    struct Cell {
+        std::uint8_t x = 0;
+        std::uint8_t y = 0;
+    };
+    [[nodiscard]] Cell cellOf(const Vec2f& p) const {
+        return Cell{static_cast<std::uint8_t>(xIndex_.cell(p.x())), static_cast<std::uint8_t>(yIndex_.cell(p.y()))};
+    }
+    /// crossesWallLine(p, q) with pc = cellOf(p), qc = cellOf(q).
+    [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q, const Cell& qc) const;
 
 private:
     enum class Phase : std::uint8_t { Index, Separation, Neighbours, Coverage, Done };
@@ -173,7 +186,13 @@ private:
         DiscSet discTo[kCells]{};
         CapsuleSet capsuleFrom[kCells]{};
         CapsuleSet capsuleTo[kCells]{};
-        [[nodiscard]] int cell(float v) const;
+        /// Inline: the segment tests place their boxes hundreds of times a plan.
+        [[nodiscard]] [[gnu::always_inline]] int cell(float v) const {
+            float t = (v - origin) * scale;  // non-decreasing in v, so the columns keep the boxes' order
+            t = t > 0.0f ? t : 0.0f;         // NaN too
+            t = t < static_cast<float>(kCells - 1) ? t : static_cast<float>(kCells - 1);
+            return static_cast<int>(t);
+        }
         void reset(float lo, float hi);
         void close();  ///< turns the start and end columns into from and to
     };

@@ -133,9 +133,11 @@ private:
 
     static constexpr int kMaxCorners = 2 * safety::kMaxWalls;
     const PlanningMap* map_ = nullptr;
-    Vector<Vec2f, kMaxCorners> corners_;  ///< wall ends a way around the walls can turn at
-    float cornerToGoal_[kMaxCorners]{};   ///< each one's shortest way to the goal around the walls
-    float discToGoal_[kMaxDiscs]{};       ///< a lower bound on the way from any point of disc i to the goal
+    Vector<Vec2f, kMaxCorners> corners_;           ///< wall ends a way around the walls can turn at
+    float cornerToGoal_[kMaxCorners]{};            ///< each one's shortest way to the goal around the walls
+    PlanningMap::Cell cornerCell_[kMaxCorners]{};  ///< their cells, and the goal's, for crossesWallLine()
+    PlanningMap::Cell goalCell_{};
+    float discToGoal_[kMaxDiscs]{};  ///< a lower bound on the way from any point of disc i to the goal
     enum class Prep : std::uint8_t { Corners, Dijkstra, Discs, Done };
     Prep prep_ = Prep::Done;
     int prepCursor_ = 0;
