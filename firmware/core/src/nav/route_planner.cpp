@@ -97,10 +97,33 @@ RoutePlanner::Candidate RoutePlanner::pop() {
 }
 
 void RoutePlanner::offer(int node, int disc, int dir) {
-    const Node& p = expanded_[node];
-    const int n = map_->discCount();
     Tangent leg;
     if (closed(idOf(node, disc, dir)) || !legOf(node, disc, dir, leg)) return;
+    offerLeg(node, disc, dir, leg);
+}
+
+void RoutePlanner::offerPair(int node, int disc) {
+    // legOf() for both directions, the centre line computed once (the same arithmetic).
+    const Node& p = expanded_[node];
+    const bool fromStart = p.disc < 0;
+    const Vec2f& from = fromStart ? map_->start() : map_->disc(p.disc).center;
+    const float fromR = fromStart ? 0.0f : map_->disc(p.disc).radiusM;
+    const Disc& to = map_->disc(disc);
+    CentreLine line;
+    if (!centreLine(from, to.center, line)) return;
+    for (const int dir : {1, -1}) {
+        Tangent leg;
+        if (closed(idOf(node, disc, dir)) ||
+            !tangentOn(line, from, fromR, fromStart ? dir : p.dir, to.center, to.radiusM, dir, leg)) {
+            continue;
+        }
+        offerLeg(node, disc, dir, leg);
+    }
+}
+
+void RoutePlanner::offerLeg(int node, int disc, int dir, const Tangent& leg) {
+    const Node& p = expanded_[node];
+    const int n = map_->discCount();
     // Cheap local tests first, so the open list is not filled with blocked tangents: the
     // arrival point and the shapes around both ends. What blocks them is in the way.
     const bool toDisc = disc < n;
@@ -350,8 +373,7 @@ PlanStatus RoutePlanner::step(int budget) {
         Candidate c = pop();
         ++work;
         if (c.dir == 0) {
-            offer(c.parent, c.disc, 1);  // a deferred pair: its tangents now
-            offer(c.parent, c.disc, -1);
+            offerPair(c.parent, c.disc);  // a deferred pair: its tangents now
             work += 2 * kOfferWork;
             continue;
         }

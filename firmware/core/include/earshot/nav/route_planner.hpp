@@ -101,6 +101,10 @@ private:
     /// Offers the tangent from expanded node `node` to (disc, dir) to the open list, if its
     /// local tests pass (a failed one activates the discs around the ends).
     void offer(int node, int disc, int dir);
+    /// A deferred pair: both tangents from `node` to `disc`, on one centre line, offered (+1 first).
+    void offerPair(int node, int disc);
+    /// offer() once the tangent `leg` is known.
+    void offerLeg(int node, int disc, int dir, const Tangent& leg);
     [[nodiscard]] Candidate pop();
     /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
     int expandSome(int budget);

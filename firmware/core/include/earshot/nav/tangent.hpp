@@ -18,22 +18,36 @@ struct Tangent {
     float lengthM = 0.0f;
 };
 
-/// False when no such tangent exists (one circle inside the other, or the crossing tangents
-/// of overlapping circles). Inline: the planner computes hundreds per plan.
-[[nodiscard]] inline bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj, int sj, Tangent& out) {
-    const Vec2f d = cj - ci;
-    const float l = d.norm();
-    if (!(l > 1e-6f)) {
+/// The centre line of circles i and j, which both tangents leaving i one way share (a
+/// deferred pair computes it once).
+struct CentreLine {
+    Vec2f d = Vec2f::Zero();  ///< c_j - c_i
+    float l = 0.0f;           ///< |d|
+    Vec2f u = Vec2f::Zero();  ///< d / l
+};
+
+/// False when the centres coincide (no tangent).
+[[nodiscard]] [[gnu::always_inline]] inline bool centreLine(const Vec2f& ci, const Vec2f& cj, CentreLine& line) {
+    line.d = cj - ci;
+    line.l = line.d.norm();
+    if (!(line.l > 1e-6f)) {
         return false;
     }
+    line.u = line.d / line.l;
+    return true;
+}
+
+/// tangent() on the centre line of ci and cj.
+[[nodiscard]] [[gnu::always_inline]] inline bool tangentOn(const CentreLine& line, const Vec2f& ci, float ri, int si,
+                                                           const Vec2f& cj, float rj, int sj, Tangent& out) {
     // With n_i the normal at departure and u = si perp(n_i) the direction of travel, the
     // tangent touches circle j at normal n_j = sigma n_i (sigma = si sj) and n_i . d = ri - sigma rj.
     const float sigma = si == sj ? 1.0f : -1.0f;
-    const float delta = (ri - sigma * rj) / l;
+    const float delta = (ri - sigma * rj) / line.l;
     if (!(delta >= -1.0f && delta <= 1.0f)) {
         return false;
     }
-    const Vec2f u = d / l;
+    const Vec2f& u = line.u;
     const float cosA = delta;
     const float sinA = (si > 0 ? -1.0f : 1.0f) * std::sqrt(1.0f - delta * delta);
     const Vec2f n(u.x() * cosA - u.y() * sinA, u.x() * sinA + u.y() * cosA);
@@ -43,6 +57,13 @@ struct Tangent {
     out.arrive = cj + out.arriveNormal * rj;
     out.lengthM = (out.arrive - out.depart).norm();
     return true;
+}
+
+/// False when no such tangent exists (one circle inside the other, or the crossing tangents
+/// of overlapping circles). Inline: the planner computes hundreds per plan.
+[[nodiscard]] inline bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj, int sj, Tangent& out) {
+    CentreLine line;
+    return centreLine(ci, cj, line) && tangentOn(line, ci, ri, si, cj, rj, sj, out);
 }
 
 /// The angle [0, 2 pi) turned from unit normal `from` to unit normal `to` in direction dir.
