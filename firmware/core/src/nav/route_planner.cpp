@@ -18,6 +18,10 @@ constexpr float kArcStepRad = math::kPi / 6.0f;
 /// Longest route the reconstruction follows back (tangents), bounded like everything else.
 constexpr int kMaxLegs = 64;
 
+/// Bit k of a set, none for k < 0 (the start); bits 0 .. k-1.
+[[gnu::always_inline]] inline DiscSet bitOf(int k) { return k >= 0 ? DiscSet{1} << static_cast<unsigned>(k) : 0u; }
+[[gnu::always_inline]] inline DiscSet lowBits(int k) { return k >= 32 ? ~DiscSet{0} : (DiscSet{1} << k) - 1u; }
+
 }  // namespace
 
 int RoutePlanner::idOf(int parent, int disc, int dir) const {
@@ -74,30 +78,52 @@ void RoutePlanner::push(const Candidate& c) {
 RoutePlanner::Candidate RoutePlanner::pop() {
     Candidate* const h = open_.data();
     const Candidate top = h[0];
-    const unsigned n = static_cast<unsigned>(open_.size() - 1);
-    open_.resize(static_cast<int>(n));
+    const int n = open_.size() - 1;
+    open_.resize(n);
+    if (n == 0) return top;
     const Candidate last = h[n];
     const float f = last.f;
-    unsigned k = 0;
-    for (unsigned child = 1; child < n; child = 2u * k + 1u) {
-        const Candidate* c = h + child;
-        if (child + 1u < n && c[1].f < c[0].f) {
-            ++c;
-            ++child;
-        }
+    // The hole walks down by pointers: child = 2 hole + 1 (the comparisons are as ever).
+    Candidate* hole = h;
+    const Candidate* const end = h + n;
+    for (Candidate* c = h + 1; c < end; c = hole + (hole - h) + 1) {
+        if (c + 1 < end && c[1].f < c[0].f) ++c;
         if (!(c->f < f)) break;
-        h[k] = *c;
-        k = child;
+        *hole = *c;
+        hole = c;
     }
-    if (n > 0u) h[k] = last;
+    *hole = last;
     return top;
 }
 
 void RoutePlanner::offer(int node, int disc, int dir) {
-    const Node& p = expanded_[node];
-    const int n = map_->discCount();
     Tangent leg;
     if (closed(idOf(node, disc, dir)) || !legOf(node, disc, dir, leg)) return;
+    offerLeg(node, disc, dir, leg);
+}
+
+void RoutePlanner::offerPair(int node, int disc) {
+    // legOf() for both directions, the centre line computed once (the same arithmetic).
+    const Node& p = expanded_[node];
+    const bool fromStart = p.disc < 0;
+    const Vec2f& from = fromStart ? map_->start() : map_->disc(p.disc).center;
+    const float fromR = fromStart ? 0.0f : map_->disc(p.disc).radiusM;
+    const Disc& to = map_->disc(disc);
+    CentreLine line;
+    if (!centreLine(from, to.center, line)) return;
+    for (const int dir : {1, -1}) {
+        Tangent leg;
+        if (closed(idOf(node, disc, dir)) ||
+            !tangentOn(line, from, fromR, fromStart ? dir : p.dir, to.center, to.radiusM, dir, leg)) {
+            continue;
+        }
+        offerLeg(node, disc, dir, leg);
+    }
+}
+
+void RoutePlanner::offerLeg(int node, int disc, int dir, const Tangent& leg) {
+    const Node& p = expanded_[node];
+    const int n = map_->discCount();
     // Cheap local tests first, so the open list is not filled with blocked tangents: the
     // arrival point and the shapes around both ends. What blocks them is in the way.
     const bool toDisc = disc < n;
@@ -159,11 +185,19 @@ int RoutePlanner::expandSome(int budget) {
     const Vec2f at = pointOf(node);
     const float atToGoal = (map_->goal() - at).norm();
     int used = 0;
-    for (; expandNext_ < n && used < budget; ++expandNext_) {
-        const int k = expandNext_;
-        if (k == own || ((active_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
+    // The active discs from expandNext_ on, by their bits; the same defers, units and resume
+    // point as a scan of every disc.
+    DiscSet todo = active_ & ~bitOf(own) & ~lowBits(expandNext_);
+    while (used < budget) {
+        if (todo == 0u) {
+            expandNext_ = n;
+            break;
+        }
+        const int k = std::countr_zero(todo);
+        todo &= todo - 1u;
         defer(node, k, at, atToGoal);
         ++used;
+        expandNext_ = k + 1;
     }
     if (expandNext_ >= n) {
         if (own >= 0) {
@@ -180,12 +214,15 @@ int RoutePlanner::reofferSome(int budget) {
     while (reofferNode_ < expanded_.size()) {
         const int node = reofferNode_++;
         const int own = expanded_[node].disc < 0 ? -1 : expanded_[node].disc;
-        const Vec2f at = pointOf(node);
-        const float atToGoal = (map_->goal() - at).norm();
-        for (int k = 0; k < map_->discCount(); ++k) {
-            if (k == own || ((pending_ >> static_cast<unsigned>(k)) & 1u) == 0u) continue;
-            defer(node, k, at, atToGoal);
-            ++used;
+        // The pending discs by their bits (in order), not a scan of every disc.
+        DiscSet todo = pending_ & ~bitOf(own);
+        if (todo != 0u) {
+            const Vec2f at = pointOf(node);
+            const float atToGoal = (map_->goal() - at).norm();
+            for (; todo != 0u; todo &= todo - 1u) {
+                defer(node, std::countr_zero(todo), at, atToGoal);
+                ++used;
+            }
         }
         if (used >= budget) break;
     }
@@ -336,8 +373,7 @@ PlanStatus RoutePlanner::step(int budget) {
         Candidate c = pop();
         ++work;
         if (c.dir == 0) {
-            offer(c.parent, c.disc, 1);  // a deferred pair: its tangents now
-            offer(c.parent, c.disc, -1);
+            offerPair(c.parent, c.disc);  // a deferred pair: its tangents now
             work += 2 * kOfferWork;
             continue;
         }
@@ -432,8 +468,12 @@ void RoutePlanner::cornersOf(int w) {
 void RoutePlanner::cornerDistances() {
     constexpr float kFar = 1e30f;
     const PlanningMap& map = *map_;
+    goalCell_ = map.cellOf(map.goal());
     for (int i = 0; i < corners_.size(); ++i) {
-        cornerToGoal_[i] = map.crossesWallLine(corners_[i], map.goal()) ? kFar : (corners_[i] - map.goal()).norm();
+        cornerCell_[i] = map.cellOf(corners_[i]);
+        cornerToGoal_[i] = map.crossesWallLine(corners_[i], cornerCell_[i], map.goal(), goalCell_)
+                               ? kFar
+                               : (corners_[i] - map.goal()).norm();
     }
     settled_ = 0;
 }
@@ -451,7 +491,10 @@ bool RoutePlanner::settleCorner() {
     for (int i = 0; i < corners_.size(); ++i) {
         if (((settled_ >> static_cast<unsigned>(i)) & 1u) != 0u) continue;
         const float via = cornerToGoal_[best] + (corners_[i] - corners_[best]).norm();
-        if (via < cornerToGoal_[i] && !map.crossesWallLine(corners_[i], corners_[best])) cornerToGoal_[i] = via;
+        if (via < cornerToGoal_[i] &&
+            !map.crossesWallLine(corners_[i], cornerCell_[i], corners_[best], cornerCell_[best])) {
+            cornerToGoal_[i] = via;
+        }
     }
     return false;
 }
@@ -484,14 +527,18 @@ float RoutePlanner::toGoalBound(const Vec2f& a) const {
     // the corner in sight that gives the shortest way (the corners tried in order of it).
     const Vec2f& goal = map_->goal();
     const float straight = (goal - a).norm();
-    if (corners_.empty() || !map_->crossesWallLine(a, goal)) return straight;
+    if (corners_.empty()) return straight;
+    const PlanningMap::Cell cell = map_->cellOf(a);  // placed once for all its tests
+    if (!map_->crossesWallLine(a, cell, goal, goalCell_)) return straight;
     float via[kMaxCorners];
     for (int i = 0; i < corners_.size(); ++i) via[i] = (corners_[i] - a).norm() + cornerToGoal_[i];
     for (int round = 0; round < corners_.size(); ++round) {
         int best = 0;
         for (int i = 1; i < corners_.size(); ++i) best = via[i] < via[best] ? i : best;
         if (!(via[best] < 1e29f)) break;
-        if (!map_->crossesWallLine(a, corners_[best])) return via[best] > straight ? via[best] : straight;
+        if (!map_->crossesWallLine(a, cell, corners_[best], cornerCell_[best])) {
+            return via[best] > straight ? via[best] : straight;
+        }
         via[best] = 1e30f;
     }
     return straight;  // no corner in sight (rounding at a wall line): the straight line still bounds

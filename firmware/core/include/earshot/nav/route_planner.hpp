@@ -101,6 +101,10 @@ private:
     /// Offers the tangent from expanded node `node` to (disc, dir) to the open list, if its
     /// local tests pass (a failed one activates the discs around the ends).
     void offer(int node, int disc, int dir);
+    /// A deferred pair: both tangents from `node` to `disc`, on one centre line, offered (+1 first).
+    void offerPair(int node, int disc);
+    /// offer() once the tangent `leg` is known.
+    void offerLeg(int node, int disc, int dir, const Tangent& leg);
     [[nodiscard]] Candidate pop();
     /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
     int expandSome(int budget);
@@ -133,9 +137,11 @@ private:
 
     static constexpr int kMaxCorners = 2 * safety::kMaxWalls;
     const PlanningMap* map_ = nullptr;
-    Vector<Vec2f, kMaxCorners> corners_;  ///< wall ends a way around the walls can turn at
-    float cornerToGoal_[kMaxCorners]{};   ///< each one's shortest way to the goal around the walls
-    float discToGoal_[kMaxDiscs]{};       ///< a lower bound on the way from any point of disc i to the goal
+    Vector<Vec2f, kMaxCorners> corners_;           ///< wall ends a way around the walls can turn at
+    float cornerToGoal_[kMaxCorners]{};            ///< each one's shortest way to the goal around the walls
+    PlanningMap::Cell cornerCell_[kMaxCorners]{};  ///< their cells, and the goal's, for crossesWallLine()
+    PlanningMap::Cell goalCell_{};
+    float discToGoal_[kMaxDiscs]{};  ///< a lower bound on the way from any point of disc i to the goal
     enum class Prep : std::uint8_t { Corners, Dijkstra, Discs, Done };
     Prep prep_ = Prep::Done;
     int prepCursor_ = 0;
