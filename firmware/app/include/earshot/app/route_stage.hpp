@@ -97,7 +97,7 @@ private:
     /// Sight tests (inView) a tick while following, and the work units the following takes
     /// (those tests and wayBlocked) from what the tick leaves for planning.
     static constexpr int kViewChecks = 1;
-    static constexpr int kFollowWork = 12;
+    static constexpr int kFollowWork = 20;
     /// Turning faster than this [rad/s] is not stalled.
     static constexpr float kStallTurnRate = 0.05f;
 
