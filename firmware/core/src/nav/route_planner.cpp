@@ -165,7 +165,8 @@ Vec2f RoutePlanner::pointOf(int node) const {
 }
 
 void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
-    // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound.
+    // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound
+    // (an active disc's: step() computes it before anything is deferred to the disc).
     const Disc& d = map_->disc(disc);
     const float via = (d.center - at).norm() - d.radiusM + discToGoal_[disc];
     Candidate c;
@@ -290,14 +291,15 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     active_ = exhaustive_ ? map.wrappableDiscs() : inTheWay;
     prep_ = Prep::Corners;
     prepCursor_ = 0;
+    boundsKnown_ = 0;
     corners_.clear();
     status_ = PlanStatus::Searching;
     return status_;
 }
 
 int RoutePlanner::prepareSome(int budget) {
-    // The heuristic's tables, a bounded step at a time: the corners, Dijkstra over them, then
-    // each disc's bound; then the search starts.
+    // The heuristic's tables, a bounded step at a time: the corners, then Dijkstra over them;
+    // then the search starts (a disc's bound is computed when the search first needs it).
     int used = 0;
     while (prep_ != Prep::Done && used < budget) {
         switch (prep_) {
@@ -314,13 +316,7 @@ int RoutePlanner::prepareSome(int budget) {
                 break;
             case Prep::Dijkstra:
                 used += kCornerRoundWork;
-                if (settleCorner()) prep_ = Prep::Discs;
-                break;
-            case Prep::Discs:
-                if (prepCursor_ < map_->discCount()) {
-                    boundDisc(prepCursor_++);
-                    used += kBoundWork;
-                } else {
+                if (settleCorner()) {
                     restart();
                     prep_ = Prep::Done;
                 }
@@ -348,12 +344,18 @@ PlanStatus RoutePlanner::step(int budget) {
             work += prepareSome(budget - work);
             continue;
         }
-        if (expanding_ >= 0) {
-            work += expandSome(budget - work);
-            continue;
-        }
-        if (pending_ != 0u) {
-            work += reofferSome(budget - work);
+        if (expanding_ >= 0 || pending_ != 0u) {
+            // Only these defer to discs. A disc's bound is computed once it is active (every
+            // active disc is deferred to at once: a newly found one from the earlier nodes),
+            // not for every disc beforehand; the same numbers, so the same search.
+            const DiscSet unbounded = active_ & ~boundsKnown_;
+            if (unbounded != 0u) {
+                boundDisc(std::countr_zero(unbounded));
+                boundsKnown_ |= unbounded & (~unbounded + 1u);
+                work += kBoundWork;
+                continue;
+            }
+            work += expanding_ >= 0 ? expandSome(budget - work) : reofferSome(budget - work);
             continue;
         }
         if (open_.empty()) {

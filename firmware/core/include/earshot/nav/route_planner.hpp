@@ -125,7 +125,7 @@ private:
     void cornersOf(int w);
     void cornerDistances();
     bool settleCorner();
-    /// discToGoal_[i]: a bound for disc i, for defer().
+    /// discToGoal_[i]: a bound for disc i, for defer() (step() computes it once disc i is active).
     void boundDisc(int i);
     /// Runs about `budget` units of those preparations; returns the units used.
     int prepareSome(int budget);
@@ -142,7 +142,8 @@ private:
     PlanningMap::Cell cornerCell_[kMaxCorners]{};  ///< their cells, and the goal's, for crossesWallLine()
     PlanningMap::Cell goalCell_{};
     float discToGoal_[kMaxDiscs]{};  ///< a lower bound on the way from any point of disc i to the goal
-    enum class Prep : std::uint8_t { Corners, Dijkstra, Discs, Done };
+    DiscSet boundsKnown_ = 0;        ///< the discs whose discToGoal_ is computed (this plan's map)
+    enum class Prep : std::uint8_t { Corners, Dijkstra, Done };
     Prep prep_ = Prep::Done;
     int prepCursor_ = 0;
     std::uint32_t settled_ = 0;  ///< corners settled by Dijkstra
