@@ -57,6 +57,12 @@ void RoutePlanner::shed() {
     std::make_heap(first, first + kMaxOpen / 2, [](const Candidate& a, const Candidate& b) { return a.f > b.f; });
 }
 
+namespace {
+/// A key's bits, compared as an unsigned integer: the same order as the float for the keys of
+/// the open list, which are sums of lengths, so never negative (nor -0) and never NaN.
+[[gnu::always_inline]] inline std::uint32_t keyOf(const float& f) { return std::bit_cast<std::uint32_t>(f); }
+}  // namespace
+
 // The heap's sift loops walk pointers into the array (the open list is the planner's most
 // frequent operation); the comparisons, and so the order of equal keys, are as ever.
 void RoutePlanner::push(const Candidate& c) {
@@ -64,10 +70,10 @@ void RoutePlanner::push(const Candidate& c) {
     unsigned k = static_cast<unsigned>(open_.size());
     open_.resize(open_.size() + 1);
     Candidate* const h = open_.data();
-    const float f = c.f;
+    const std::uint32_t f = keyOf(c.f);
     while (k > 0u) {
         const unsigned up = (k - 1u) >> 1u;
-        if (!(f < h[up].f)) break;
+        if (!(f < keyOf(h[up].f))) break;
         h[k] = h[up];
         k = up;
     }
@@ -82,13 +88,13 @@ RoutePlanner::Candidate RoutePlanner::pop() {
     open_.resize(n);
     if (n == 0) return top;
     const Candidate last = h[n];
-    const float f = last.f;
+    const std::uint32_t f = keyOf(last.f);
     // The hole walks down by pointers: child = 2 hole + 1 (the comparisons are as ever).
     Candidate* hole = h;
     const Candidate* const end = h + n;
     for (Candidate* c = h + 1; c < end; c = hole + (hole - h) + 1) {
-        if (c + 1 < end && c[1].f < c[0].f) ++c;
-        if (!(c->f < f)) break;
+        if (c + 1 < end && keyOf(c[1].f) < keyOf(c[0].f)) ++c;
+        if (!(keyOf(c->f) < f)) break;
         *hole = *c;
         hole = c;
     }
