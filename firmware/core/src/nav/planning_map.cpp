@@ -181,6 +181,12 @@ private:
     const float side = c.normal.dot(p - c.a);
     return side < reach && side > -reach && (p - closestOnSegment(p, c.a, c.b)).squaredNorm() < reach * reach;
 }
+/// (r - kTouchM)^2 for a disc of radius r, -1 when r <= kTouchM (no squared distance is below):
+/// a point is inside by more than kTouchM when its squared distance is below it.
+[[gnu::always_inline]] inline float insideReach2(float r) {
+    const float reach = r - kTouchM;
+    return reach > 0.0f ? reach * reach : -1.0f;
+}
 /// The set of indices 0 .. n-1.
 [[gnu::always_inline]] inline std::uint32_t setOf(int n) { return n >= 32 ? ~0u : (std::uint32_t{1} << n) - 1u; }
 
@@ -367,8 +373,8 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
         const float margin = o.radiusM + (o.dBaseM > 0.0f ? o.dBaseM : 0.0f);
         const float r =
             fit(margin + clearance, o.radiusM, (start - o.center).norm(), (goal - o.center).norm(), goalBlocked);
-        if (r > 0.0f) {
-            (void)discs_.push(Disc{o.center, r});
+        if (r > 0.0f && discs_.push(Disc{o.center, r})) {
+            inside2_[discs_.size() - 1] = insideReach2(r);
         }
     }
     for (const safety::Wall& w : world.walls) {
@@ -397,8 +403,8 @@ MapStatus PlanningMap::begin(const safety::World& world, const Vec2f& start, con
                 duplicate = (capsules_[v].a - end).squaredNorm() < kTouchM * kTouchM ||
                             (capsules_[v].b - end).squaredNorm() < kTouchM * kTouchM;
             }
-            if (!duplicate) {
-                (void)discs_.push(Disc{end, c.radiusM});
+            if (!duplicate && discs_.push(Disc{end, c.radiusM})) {
+                inside2_[discs_.size() - 1] = insideReach2(c.radiusM);
             }
         }
     }
@@ -637,8 +643,7 @@ bool PlanningMap::boundaryPointFree(int i, const Vec2f& p, DiscSet& blockers) co
     }
     for (DiscSet m = n.discs; m != 0u; m &= m - 1u) {
         const int k = lowest(m);
-        const float reach = discs_[k].radiusM - kTouchM;
-        if (reach > 0.0f && (p - discs_[k].center).squaredNorm() < reach * reach) {
+        if ((p - discs_[k].center).squaredNorm() < inside2_[k]) {
             blockers = aroundBlockingDisc(k);
             return false;
         }

@@ -221,6 +221,7 @@ private:
     bool indexed_ = false;  ///< the index is built (the build's first step): before, queries test every shape
 
     Vector<Disc, kMaxDiscs> discs_;
+    float inside2_[kMaxDiscs]{};  ///< each disc's (radius - kTouchM)^2, -1 if none (boundaryPointFree)
     Vector<Capsule, safety::kMaxWalls> capsules_;
     Neighbours neighbours_[kMaxDiscs]{};
     AxisIndex xIndex_;
