@@ -57,6 +57,12 @@ void RoutePlanner::shed() {
     std::make_heap(first, first + kMaxOpen / 2, [](const Candidate& a, const Candidate& b) { return a.f > b.f; });
 }
 
+namespace {
+/// A key's bits, compared as an unsigned integer: the same order as the float for the keys of
+/// the open list, which are sums of lengths, so never negative (nor -0) and never NaN.
+[[gnu::always_inline]] inline std::uint32_t keyOf(const float& f) { return std::bit_cast<std::uint32_t>(f); }
+}  // namespace
+
 // The heap's sift loops walk pointers into the array (the open list is the planner's most
 // frequent operation); the comparisons, and so the order of equal keys, are as ever.
 void RoutePlanner::push(const Candidate& c) {
@@ -64,10 +70,10 @@ void RoutePlanner::push(const Candidate& c) {
     unsigned k = static_cast<unsigned>(open_.size());
     open_.resize(open_.size() + 1);
     Candidate* const h = open_.data();
-    const float f = c.f;
+    const std::uint32_t f = keyOf(c.f);
     while (k > 0u) {
         const unsigned up = (k - 1u) >> 1u;
-        if (!(f < h[up].f)) break;
+        if (!(f < keyOf(h[up].f))) break;
         h[k] = h[up];
         k = up;
     }
@@ -82,13 +88,13 @@ RoutePlanner::Candidate RoutePlanner::pop() {
     open_.resize(n);
     if (n == 0) return top;
     const Candidate last = h[n];
-    const float f = last.f;
+    const std::uint32_t f = keyOf(last.f);
     // The hole walks down by pointers: child = 2 hole + 1 (the comparisons are as ever).
     Candidate* hole = h;
     const Candidate* const end = h + n;
     for (Candidate* c = h + 1; c < end; c = hole + (hole - h) + 1) {
-        if (c + 1 < end && c[1].f < c[0].f) ++c;
-        if (!(c->f < f)) break;
+        if (c + 1 < end && keyOf(c[1].f) < keyOf(c[0].f)) ++c;
+        if (!(keyOf(c->f) < f)) break;
         *hole = *c;
         hole = c;
     }
@@ -165,7 +171,8 @@ Vec2f RoutePlanner::pointOf(int node) const {
 }
 
 void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
-    // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound.
+    // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound
+    // (an active disc's: step() computes it before anything is deferred to the disc).
     const Disc& d = map_->disc(disc);
     const float via = (d.center - at).norm() - d.radiusM + discToGoal_[disc];
     Candidate c;
@@ -290,14 +297,15 @@ PlanStatus RoutePlanner::begin(const PlanningMap& map, SearchScope scope) {
     active_ = exhaustive_ ? map.wrappableDiscs() : inTheWay;
     prep_ = Prep::Corners;
     prepCursor_ = 0;
+    boundsKnown_ = 0;
     corners_.clear();
     status_ = PlanStatus::Searching;
     return status_;
 }
 
 int RoutePlanner::prepareSome(int budget) {
-    // The heuristic's tables, a bounded step at a time: the corners, Dijkstra over them, then
-    // each disc's bound; then the search starts.
+    // The heuristic's tables, a bounded step at a time: the corners, then Dijkstra over them;
+    // then the search starts (a disc's bound is computed when the search first needs it).
     int used = 0;
     while (prep_ != Prep::Done && used < budget) {
         switch (prep_) {
@@ -314,13 +322,7 @@ int RoutePlanner::prepareSome(int budget) {
                 break;
             case Prep::Dijkstra:
                 used += kCornerRoundWork;
-                if (settleCorner()) prep_ = Prep::Discs;
-                break;
-            case Prep::Discs:
-                if (prepCursor_ < map_->discCount()) {
-                    boundDisc(prepCursor_++);
-                    used += kBoundWork;
-                } else {
+                if (settleCorner()) {
                     restart();
                     prep_ = Prep::Done;
                 }
@@ -348,12 +350,18 @@ PlanStatus RoutePlanner::step(int budget) {
             work += prepareSome(budget - work);
             continue;
         }
-        if (expanding_ >= 0) {
-            work += expandSome(budget - work);
-            continue;
-        }
-        if (pending_ != 0u) {
-            work += reofferSome(budget - work);
+        if (expanding_ >= 0 || pending_ != 0u) {
+            // Only these defer to discs. A disc's bound is computed once it is active (every
+            // active disc is deferred to at once: a newly found one from the earlier nodes),
+            // not for every disc beforehand; the same numbers, so the same search.
+            const DiscSet unbounded = active_ & ~boundsKnown_;
+            if (unbounded != 0u) {
+                boundDisc(std::countr_zero(unbounded));
+                boundsKnown_ |= unbounded & (~unbounded + 1u);
+                work += kBoundWork;
+                continue;
+            }
+            work += expanding_ >= 0 ? expandSome(budget - work) : reofferSome(budget - work);
             continue;
         }
         if (open_.empty()) {
