@@ -116,7 +116,10 @@ TEST_CASE("a row left out of the QP holds at every corner and along every edge o
         const int m = c.world.obstacles.size();
         const int total = m + c.world.walls.size();
         bool inQp[safety::kMaxRows] = {};
-        for (int k = 0; k < problem.count; ++k) inQp[order[static_cast<unsigned>(k)]] = true;
+        for (int k = 0; k < problem.count; ++k) {
+            const int origin = order[static_cast<unsigned>(k)];
+            if (origin < safety::kGuardRow) inQp[origin] = true;  // a guard row is not its barrier's row
+        }
         for (int i = 0; i < total; ++i) {
             const safety::BarrierReport& r = i < m ? out.barriers[i] : out.walls[i - m];
             // In double: the row's slack at the corners and at 64 points along each edge.
