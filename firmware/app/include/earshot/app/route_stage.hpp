@@ -85,17 +85,18 @@ private:
     /// Work units of PlanningMap::begin(), RoutePlanner::straight() and RoutePlanner::begin()
     /// (their O(shapes) parts): each runs in a tick whose budget still holds it.
     static constexpr int kMapBeginWork = 48;
-    /// Cortex-M4 instructions of a tick's work unit (RouteParams::tickWork, FilterStage) and, at
-    /// most, of a unit of the map and the planner (fw_bench_route, docs/navigation.md): their
-    /// units are counted per step and are not all the same size.
+    static constexpr int kStraightWork = 12;
+    static constexpr int kPlannerBeginWork = 30;
+    /// Cortex-M4 instructions of a tick's work unit (RouteParams::tickWork, FilterStage) and of
+    /// a unit of the map and the planner, above what most of their steps cost (fw_bench_route,
+    /// docs/navigation.md): their units are counted per step and are not all the same size.
     static constexpr int kTickUnitInsns = 100;
     static constexpr int kPlanUnitInsns = 120;
     /// Ticks a pending plan may go without progress before its next step runs regardless.
     static constexpr int kMaxStarvedTicks = 2;
-    static constexpr int kStraightWork = 12;
-    static constexpr int kPlannerBeginWork = 30;
     /// Sight tests (inView) a tick while following, and the work units the following takes
-    /// (those tests and wayBlocked) from what the tick leaves for planning.
+    /// (those tests, wayBlocked and the filter stage's aim along a barrier) from what the tick
+    /// leaves for planning.
     static constexpr int kViewChecks = 1;
     static constexpr int kFollowWork = 20;
     /// Turning faster than this [rad/s] is not stalled.
