@@ -56,7 +56,7 @@ constexpr float kIndexedM = 1000.0f;
 /// The lowest index in a non-empty set.
 [[gnu::always_inline]] inline int lowest(std::uint32_t set) { return std::countr_zero(set); }
 
-[[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
+using detail::cross;
 
 // The small geometry helpers are inlined: the map's tests call them about a thousand times a plan.
 [[gnu::always_inline]] inline Vec2f closestOnSegment(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
@@ -67,16 +67,7 @@ constexpr float kIndexedM = 1000.0f;
     return a + ab * t;
 }
 
-[[gnu::always_inline]] inline bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
-    const Vec2f ab = b - a;
-    const float d1 = cross(ab, p - a);
-    const float d2 = cross(ab, q - a);
-    if (!((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f))) return false;  // p and q on one side
-    const Vec2f pq = q - p;
-    const float d3 = cross(pq, a - p);
-    const float d4 = cross(pq, b - p);
-    return (d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f);
-}
+using detail::segmentsIntersect;
 
 /// Closest points of two segments (their crossing point when they cross).
 void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b, Vec2f& onPq, Vec2f& onAb) {
@@ -109,10 +100,11 @@ void closestPoints(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& 
 /// without square roots and with early exits: the planner's most frequent wall test).
 bool segmentsWithin(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b, float reach) {
     if (!(reach > 0.0f)) return false;
+    // A crossing first: most segments within reach of a wall cross it (the same answer in any order).
     const float r2 = reach * reach;
-    return squaredDistanceToSegment(p, a, b) < r2 || squaredDistanceToSegment(q, a, b) < r2 ||
-           squaredDistanceToSegment(a, p, q) < r2 || squaredDistanceToSegment(b, p, q) < r2 ||
-           segmentsIntersect(p, q, a, b);
+    return segmentsIntersect(p, q, a, b) || squaredDistanceToSegment(p, a, b) < r2 ||
+           squaredDistanceToSegment(q, a, b) < r2 || squaredDistanceToSegment(a, p, q) < r2 ||
+           squaredDistanceToSegment(b, p, q) < r2;
 }
 
 /// segmentsWithin(p, q, c.a, c.b, reach), with first a test that needs no division: both ends
@@ -535,27 +527,6 @@ void PlanningMap::aroundSets() {
         for (CapsuleSet m = n.capsules; m != 0u; m &= m - 1u) around |= aroundCapsule_[lowest(m)];
         n.around = around & wrappable_;
     }
-}
-
-bool PlanningMap::crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q, const Cell& qc) const {
-    // The cells are non-decreasing in the coordinates: the span of the segment's box is that
-    // of its ends' cells.
-    const Span span{pc.x < qc.x ? pc.x : qc.x, pc.x < qc.x ? qc.x : pc.x, pc.y < qc.y ? pc.y : qc.y,
-                    pc.y < qc.y ? qc.y : pc.y};
-    const float loX = p.x() < q.x() ? p.x() : q.x();
-    const float hiX = p.x() < q.x() ? q.x() : p.x();
-    const float loY = p.y() < q.y() ? p.y() : q.y();
-    const float hiY = p.y() < q.y() ? q.y() : p.y();
-    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
-        const Capsule& c = capsules_[lowest(m)];
-        // Both wall ends beyond one side of the segment's box (as their four comparisons).
-        if ((c.a.x() < c.b.x() ? c.b.x() : c.a.x()) < loX || (c.a.x() < c.b.x() ? c.a.x() : c.b.x()) > hiX ||
-            (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) < loY || (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) > hiY) {
-            continue;
-        }
-        if (segmentsIntersect(p, q, c.a, c.b)) return true;
-    }
-    return false;
 }
 
 // The segment tests run only on the index's candidates (those it leaves out are outside the

@@ -67,8 +67,11 @@ namespace {
 // frequent operation); the comparisons, and so the order of equal keys, are as ever.
 void RoutePlanner::push(const Candidate& c) {
     if (open_.full()) shed();
-    unsigned k = static_cast<unsigned>(open_.size());
-    open_.resize(open_.size() + 1);
+    const int size = open_.size();
+    // Below capacity now (resize() need not clamp).
+    if (size < 0 || size >= kMaxOpen) __builtin_unreachable();
+    unsigned k = static_cast<unsigned>(size);
+    open_.resize(size + 1);
     Candidate* const h = open_.data();
     const std::uint32_t f = keyOf(c.f);
     while (k > 0u) {
@@ -81,10 +84,11 @@ void RoutePlanner::push(const Candidate& c) {
     peakOpen_ = open_.size() > peakOpen_ ? open_.size() : peakOpen_;
 }
 
-RoutePlanner::Candidate RoutePlanner::pop() {
+inline RoutePlanner::Candidate RoutePlanner::pop() {
     Candidate* const h = open_.data();
     const Candidate top = h[0];
     const int n = open_.size() - 1;
+    if (n < 0 || n >= kMaxOpen) __builtin_unreachable();  // step() pops a non-empty list
     open_.resize(n);
     if (n == 0) return top;
     const Candidate last = h[n];
@@ -108,8 +112,9 @@ void RoutePlanner::offer(int node, int disc, int dir) {
     offerLeg(node, disc, dir, leg);
 }
 
-void RoutePlanner::offerPair(int node, int disc) {
-    // legOf() for both directions, the centre line computed once (the same arithmetic).
+inline void RoutePlanner::offerPair(int node, int disc) {
+    // legOf() and offerLeg() for both directions, the centre line computed once and each
+    // tangent only as far as its local tests need (the same arithmetic, tests and order).
     const Node& p = expanded_[node];
     const bool fromStart = p.disc < 0;
     const Vec2f& from = fromStart ? map_->start() : map_->disc(p.disc).center;
@@ -117,14 +122,52 @@ void RoutePlanner::offerPair(int node, int disc) {
     const Disc& to = map_->disc(disc);
     CentreLine line;
     if (!centreLine(from, to.center, line)) return;
+    const int n = map_->discCount();
+    const int src = fromStart ? n : p.disc;  // idOf()
     for (const int dir : {1, -1}) {
-        Tangent leg;
-        if (closed(idOf(node, disc, dir)) ||
-            !tangentOn(line, from, fromR, fromStart ? dir : p.dir, to.center, to.radiusM, dir, leg)) {
+        const int si = fromStart ? dir : p.dir;
+        if (closed((((src * 2 + (si > 0 ? 1 : 0)) * (n + 1) + disc) * 2) + (dir > 0 ? 1 : 0))) continue;
+        // tangentOn(), up to the arrival point.
+        const float sigma = si == dir ? 1.0f : -1.0f;
+        const float delta = (fromR - sigma * to.radiusM) / line.l;
+        if (!(delta >= -1.0f && delta <= 1.0f)) continue;
+        const Vec2f& u = line.u;
+        const float cosA = delta;
+        const float sinA = (si > 0 ? -1.0f : 1.0f) * std::sqrt(1.0f - delta * delta);
+        const Vec2f departNormal(u.x() * cosA - u.y() * sinA, u.x() * sinA + u.y() * cosA);
+        const Vec2f arriveNormal = departNormal * sigma;
+        const Vec2f arrive = to.center + arriveNormal * to.radiusM;
+        // offerLeg()'s local tests, the departure point only once the arrival passed.
+        DiscSet blockers = 0;
+        if (!map_->boundaryPointFree(disc, arrive, blockers)) {
+            activate(blockers);
             continue;
         }
-        offerLeg(node, disc, dir, leg);
+        const Vec2f depart = from + departNormal * fromR;
+        if (!map_->segmentFreeNear(depart, arrive, p.disc, disc, blockers)) {
+            activate(blockers);
+            continue;
+        }
+        queue(node, disc, dir, departNormal, arrive, (arrive - depart).norm());
     }
+}
+
+inline void RoutePlanner::queue(int node, int disc, int dir, const Vec2f& departNormal, const Vec2f& arrive,
+                                float lengthM) {
+    const Node& p = expanded_[node];
+    const bool toDisc = disc < map_->discCount();
+    const float fromR = p.disc < 0 ? 0.0f : map_->disc(p.disc).radiusM;
+    const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, departNormal, p.dir);
+    Candidate c;
+    c.g = p.g + arc + lengthM;
+    // Queued on the disc's bound (precomputed), raised to toGoalBound() when it leaves the open list.
+    const float straight = (map_->goal() - arrive).norm();
+    c.f = c.g + (toDisc && discToGoal_[disc] > straight ? discToGoal_[disc] : straight);
+    c.bounded = !toDisc;
+    c.parent = static_cast<std::uint8_t>(node);
+    c.disc = static_cast<std::int8_t>(disc);
+    c.dir = static_cast<std::int8_t>(dir);
+    push(c);
 }
 
 void RoutePlanner::offerLeg(int node, int disc, int dir, const Tangent& leg) {
@@ -139,18 +182,7 @@ void RoutePlanner::offerLeg(int node, int disc, int dir, const Tangent& leg) {
         activate(blockers);
         return;
     }
-    const float fromR = p.disc < 0 ? 0.0f : map_->disc(p.disc).radiusM;
-    const float arc = p.disc < 0 ? 0.0f : fromR * turnAngle(p.normal, leg.departNormal, p.dir);
-    Candidate c;
-    c.g = p.g + arc + leg.lengthM;
-    // Queued on the disc's bound (precomputed), raised to toGoalBound() when it leaves the open list.
-    const float straight = (map_->goal() - leg.arrive).norm();
-    c.f = c.g + (toDisc && discToGoal_[disc] > straight ? discToGoal_[disc] : straight);
-    c.bounded = !toDisc;
-    c.parent = static_cast<std::uint8_t>(node);
-    c.disc = static_cast<std::int8_t>(disc);
-    c.dir = static_cast<std::int8_t>(dir);
-    push(c);
+    queue(node, disc, dir, leg.departNormal, leg.arrive, leg.lengthM);
 }
 
 void RoutePlanner::activate(DiscSet found) {
@@ -170,7 +202,7 @@ Vec2f RoutePlanner::pointOf(int node) const {
     return e.disc < 0 ? map_->start() : Vec2f(map_->disc(e.disc).center + e.normal * map_->disc(e.disc).radiusM);
 }
 
-void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
+inline void RoutePlanner::defer(int node, int disc, const Vec2f& at, float atToGoal) {
     // Any tangent to disc j and its way on are at least |c_j - at| - r_j plus disc j's bound
     // (an active disc's: step() computes it before anything is deferred to the disc).
     const Disc& d = map_->disc(disc);
@@ -539,10 +571,18 @@ float RoutePlanner::toGoalBound(const Vec2f& a) const {
     const PlanningMap::Cell cell = map_->cellOf(a);  // placed once for all its tests
     if (!map_->crossesWallLine(a, cell, goal, goalCell_)) return straight;
     float via[kMaxCorners];
-    for (int i = 0; i < corners_.size(); ++i) via[i] = (corners_[i] - a).norm() + cornerToGoal_[i];
+    // The first round's choice made while the sums are computed (the same comparisons).
+    int best = 0;
+    via[0] = (corners_[0] - a).norm() + cornerToGoal_[0];
+    for (int i = 1; i < corners_.size(); ++i) {
+        via[i] = (corners_[i] - a).norm() + cornerToGoal_[i];
+        best = via[i] < via[best] ? i : best;
+    }
     for (int round = 0; round < corners_.size(); ++round) {
-        int best = 0;
-        for (int i = 1; i < corners_.size(); ++i) best = via[i] < via[best] ? i : best;
+        if (round > 0) {
+            best = 0;
+            for (int i = 1; i < corners_.size(); ++i) best = via[i] < via[best] ? i : best;
+        }
         if (!(via[best] < 1e29f)) break;
         if (!map_->crossesWallLine(a, cell, corners_[best], cornerCell_[best])) {
             return via[best] > straight ? via[best] : straight;

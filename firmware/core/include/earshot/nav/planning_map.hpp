@@ -5,6 +5,7 @@
 // jambs), which is where routes turn around walls. Built once per plan; answers the planner's
 // three questions: is a segment free, is an arc of one of its discs free, and can the start
 // reach the goal at all (docs/navigation.md).
+#include <bit>
 #include <cstdint>
 #include <type_traits>
 
@@ -142,7 +143,8 @@ public:
         return Cell{static_cast<std::uint8_t>(xIndex_.cell(p.x())), static_cast<std::uint8_t>(yIndex_.cell(p.y()))};
     }
     /// crossesWallLine(p, q) with pc = cellOf(p), qc = cellOf(q).
-    [[nodiscard]] bool crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q, const Cell& qc) const;
+    [[nodiscard]] [[gnu::always_inline]] bool crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q,
+                                                              const Cell& qc) const;
 
 private:
     enum class Phase : std::uint8_t { Index, Separation, Neighbours, Coverage, Done };
@@ -247,6 +249,44 @@ private:
     Vec2f start_ = Vec2f::Zero();
     Vec2f goal_ = Vec2f::Zero();
 };
+
+namespace detail {
+/// z of the cross product.
+[[gnu::always_inline]] inline float cross(const Vec2f& a, const Vec2f& b) { return a.x() * b.y() - a.y() * b.x(); }
+/// Segments p-q and a-b cross properly (not at an end, not along a line).
+[[gnu::always_inline]] inline bool segmentsIntersect(const Vec2f& p, const Vec2f& q, const Vec2f& a, const Vec2f& b) {
+    const Vec2f ab = b - a;
+    const float d1 = cross(ab, p - a);
+    const float d2 = cross(ab, q - a);
+    if (!((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f))) return false;  // p and q on one side
+    const Vec2f pq = q - p;
+    const float d3 = cross(pq, a - p);
+    const float d4 = cross(pq, b - p);
+    return (d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f);
+}
+}  // namespace detail
+
+// Inline: the planner's heuristic tests hundreds of sight lines a plan.
+inline bool PlanningMap::crossesWallLine(const Vec2f& p, const Cell& pc, const Vec2f& q, const Cell& qc) const {
+    // The cells are non-decreasing in the coordinates: the span of the segment's box is that
+    // of its ends' cells.
+    const Span span{pc.x < qc.x ? pc.x : qc.x, pc.x < qc.x ? qc.x : pc.x, pc.y < qc.y ? pc.y : qc.y,
+                    pc.y < qc.y ? qc.y : pc.y};
+    const float loX = p.x() < q.x() ? p.x() : q.x();
+    const float hiX = p.x() < q.x() ? q.x() : p.x();
+    const float loY = p.y() < q.y() ? p.y() : q.y();
+    const float hiY = p.y() < q.y() ? q.y() : p.y();
+    for (CapsuleSet m = capsulesIn(span); m != 0u; m &= m - 1u) {
+        const Capsule& c = capsules_[std::countr_zero(m)];
+        // Both wall ends beyond one side of the segment's box (as their four comparisons).
+        if ((c.a.x() < c.b.x() ? c.b.x() : c.a.x()) < loX || (c.a.x() < c.b.x() ? c.a.x() : c.b.x()) > hiX ||
+            (c.a.y() < c.b.y() ? c.b.y() : c.a.y()) < loY || (c.a.y() < c.b.y() ? c.a.y() : c.b.y()) > hiY) {
+            continue;
+        }
+        if (detail::segmentsIntersect(p, q, c.a, c.b)) return true;
+    }
+    return false;
+}
 
 /// Distance from p to segment a-b.
 [[nodiscard]] float pointSegmentDistance(const Vec2f& p, const Vec2f& a, const Vec2f& b);

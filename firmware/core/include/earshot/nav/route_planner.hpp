@@ -102,16 +102,19 @@ private:
     /// local tests pass (a failed one activates the discs around the ends).
     void offer(int node, int disc, int dir);
     /// A deferred pair: both tangents from `node` to `disc`, on one centre line, offered (+1 first).
-    void offerPair(int node, int disc);
+    [[gnu::always_inline]] void offerPair(int node, int disc);
     /// offer() once the tangent `leg` is known.
     void offerLeg(int node, int disc, int dir, const Tangent& leg);
-    [[nodiscard]] Candidate pop();
+    /// The candidate of a tangent that passed its local tests, queued (offerLeg(), offerPair()).
+    [[gnu::always_inline]] void queue(int node, int disc, int dir, const Vec2f& departNormal, const Vec2f& arrive,
+                                      float lengthM);
+    [[nodiscard]] [[gnu::always_inline]] Candidate pop();
     /// Offers tangents of the node being expanded, up to `budget` units; returns the units used.
     int expandSome(int budget);
     /// Queues the tangents from expanded node `node` (at point `at`, `atToGoal` from the goal)
     /// to disc `disc` as one deferred candidate, keyed by a lower bound on their f (the
     /// tangents themselves are computed only if it reaches the top of the open list).
-    void defer(int node, int disc, const Vec2f& at, float atToGoal);
+    [[gnu::always_inline]] void defer(int node, int disc, const Vec2f& at, float atToGoal);
     [[nodiscard]] Vec2f pointOf(int node) const;
     /// Offers the newly found discs from the nodes expanded before they were found.
     int reofferSome(int budget);

@@ -61,7 +61,8 @@ struct CentreLine {
 
 /// False when no such tangent exists (one circle inside the other, or the crossing tangents
 /// of overlapping circles). Inline: the planner computes hundreds per plan.
-[[nodiscard]] inline bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj, int sj, Tangent& out) {
+[[nodiscard]] [[gnu::always_inline]] inline bool tangent(const Vec2f& ci, float ri, int si, const Vec2f& cj, float rj,
+                                                         int sj, Tangent& out) {
     CentreLine line;
     return centreLine(ci, cj, line) && tangentOn(line, ci, ri, si, cj, rj, sj, out);
 }
