@@ -68,8 +68,6 @@ namespace {
 void RoutePlanner::push(const Candidate& c) {
     if (open_.full()) shed();
     const int size = open_.size();
-    // Below capacity now (resize() need not clamp).
-    if (size < 0 || size >= kMaxOpen) __builtin_unreachable();
     unsigned k = static_cast<unsigned>(size);
     open_.resize(size + 1);
     Candidate* const h = open_.data();
@@ -87,8 +85,7 @@ void RoutePlanner::push(const Candidate& c) {
 inline RoutePlanner::Candidate RoutePlanner::pop() {
     Candidate* const h = open_.data();
     const Candidate top = h[0];
-    const int n = open_.size() - 1;
-    if (n < 0 || n >= kMaxOpen) __builtin_unreachable();  // step() pops a non-empty list
+    const int n = open_.size() - 1;  // step() pops a non-empty list
     open_.resize(n);
     if (n == 0) return top;
     const Candidate last = h[n];
