@@ -11,8 +11,8 @@ namespace {
 constexpr float kTouchingH1 = 0.1f;
 
 /// Cortex-M4 instructions per item of SafetyFilter::work(), and of the rest of a filtered tick
-/// (odometry, tracker, route following, resolver, governor, actuation), fitted from above to
-/// fw_bench_route's ticks (docs/navigation.md): an estimate that is never below the cost there.
+/// (odometry, tracker, route following, resolver, governor, actuation), chosen from measured
+/// fw_bench_route ticks to lie on the high side of their cost (docs/navigation.md).
 constexpr std::uint32_t kTickBaseInsns = 1500;
 constexpr std::uint32_t kMeasureInsns = 210;    ///< one obstacle or wall measured
 constexpr std::uint32_t kBuildInsns = 222;      ///< one barrier row built

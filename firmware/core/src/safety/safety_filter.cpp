@@ -104,7 +104,6 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
     // Written in place (no FilterOutputs temporary: 1.3 KB of stack on the MCU). Every scalar
     // is set here; reports beyond the barrier counts are stale and not part of the result.
     resetOutputs(out, dtS_);
-    ++work_.runs;
     const auto shapes = static_cast<std::uint32_t>(world.obstacles.size() + world.walls.size());
     probed_.valid = false;  // measures serve only the run right after their probe
     const control::NominalGains& gains = params_.nominal;

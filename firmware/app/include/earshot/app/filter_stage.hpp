@@ -47,7 +47,7 @@ public:
     /// Obstacles left out last tick (world larger than the filter's capacity).
     [[nodiscard]] int droppedObstacles() const { return dropped_; }
     [[nodiscard]] const FilterStageFaults& faults() const { return faults_; }
-    /// An upper estimate of last run()'s cost in work units (about 100 Cortex-M4 instructions
+    /// An estimate, on the high side, of last run()'s cost in work units (about 100 Cortex-M4 instructions
     /// each, as the route planner's), from what the filter did (SafetyFilter::work()) and
     /// whether the resolver started an escape: deterministic, so host and MCU agree.
     [[nodiscard]] int lastWork() const { return lastWork_; }

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The route stage of a tick (docs/navigation.md): between the waypoint tracker and the filter
-// stage, it plans a route to the current waypoint through the known obstacles and walls and
-// hands the filter the next point of it. It re-plans on a new waypoint, after a deadlock
+// stage it hands the filter the next point of a route to the current waypoint (update()), and
+// after the filter stage it plans that route through the known obstacles and walls, in what
+// the tick has left (work()). It re-plans on a new waypoint, after a deadlock
 // escape, and when the way to the next point stays blocked; a waypoint with no route is
 // unreachable, and then the robot stops or skips it (RouteParams::onUnreachable). Without
 // planning (the paper's controllers) the target is the waypoint itself.

@@ -30,7 +30,6 @@ struct FilterFaults {
 /// deterministic measure of its cost, for a caller that shares a tick's time with it (the route
 /// stage plans in what the filter leaves of a tick, docs/navigation.md).
 struct FilterWork {
-    std::uint32_t runs = 0;            ///< evaluations (steps, probes)
     std::uint32_t shapesMeasured = 0;  ///< obstacles and walls measured, or shaped (obstacleShape)
     std::uint32_t rowsBuilt = 0;       ///< barrier rows built from measures
     std::uint32_t rowsSolved = 0;      ///< rows over all QP solves
