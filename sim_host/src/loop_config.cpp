@@ -24,6 +24,7 @@ earshot::safety::FilterParams filterParams(const Scenario& scenario, earshot::sa
     p.c1 = static_cast<float>(c.c1);
     p.c2 = static_cast<float>(c.c2);
     p.aspect = static_cast<float>(c.aspect);
+    p.qpWeight = Vec2f(static_cast<float>(c.qpWeightA), static_cast<float>(c.qpWeightOmega));
     p.nominal.k1 = static_cast<float>(c.k1);
     p.nominal.k2 = static_cast<float>(c.k2);
     p.nominal.vDesMps = static_cast<float>(c.vDesMps);

@@ -254,7 +254,7 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     if (const auto* t = r.table(root, "controller")) {
         r.allowOnly(*t,
                     {"c1", "c2", "dt_s", "v_des_mps", "k1", "k2", "a_max_mps2", "omega_max_radps", "ellipse_aspect",
-                     "wall_clearance_m", "inflation_rate_per_s"},
+                     "wall_clearance_m", "inflation_rate_per_s", "qp_weight"},
                     "controller.");
         auto& c = s.controller;
         c.c1 = r.number(*t, "c1", c.c1, "controller.");
@@ -266,6 +266,15 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         c.aMax = r.number(*t, "a_max_mps2", c.aMax, "controller.");
         c.omegaMax = r.number(*t, "omega_max_radps", c.omegaMax, "controller.");
         c.aspect = r.number(*t, "ellipse_aspect", c.aspect, "controller.");
+        if (const toml::node* wn = t->get("qp_weight")) {
+            const auto* a = wn->as_array();
+            r.require(a != nullptr && a->size() == 2, wn, "'controller.qp_weight' must be [w_a, w_omega]");
+            c.qpWeightA = r.number(*a->get(0), "controller.qp_weight[0]");
+            c.qpWeightOmega = r.number(*a->get(1), "controller.qp_weight[1]");
+            // The filter solves in float: keep the weights' ratio where its scaling stays exact enough.
+            r.require(c.qpWeightA >= 1e-3 && c.qpWeightA <= 1e3 && c.qpWeightOmega >= 1e-3 && c.qpWeightOmega <= 1e3,
+                      wn, "controller.qp_weight entries must be in [0.001, 1000]");
+        }
         c.wallClearanceM = r.number(*t, "wall_clearance_m", c.wallClearanceM, "controller.");
         c.inflationRatePerS = r.number(*t, "inflation_rate_per_s", c.inflationRatePerS, "controller.");
         r.require(c.wallClearanceM > 0.0 && c.wallClearanceM < 2.0, t,

@@ -45,6 +45,12 @@ if(EARSHOT_DEBIAN_PYTHON)
            COMMAND ${EARSHOT_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tools/audio/evaluate.py
                    --sim $<TARGET_FILE:earshot-sim> --workdir ${CMAKE_CURRENT_BINARY_DIR}/eval --sets small --check --regenerate)
   set_tests_properties(audio_eval_small PROPERTIES TIMEOUT 120 LABELS audio)
+  # The critical-offset model of the paper controllers' success rates against 1000 simulated
+  # trials (docs/results.md, "Why the ellipse gap does not reproduce as printed").
+  add_test(NAME sil_critical_offset
+           COMMAND ${EARSHOT_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_critical_offset.py
+                   --sim $<TARGET_FILE:earshot-sim> --workdir ${CMAKE_CURRENT_BINARY_DIR}/critical_offset)
+  set_tests_properties(sil_critical_offset PROPERTIES TIMEOUT 300 PROCESSORS 2)
 endif()
 
 # earshot-sweep (tools/sweep: random obstacle fields through the simulator) and valgrind.

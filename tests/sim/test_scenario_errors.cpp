@@ -5,6 +5,7 @@
 #include <string>
 
 #include "sil_support.hpp"
+#include "sim/loop_config.hpp"
 
 namespace {
 
@@ -28,6 +29,8 @@ TEST_CASE("a minimal scenario parses with the paper's defaults") {
     CHECK(s.name == "min");
     CHECK(s.controller.c1 == 3.0);
     CHECK(s.controller.aspect == 1.8);
+    CHECK(s.controller.qpWeightA == 1.0);
+    CHECK(s.controller.qpWeightOmega == 1.0);
     CHECK(s.perturbationFactor == 2.0);
     CHECK(s.walls.size() == 4);
 }
@@ -39,6 +42,24 @@ TEST_CASE("unknown key: file, line and the key") {
     CHECK(top.rfind("/tmp/bad.toml:1: unknown key 'colour'", 0) == 0);
     const std::string nested = errorOf(std::string(kMinimal) + "[[obstacles]]\ncenter = [1, 1]\nradius = 0.3\n");
     CHECK(nested.rfind("/tmp/bad.toml:5: unknown key 'obstacles.radius'", 0) == 0);
+}
+
+TEST_CASE("controller.qp_weight: a pair of weights, each in [0.001, 1000]") {
+    sim::Scenario s;
+    std::string error;
+    REQUIRE(
+        sim::parseScenario(std::string(kMinimal) + "[controller]\nqp_weight = [1, 0.3]\n", "/tmp/w.toml", s, error));
+    CHECK(s.controller.qpWeightA == 1.0);
+    CHECK(s.controller.qpWeightOmega == 0.3);
+    CHECK(sim::filterParams(s, earshot::safety::BarrierMode::Elliptical).qpWeight.y() == 0.3f);
+    CHECK(errorOf(std::string(kMinimal) + "[controller]\nqp_weight = [1, 0.3, 2]\n") ==
+          "/tmp/bad.toml:4: 'controller.qp_weight' must be [w_a, w_omega]");
+    CHECK(errorOf(std::string(kMinimal) + "[controller]\nqp_weight = [1, 0]\n") ==
+          "/tmp/bad.toml:4: controller.qp_weight entries must be in [0.001, 1000]");
+    CHECK(errorOf(std::string(kMinimal) + "[controller]\nqp_weight = [1, nan]\n").find("must be a finite number") !=
+          std::string::npos);
+    CHECK(errorOf(std::string(kMinimal) + "[controller]\nqp_weight = 0.3\n") ==
+          "/tmp/bad.toml:4: 'controller.qp_weight' must be [w_a, w_omega]");
 }
 
 TEST_CASE("wrong type: file, line, the key and the type found") {

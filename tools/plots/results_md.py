@@ -21,6 +21,7 @@ PAPER = {
     },
 }
 NAMES = ("nominal", "circular", "elliptical")
+CAL = "calibrated, not printed: qp_weight [1, 0.3], N = {}"
 PLUS = ("circular-plus", "elliptical-plus")  # beyond the paper (docs/safety.md)
 
 
@@ -145,7 +146,8 @@ def discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1):
         "(paper 80% vs 33.3%). Our success rates are lower, mostly for the elliptical CBF. The paper's N = 15 "
         "gives binomial 95% intervals of about +-25 percentage points, and its geometry is unknown: the "
         "obstacles here sit on the nominal path (so an unperturbed layout is a head-on encounter, the deadlock "
-        "case), which is our reading of 'driving in a straight line around two obstacles'. Failed trials "
+        "case), which is our reading of 'driving in a straight line around two obstacles'. The size of the gap "
+        "is explained below (\"Why the ellipse gap does not reproduce as printed\"). Failed trials "
         f"without a deadlock: {undeadlocked} of {failed} (both scenarios, both CBFs); in scenario 2, "
         f"{c2.get('deadlocks_recovered', 0)} (circular) and {e2k.get('deadlocks_recovered', 0)} (elliptical) "
         "deadlocked trials still succeeded, released when the margins deflated.")
@@ -186,6 +188,185 @@ def discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1):
     return "\n".join(lines) + "\n"
 
 
+def pp(x):
+    return f"{100 * x:.1f} %"
+
+
+def ellipse_gap(gap, s1, s2, k1, k2, out_path):
+    """The section that explains the ellipse gap, from tools/study/ellipse_gap.py's numbers."""
+    n = gap["trials"]
+    v0 = gap["v0_mps"]
+    wc = gap["calibrated_w_omega"]
+    ang = gap["critical_angle_deg"]
+    off = gap["offsets"]
+    c1, e1 = (s1["controllers"][c] for c in ("circular", "elliptical"))
+    c2, e2 = (s2["controllers"][c] for c in ("circular", "elliptical"))
+    L = ["## Why the ellipse gap does not reproduce as printed\n"]
+    L.append(
+        f"Under the printed reading our circle matches the paper within its sampling noise and our ellipse does "
+        f"not: {pct(c1):.1f} % vs {pct(e1):.1f} % in scenario 1 (paper 47 % vs 73 %), {pct(c2):.1f} % vs "
+        f"{pct(e2):.1f} % in scenario 2 (paper 33 % vs 80 %). This section explains why, checks the explanation "
+        "against the simulator, and shows the one reading we found that reproduces the paper. Its numbers and "
+        "figures come from `tools/study/ellipse_gap.py` (run by `tools/reproduce`; command below), on "
+        f"paper-s1 and paper-s2 at N = {n}, seed {gap['seed']}.\n")
+    L.append(
+        "**The default is the printed reading.** The paper's eq. (qp_constraints) minimises "
+        "(u - u_nom)^T (u - u_nom): no weight. `[controller] qp_weight` therefore defaults to [1, 1], and every "
+        "row marked \"ours\" uses it. `qp_weight = [1, 0.3]` is a fit to the paper's results, not a reading of "
+        "its text, so it is offered beside the printed rows, labelled \"calibrated, not printed\", and never "
+        "replaces them. The beyond-paper controllers do not depend on the choice (figure below).\n")
+    L.append("### A critical offset decides each encounter\n")
+    L.append(
+        "- **What the QP does near a barrier.** With one row L_g h2 u >= b active, the QP's optimum is "
+        "u = u_nom + lambda W^-1 (L_g h2)^T with lambda >= 0 and W = diag(w_a, w_omega). L_g h2 = "
+        "[g_along, v g_across] (docs/math.md). With psi the angle between the heading and the inward normal "
+        "-grad h1, g_along = -|grad h1| cos psi and g_across = |grad h1| sin psi: the correction brakes by "
+        "lambda |grad h1| cos psi / w_a and steers away by lambda v |grad h1| sin psi / w_omega, so "
+        "dtheta / (-dv) = (w_a / w_omega) v tan psi. At 0.5 m/s it mostly brakes, and as v goes to 0 the "
+        "steering column v g_across vanishes: a robot that comes to rest in front of a barrier stays there. "
+        "Deadlock is an exact equilibrium of the paper's controllers.")
+    L.append(
+        "- **Slide past or stop.** While the robot brakes next to the barrier its position hardly changes, so "
+        "turning the heading by dtheta turns psi by dtheta. Integrating cot psi dpsi = (w_a / w_omega) v (-dv) "
+        "from first contact (psi0, v0) to rest gives sin psi_rest = sin psi0 exp((w_a / w_omega) v0^2 / 2). "
+        "In this model the robot turns tangent (psi = 90 deg) and slides past before it stops when "
+        "sin psi0 >= sin psi* = exp(-(w_a / w_omega) v0^2 / 2). At v0 = v_des = "
+        f"{v0:g} m/s: psi* = {ang['1.0']:.1f} deg at the printed weight, {ang[str(wc)]:.1f} deg at "
+        f"w_omega = {wc:g}. The model has no c1, c2 or obstacle size in it.")
+    L.append(
+        "- **From angle to offset.** Driving straight at lateral offset y from an obstacle's centre, the robot "
+        "meets the barrier at a psi0 set by y and the shape. Circle: sin psi0 = y / r, so y* = r sin psi*. "
+        "Goal-aligned ellipse (A = aspect r along the path, B = r across it): tan psi0 = aspect s / sqrt(1 - s^2) "
+        "with s = y / r, so y* = r t / sqrt(aspect^2 + t^2) with t = tan psi*.")
+    L.append(
+        f"- **From offset to success.** Each centre shifts by U(-{gap['center_factor']:g} r, "
+        f"{gap['center_factor']:g} r) per axis, so an obstacle is passed when |y| > y*, with probability "
+        f"1 - y* / ({gap['center_factor']:g} r). With two obstacles passed independently: success = "
+        f"(1 - y* / ({gap['center_factor']:g} r))^2.\n")
+    L.append(
+        "Against the simulator: the **derived** y* is the formula above; the **measured** y* is found by "
+        "bisection on single-obstacle runs of paper-s1 (one obstacle at (3.5, 2.75 + y), no perturbation, "
+        "14 halvings of [0, 2r]); **simulated** is the Monte Carlo rate with both obstacles perturbed.\n")
+    L.append("| Barrier | w_omega | y* / r, derived | y* / r, measured | success from derived y* | "
+             "success from measured y* | success, simulated |")
+    L.append("|---|---|---|---|---|---|---|")
+    for o in off:
+        shape = "circle" if o["controller"] == "circular" else f"ellipse, aspect {o['aspect']:g}"
+        L.append(f"| {shape} | {o['w_omega']:g} | {o['y_model_over_r']:.3f} | {o['y_measured_over_r']:.3f} | "
+                 f"{pp(o['rate_model'])} | {pp(o['rate_measured_offset'])} | {pp(o['rate_simulated'])} |")
+    printed = [o for o in off if o["w_omega"] == 1.0 and (o["aspect"] in (None, 1.8))]
+    worst_printed = max(abs(o["rate_measured_offset"] - o["rate_simulated"]) for o in printed)
+    worst_all = max(abs(o["rate_measured_offset"] - o["rate_simulated"]) for o in off)
+    circle_model = max(abs(o["y_model_over_r"] - o["y_measured_over_r"]) for o in off if o["controller"] == "circular")
+    L.append("")
+    L.append(
+        f"- With the measured offsets, (1 - y*/2r)^2 predicts the simulated rate within "
+        f"{100 * worst_printed:.1f} percentage points for the circle and the printed ellipse (ctest "
+        f"`sil_critical_offset` requires 3), and within {100 * worst_all:.1f} points over every row, up to "
+        "aspect 4. Passing is decided encounter by encounter, by the lateral offset alone.")
+    L.append(
+        f"- The derived offset is right for the circle (within {circle_model:.3f} r at both weights; also checked "
+        "by `sil_critical_offset`) but too large for ellipses, the more so the longer the ellipse. At an "
+        "ellipse's end the normal turns quickly along the path (radius of curvature B^2 / A = r / aspect), so the "
+        "robot's own motion while it brakes turns psi as well, which the one-line model leaves out. The "
+        "ellipse's advantage is still geometric: its normal meets a straight approach at a larger angle, and "
+        "more of the offsets clear psi*.")
+    sens = gap.get("sensitivity", [])
+    if sens:
+        L.append(
+            "- Parameters the model leaves out do not move the rates; the speed, which it keeps, does (each row "
+            "changes one value of paper-s1; the perturbation scales with r):\n")
+        L.append("| Change | circle: derived / from measured y* / simulated | "
+                 "ellipse: derived / from measured y* / simulated |")
+        L.append("|---|---|---|")
+        names = {"c1": "c1", "c2": "c2", "radius_m": "r [m]", "v_des_mps": "v_des [m/s]"}
+        for row in sens:
+            cells = [" / ".join(pp(row[c][k]) for k in ("rate_model", "rate_measured_offset", "rate_simulated"))
+                     for c in ("circular", "elliptical")]
+            L.append(f"| {names[row['parameter']]} = {row['value']:g} | {cells[0]} | {cells[1]} |")
+        L.append("")
+    L.append("### The paper's counts under each reading\n")
+    L.append(
+        "If our simulated rate p were the paper's, how likely are its counts out of 15? Binomial "
+        "probabilities of at least (and at most) the paper's count:\n")
+    L.append("| Scenario, barrier | paper | printed: p | P(>= count) | P(<= count) | calibrated: p | P(>= count) | "
+             "P(<= count) |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    op, oc = gap["odds_printed"], gap["odds_calibrated"]
+    for key in ("paper-s1/circular", "paper-s1/elliptical", "paper-s2/circular", "paper-s2/elliptical"):
+        a, b = op[key], oc[key]
+        scen, ctrl = key.split("/")
+        L.append(f"| {scen}, {ctrl} | {a['count']}/15 | {pp(a['rate'])} | {a['p_at_least']:.3g} | "
+                 f"{a['p_at_most']:.3g} | {pp(b['rate'])} | {b['p_at_least']:.3g} | {b['p_at_most']:.3g} |")
+    a, b = op["both/elliptical"], oc["both/elliptical"]
+    L.append(f"| both scenarios, elliptical | {a['count']}/30 | | {a['p_at_least']:.2g} | | | "
+             f"{b['p_at_least']:.2g} | |")
+    L.append("")
+    def unlikely(odds, key):  # the paper's count is in a 5 % tail of our rate's binomial
+        return min(odds[key]["p_at_least"], odds[key]["p_at_most"]) < 0.05
+
+    keys = ("paper-s1/circular", "paper-s1/elliptical", "paper-s2/circular", "paper-s2/elliptical")
+    for label, odds, both in (("printed", op, a), ("calibrated", oc, b)):
+        odd = [k.replace("paper-s", "scenario ").replace("/", ", ") for k in keys if unlikely(odds, k)]
+        least = min(keys, key=lambda k: min(odds[k]["p_at_least"], odds[k]["p_at_most"]))
+        L.append(f"- **{label.capitalize()} reading**: " +
+                 (f"the paper's count lies in a 5 % tail for {'; '.join(odd)}" if odd else
+                  "every one of the paper's counts is an ordinary draw (no 5 % tail)") +
+                 f"; the ellipse's two counts together: P = {both['p_at_least']:.2g}. Least likely: "
+                 f"{least.replace('paper-s', 'scenario ').replace('/', ', ')} "
+                 f"({min(odds[least]['p_at_least'], odds[least]['p_at_most']):.2g} in its tail).")
+    L.append("")
+    L.append("### Cheaper steering reproduces the paper's ellipse\n")
+    figs = [p for p in gap["figures"]]
+    for png, title in (("docs/figures/weight_study.png", "Success against the QP weight on steering"),
+                       ("docs/figures/weight_study_plus.png", "The -plus controllers against the QP weight")):
+        if png not in figs:
+            continue
+        rel = os.path.relpath(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(out_path))), png),
+                              os.path.dirname(os.path.abspath(out_path)))
+        if png.endswith("weight_study.png"):
+            L.append(
+                f"Success against w_omega (w_a = 1), {n} trials per point; dashed: the critical-offset model "
+                "with measured offsets (scenario 1); stars: the paper's N = 15 rates, at the printed weight "
+                f"and, faint, at {wc:g} (`{png}`, also `.svg`):\n\n![{title}]({rel})\n")
+            ck1, ek1 = (k1["controllers"][c] for c in ("circular", "elliptical"))
+            ck2, ek2 = (k2["controllers"][c] for c in ("circular", "elliptical"))
+            nom = s1["controllers"]["nominal"]["path_length_m"]["mean"]
+            L.append(
+                f"At w_omega = {wc:g} (the calibrated rows of the tables above, N = 1000): scenario 1 "
+                f"{pct(ck1):.1f} % / {pct(ek1):.1f} % (paper 47 % / 73 %), successful paths "
+                f"{ck1['path_length_m']['mean']:.3f} / {ek1['path_length_m']['mean']:.3f} m, longer than the "
+                f"nominal {nom:.3f} m as in the paper (6.811 / 6.828 m); the ellipse's minimum distance "
+                f"{ek1['min_signed_distance_m']['mean']:.3f} m below the circle's "
+                f"{ck1['min_signed_distance_m']['mean']:.3f} m (paper 0.054 / 0.080 m); the ellipse faster, "
+                f"{ek1['completion_time_s']['mean']:.2f} s against {ck1['completion_time_s']['mean']:.2f} s "
+                f"(paper 15.30 / 16.20 s). Scenario 2: {pct(ck2):.1f} % / {pct(ek2):.1f} % (paper 33 % / 80 %). "
+                "Cheaper steering lets a braking robot turn further before it stops (psi* falls), which helps "
+                "the ellipse most because its normal angles are larger to start with. Trials inside a physical "
+                "radius at any weight of the study, paper controllers: "
+                f"{sum(sum(gap['weights']['violations'][sc][c]) for sc in ('paper-s1', 'paper-s2') for c in ('circular', 'elliptical'))}"
+                ".\n")
+        else:
+            viol = sum(sum(v) for sc in gap["weights"]["violations"].values() for v in sc.values())
+            w = gap["weights"]["w_omega"]
+            rates_plus = [p for sc in ("paper-s1", "paper-s2") for c in ("circular-plus", "elliptical-plus")
+                          for p in gap["weights"][sc][c]]
+
+            def span(sc, i):
+                t = [gap["weights"]["time_s"][sc][c][i] for c in ("circular-plus", "elliptical-plus")]
+                return f"{min(t):.1f}-{max(t):.1f} s"
+
+            L.append(
+                "The beyond-paper controllers resolve deadlocks (docs/safety.md), so the weight does not decide "
+                "success: " + ("every trial succeeds at every weight in both scenarios" if min(rates_plus) == 1.0 else
+                   f"at least {pp(min(rates_plus))} at every weight in both scenarios") + f", with {viol} trials "
+                "inside a physical radius over the whole study. What the weight still changes is how they pass: "
+                f"from w_omega = {w[0]:g} to {w[-1]:g} the mean completion time goes from {span('paper-s1', 0)} "
+                f"to {span('paper-s1', -1)} in scenario 1 and from {span('paper-s2', 0)} to "
+                f"{span('paper-s2', -1)} in scenario 2 (`{png}`, also `.svg`):\n\n![{title}]({rel})\n")
+    return "\n".join(L) + "\n"
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: results_md.py WORKDIR OUT.md")
@@ -194,6 +375,10 @@ def main():
     s2_15, s2_1k = load(work, "s2-n15.json"), load(work, "s2-n1000.json")
     s2r_15, s2r_1k = load(work, "s2-robust-n15.json"), load(work, "s2-robust-n1000.json")
     e1, e2 = load(work, "s1-euler-n15.json"), load(work, "s2-euler-n15.json")
+    k1_15, k1_1k = load(work, "s1-calibrated-n15.json"), load(work, "s1-calibrated-n1000.json")
+    k2_15, k2_1k = load(work, "s2-calibrated-n15.json"), load(work, "s2-calibrated-n1000.json")
+    k2r_15, k2r_1k = load(work, "s2-robust-calibrated-n15.json"), load(work, "s2-robust-calibrated-n1000.json")
+    gap = load(work, "gap.json")
     if not all((s1_15, s1_1k, s2_15, s2_1k)):
         sys.exit(f"results_md.py: {work}: missing the paper-scenario summaries")
     with open(os.path.join(work, "commands.txt")) as f:
@@ -215,18 +400,27 @@ def main():
               "figures are in the second table of each scenario. Trial t perturbs the obstacle centres by "
               "U(-2r, 2r) per axis from a seed derived from (study seed 1, t); all three controllers see the "
               "same layouts.\n")
+    md.append("Rows marked **ours** are the printed reading: the QP cost is the paper's (u - u_nom)^T (u - u_nom), "
+              "`[controller] qp_weight = [1, 1]`, the default. Rows marked **calibrated, not printed** use "
+              "`qp_weight = [1, 0.3]`, a weight the paper does not state, fitted to its results; the section "
+              "\"Why the ellipse gap does not reproduce as printed\" says why it is offered and why it is not the "
+              "default.\n")
     md.append("## Scenario 1: static obstacles, straight line\n")
-    md.append(comparison("paper-s1", [("ours, N = 15", s1_15), ("ours, N = 1000", s1_1k)]) + "\n")
+    md.append(comparison("paper-s1", [("ours, N = 15", s1_15), ("ours, N = 1000", s1_1k),
+                                      (CAL.format(15), k1_15), (CAL.format(1000), k1_1k)]) + "\n")
     md.append("Over all 1000 trials (successful or not), and against the inflated margin (equal to the physical "
               "radius here: d_base = 0):\n")
     md.append(extra(s1_1k) + "\n")
     md.append("## Scenario 2: audio-inflated obstacles, six waypoints\n")
-    md.append(comparison("paper-s2", [("ours, N = 15", s2_15), ("ours, N = 1000", s2_1k)]) + "\n")
+    md.append(comparison("paper-s2", [("ours, N = 15", s2_15), ("ours, N = 1000", s2_1k),
+                                      (CAL.format(15), k2_15), (CAL.format(1000), k2_1k)]) + "\n")
     md.append("Over all 1000 trials, and against the inflated margin r + d_base z(t):\n")
     md.append(extra(s2_1k) + "\n")
     if s2r_15 and s2r_1k:
         md.append("### Scenario 2 with the robust detector (the product default)\n")
-        md.append(comparison("paper-s2", [("ours, robust, N = 15", s2r_15), ("ours, robust, N = 1000", s2r_1k)]) + "\n")
+        md.append(comparison("paper-s2", [("ours, robust, N = 15", s2r_15), ("ours, robust, N = 1000", s2r_1k),
+                                          ("robust, " + CAL.format(15), k2r_15),
+                                          ("robust, " + CAL.format(1000), k2r_1k)]) + "\n")
         md.append(extra(s2r_1k) + "\n")
     if e1 and e2:
         md.append("### The integrator explains the nominal rows\n")
@@ -237,6 +431,8 @@ def main():
         md.append(comparison("paper-s1", [("ours, Euler plant, N = 15", e1)]) + "\n")
         md.append(comparison("paper-s2", [("ours, Euler plant, N = 15", e2)]) + "\n")
     md.append(discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1))
+    if gap and k1_1k and k2_1k:
+        md.append(ellipse_gap(gap, s1_1k, s2_1k, k1_1k, k2_1k, out_path))
     if all(n in s1_1k["controllers"] for n in PLUS):
         md.append("## Beyond the paper: deadlock resolution, safe inflation, never infeasible, walls\n")
         md.append("`circular-plus` and `elliptical-plus` are the paper's barriers with the additions of "

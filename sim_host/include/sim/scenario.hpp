@@ -33,6 +33,8 @@ struct ControllerParams {  // defaults: the paper's table 1
     double aMax = 2.5;
     double omegaMax = 1.0;
     double aspect = 1.8;
+    double qpWeightA = 1.0;      ///< QP cost weight on a (the printed reading: 1)
+    double qpWeightOmega = 1.0;  ///< QP cost weight on omega (the printed reading: 1)
     // Beyond-the-paper controllers (the "-plus" names) only:
     double wallClearanceM = 0.15;    ///< walls as barriers: robot radius + half thickness
     double inflationRatePerS = 2.0;  ///< governed |dz/dt|: full margin in 0.5 s
