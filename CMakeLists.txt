@@ -16,6 +16,8 @@ enable_testing()  # before any subdirectory, so tests anywhere (hal/mps2 include
 
 add_subdirectory(firmware)
 add_subdirectory(hal)
+# cmake --install: headers, libraries, the earshot CMake package and earshot.pc (docs/install.md).
+include(tools/cmake/EarshotInstall.cmake)
 
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(doctest 2.4 REQUIRED)

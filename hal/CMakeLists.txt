@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Port interfaces (header-only) and the implementation library chosen per build.
 add_library(earshot_hal_api INTERFACE)
-target_include_directories(earshot_hal_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(earshot_hal_api INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(earshot_hal_api INTERFACE earshot_core)
 
 if(CMAKE_CROSSCOMPILING)

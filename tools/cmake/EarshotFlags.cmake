@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: MIT
 # Flags shared by every target. Host and MCU must compute the same floats, so FP contraction
 # (FMA fusion) is off everywhere and math functions never touch errno (lets sqrt inline).
-add_compile_options(-ffp-contract=off -fno-math-errno)
+# earshot_core also carries them as INTERFACE options (firmware/core/CMakeLists.txt), so code
+# built against the installed package gets them too (docs/install.md).
+set(EARSHOT_FLOAT_FLAGS -ffp-contract=off -fno-math-errno)
+add_compile_options(${EARSHOT_FLOAT_FLAGS})
 
 option(EARSHOT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang++ only)" OFF)
 if(EARSHOT_FUZZ)
