@@ -80,6 +80,6 @@ install(CODE "${_earshot_pc_vars}
       set(EARSHOT_PC_\${_v} \"\\\${prefix}/\${EARSHOT_PC_\${_v}}\")
     endif()
   endforeach()
-  set(EARSHOT_PC_PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+  get_filename_component(EARSHOT_PC_PREFIX \"\${CMAKE_INSTALL_PREFIX}\" ABSOLUTE)
   configure_file([==[${CMAKE_CURRENT_LIST_DIR}/earshot.pc.in]==] [==[${_earshot_pkg_dir}/earshot.pc]==] @ONLY)")
 install(FILES ${_earshot_pkg_dir}/earshot.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
