@@ -35,6 +35,8 @@ add_subdirectory(fakes)
 foreach(dir core app hal sim fuzz)
   add_subdirectory(${dir})
 endforeach()
+# The installed package used from outside the tree (Release builds: host-release).
+add_subdirectory(install)
 
 # The include rules of the layers (docs/architecture.md) over the whole tree, and a negative
 # control: a fixture tree that breaks every rule must be rejected with each violation named.
