@@ -51,7 +51,7 @@ if(MODE STREQUAL "host")
   set(consumer ${WORK_DIR}/consumer-host)
   file(REMOVE_RECURSE ${prefix} ${consumer})
   step("install the host build" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
-  step("configure the consumer" ${CMAKE_COMMAND} -S ${consumer_src} -B ${consumer} -G ${GENERATOR}
+  step("configure the consumer" ${CMAKE_COMMAND} -S ${consumer_src} -B ${consumer} -G "${GENERATOR}"
        -DCMAKE_C_COMPILER=${HOST_C} -DCMAKE_CXX_COMPILER=${HOST_CXX} -DCMAKE_PREFIX_PATH=${prefix})
   expect_package_from(${consumer} ${prefix})
   step("build the consumer" ${CMAKE_COMMAND} --build ${consumer} -j2)
@@ -81,12 +81,12 @@ elseif(MODE STREQUAL "mcu")
   set(prefix ${WORK_DIR}/${tag})
   set(consumer ${WORK_DIR}/consumer-${tag})
   file(REMOVE_RECURSE ${prefix} ${consumer})
-  step("configure the ${MCU} libraries" ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${libs} -G ${GENERATOR}
+  step("configure the ${MCU} libraries" ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${libs} -G "${GENERATOR}"
        --toolchain ${toolchain} -DEARSHOT_MCU=${MCU} -DCMAKE_BUILD_TYPE=MinSizeRel)
   step("build earshot_core and earshot_app for ${MCU}" ${CMAKE_COMMAND} --build ${libs} -j2
        --target earshot_core earshot_app)
   step("install them" ${CMAKE_COMMAND} --install ${libs} --prefix ${prefix})
-  step("configure the firmware consumer" ${CMAKE_COMMAND} -S ${consumer_src} -B ${consumer} -G ${GENERATOR}
+  step("configure the firmware consumer" ${CMAKE_COMMAND} -S ${consumer_src} -B ${consumer} -G "${GENERATOR}"
        --toolchain ${toolchain} -DEARSHOT_MCU=${MCU} -DCMAKE_PREFIX_PATH=${prefix})
   expect_package_from(${consumer} ${prefix})
   step("link the firmware consumer" ${CMAKE_COMMAND} --build ${consumer} -j2)
