@@ -8,8 +8,9 @@
 # Everything they write stays under ${CMAKE_BINARY_DIR}/install-test.
 #
 # On by default in the Release build only (the host-release preset): the package does not
-# depend on the host build type, and the MCU half builds the core a second time (about a
-# minute of two cores), which the other host presets need not repeat.
+# depend on the host build type, and the MCU half compiles the core and the app a second time
+# (about 15 s of two idle cores; both tests together take about 20 s after a fresh build),
+# which the other host presets need not repeat.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EARSHOT_SANITIZE AND NOT EARSHOT_FUZZ)
   set(_earshot_install_test_default ON)
 else()
