@@ -29,9 +29,7 @@ install(EXPORT earshotTargets NAMESPACE earshot:: DESTINATION ${EARSHOT_INSTALL_
 # The host HAL (simulated plant, clocks, CSV telemetry, libsndfile audio): the `hal_host`
 # component of the package, in its own export set so that a core-only consumer does not need
 # libsndfile.
-set(EARSHOT_PACKAGE_HAL_HOST OFF)
 if(NOT CMAKE_CROSSCOMPILING AND TARGET earshot_hal_host AND TARGET earshot_hal_host_audio)
-  set(EARSHOT_PACKAGE_HAL_HOST ON)
   set_target_properties(earshot_hal_host PROPERTIES EXPORT_NAME hal_host)
   set_target_properties(earshot_hal_host_audio PROPERTIES EXPORT_NAME hal_host_audio)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/host/include/ ${PROJECT_SOURCE_DIR}/hal/host/audio/include/
@@ -51,7 +49,6 @@ if(CMAKE_CROSSCOMPILING)
   set(EARSHOT_PACKAGE_MCU "${EARSHOT_MCU}")
   set(EARSHOT_PACKAGE_CPU_FLAGS "${EARSHOT_CPU_FLAGS} -mthumb -mfloat-abi=hard")
 endif()
-list(JOIN EARSHOT_FLOAT_FLAGS " " EARSHOT_PACKAGE_FLOAT_FLAGS)
 
 set(_earshot_pkg_dir ${PROJECT_BINARY_DIR}/earshot-package)
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/earshotConfig.cmake.in ${_earshot_pkg_dir}/earshotConfig.cmake
@@ -69,11 +66,12 @@ install(FILES ${_earshot_pkg_dir}/earshotConfig.cmake ${_earshot_pkg_dir}/earsho
 get_target_property(_earshot_defs earshot_core INTERFACE_COMPILE_DEFINITIONS)
 list(TRANSFORM _earshot_defs PREPEND -D)
 list(JOIN _earshot_defs " " _earshot_defs)
+list(JOIN EARSHOT_FLOAT_FLAGS " " _earshot_float_flags)
 set(_earshot_pc_vars
     "set(EARSHOT_PC_VERSION [==[${PROJECT_VERSION}]==])
      set(EARSHOT_PC_LIBDIR [==[${CMAKE_INSTALL_LIBDIR}]==])
      set(EARSHOT_PC_INCLUDEDIR [==[${CMAKE_INSTALL_INCLUDEDIR}]==])
-     set(EARSHOT_PC_CFLAGS [==[${EARSHOT_PACKAGE_FLOAT_FLAGS} ${_earshot_defs}]==])")
+     set(EARSHOT_PC_CFLAGS [==[${_earshot_float_flags} ${_earshot_defs}]==])")
 install(CODE "${_earshot_pc_vars}
   foreach(_v LIBDIR INCLUDEDIR)
     if(NOT IS_ABSOLUTE \"\${EARSHOT_PC_\${_v}}\")
