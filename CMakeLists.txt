@@ -23,6 +23,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sim_host)
   add_subdirectory(tests)
   add_subdirectory(tools/bench)
+  # The Python module `earshot` (python/): only where Debian's pybind11 and python3-dev are found.
+  add_subdirectory(python)
 else()
   # Cross build (mcu-* presets): hal/mps2 (added by hal/) builds the firmware ELFs and their
   # ctest gates; tests/pil builds the host side of the processor-in-the-loop test.

@@ -36,7 +36,9 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
             const ControllerSpec& spec = kControllers[static_cast<std::size_t>(options.controllers[c])];
             TrialMetrics m;
             if (options.traceDir.empty()) {
-                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, nullptr);
+                hal::Telemetry* telemetry =
+                    options.telemetryFor ? options.telemetryFor(t, options.controllers[c]) : nullptr;
+                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, telemetry);
             } else {
                 char name[128];
                 std::snprintf(name, sizeof name, "/trace_%s_t%04d.csv", std::string(spec.name).c_str(), t);

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // earshot-sim run SCENARIO.toml: Monte Carlo over controllers, the paper's table on stdout.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -17,6 +16,7 @@
 #include "sim/monte_carlo.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/rng.hpp"
+#include "sim/run_study.hpp"
 #include "sim/scenario.hpp"
 #include "sim/summary.hpp"
 #include "sim/trial.hpp"
@@ -25,25 +25,6 @@ namespace sim {
 namespace {
 
 int fail(const std::string& message) { return commandFailure("earshot-sim run", message); }
-
-bool parseShard(const std::string& text, int& index, int& count) {
-    const std::size_t slash = text.find('/');
-    if (slash == std::string::npos) {
-        return false;
-    }
-    char* end = nullptr;
-    const long k = std::strtol(text.c_str(), &end, 10);
-    if (end != text.c_str() + slash) {
-        return false;
-    }
-    const long n = std::strtol(text.c_str() + slash + 1, &end, 10);
-    if (*end != '\0' || n < 1 || k < 1 || k > n || n > 1000000) {
-        return false;
-    }
-    index = static_cast<int>(k);
-    count = static_cast<int>(n);
-    return true;
-}
 
 json::Json point(const Point& p) { return json::Json::array({p.x, p.y}); }
 
@@ -131,53 +112,30 @@ int runCommand(int argc, char** argv) {
     CLI::App app{"Run a scenario: Monte Carlo over controllers; prints the paper's table."};
     app.name("earshot-sim run");
     std::string scenarioPath;
-    std::string controllers = "all";
-    int trials = 15;
-    std::uint64_t seed = 1;
-    std::string detector = "robust";
-    std::string audioFile;
+    RunSettings settings;
     std::string outDir;
     std::string jsonPath;
     bool trace = false;
-    std::string shard = "1/1";
-    int jobs = 0;
     app.add_option("scenario", scenarioPath, "scenario TOML file")->required();
-    app.add_option("--controller", controllers, "nominal|circular|elliptical|all, or a comma list");
-    app.add_option("--trials", trials, "trials in the study (default 15)");
-    app.add_option("--seed", seed, "study seed; trial t uses a seed derived from (seed, t)");
-    app.add_option("--detector", detector, "paper|robust: the detector run over the scenario's audio");
-    app.add_option("--audio", audioFile, "audio file replacing the scenario's audio (played from t = 0)");
+    app.add_option("--controller", settings.controllers, "nominal|circular|elliptical|all, or a comma list");
+    app.add_option("--trials", settings.trials, "trials in the study (default 15)");
+    app.add_option("--seed", settings.seed, "study seed; trial t uses a seed derived from (seed, t)");
+    app.add_option("--detector", settings.detector, "paper|robust: the detector run over the scenario's audio");
+    app.add_option("--audio", settings.audioFile, "audio file replacing the scenario's audio (played from t = 0)");
     app.add_option("--out", outDir, "output directory (geometry.json, risk.csv, hops.csv, table.md, traces)");
     app.add_option("--json", jsonPath, "write the JSON summary here");
     app.add_flag("--trace", trace, "per-step CSV per trial and controller in the --out directory");
-    app.add_option("--shard", shard, "K/N: run trials t with t mod N = K-1 (K in 1..N)");
-    app.add_option("--jobs", jobs, "worker threads (default: all cores); results do not depend on it");
+    app.add_option("--shard", settings.shard, "K/N: run trials t with t mod N = K-1 (K in 1..N)");
+    app.add_option("--jobs", settings.jobs, "worker threads (default: all cores); results do not depend on it");
     if (const auto exit = parseCommandLine(app, argc, argv)) {
         return *exit;
     }
 
     StudyOptions options;
-    options.trials = trials;
-    options.seed = seed;
-    options.jobs = jobs;
-    std::string error;
-    if (trials < 1 || trials > 10000000) {
-        return fail("--trials must be in 1..10000000");
-    }
-    if (jobs < 0 || jobs > 256) {
-        return fail("--jobs must be in 0..256");
-    }
-    if (!parseShard(shard, options.shardIndex, options.shardCount)) {
-        return fail("--shard wants K/N with 1 <= K <= N, got '" + shard + "'");
-    }
-    if (!parseControllers(controllers, options.controllers, error)) {
-        return fail("--controller: " + error);
-    }
     DetectorKind kind = DetectorKind::Robust;
-    if (detector == "paper") {
-        kind = DetectorKind::Paper;
-    } else if (detector != "robust") {
-        return fail("--detector must be paper or robust, got '" + detector + "'");
+    std::string error;
+    if (!checkRunSettings(settings, SettingNames::Flags, options, kind, error)) {
+        return fail(error);
     }
     if (trace && outDir.empty()) {
         return fail("--trace needs --out DIR");
@@ -187,8 +145,8 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", error.c_str());
         return 2;
     }
-    if (!audioFile.empty() && !std::filesystem::exists(audioFile)) {
-        return fail(audioFile + ": audio file not found");
+    if (!settings.audioFile.empty() && !std::filesystem::exists(settings.audioFile)) {
+        return fail(settings.audioFile + ": audio file not found");
     }
     if (!outDir.empty()) {
         std::error_code ec;
@@ -201,17 +159,13 @@ int runCommand(int argc, char** argv) {
         }
     }
 
-    const auto t0 = std::chrono::steady_clock::now();
-    RiskTimeline risk;
-    if (!buildRiskTimeline(scenario, kind, tickBudget(scenario), periodUs(scenario), audioFile, risk, error)) {
+    RunOutput run;
+    if (!runScenarioStudy(scenario, kind, settings.audioFile, options, run, error)) {
         return fail(error);
     }
-    StudyResult result;
-    if (!runStudy(scenario, risk, options, result, error)) {
-        return fail(error);
-    }
-    result.detector = risk.usesDetector ? detectorName(kind) : "none";
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const RiskTimeline& risk = run.risk;
+    const StudyResult& result = run.result;
+    const double seconds = run.seconds;
 
     const std::string table = markdownTables(result);
     if (!jsonPath.empty() && !hal::host::writeFileAtomic(jsonPath, toJson(result), error)) {
@@ -229,8 +183,8 @@ int runCommand(int argc, char** argv) {
     }
     std::fputs(table.c_str(), stdout);
     std::fprintf(stderr, "earshot-sim run: %s, %d trials (shard %d/%d) x %zu controllers in %.3f s; audio: %s\n",
-                 scenario.name.c_str(), trials, options.shardIndex, options.shardCount, options.controllers.size(),
-                 seconds, risk.description.c_str());
+                 scenario.name.c_str(), settings.trials, options.shardIndex, options.shardCount,
+                 options.controllers.size(), seconds, risk.description.c_str());
     return 0;
 }
 

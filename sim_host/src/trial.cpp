@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "earshot/app/control_loop.hpp"
+#include "hal/telemetry.hpp"
 #include "hal_host/clocks.hpp"
-#include "hal_host/csv_telemetry.hpp"
 #include "hal_host/simulated_plant.hpp"
 #include "sim/controllers.hpp"
 #include "sim/loop_config.hpp"
@@ -75,14 +75,14 @@ std::vector<ObstacleSpec> perturbObstacles(const Scenario& scenario, std::uint64
 }
 
 TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles, earshot::safety::BarrierMode mode,
-                      const std::vector<float>& z, hal::host::CsvTelemetry* telemetry) {
+                      const std::vector<float>& z, hal::Telemetry* telemetry) {
     const ControllerSpec paper{"", "", mode, true, false};
     return runTrial(sc, obstacles, paper, z, {}, telemetry);
 }
 
 TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles, const ControllerSpec& controller,
                       const std::vector<float>& z, const std::vector<std::uint8_t>& audioFaulted,
-                      hal::host::CsvTelemetry* telemetry) {
+                      hal::Telemetry* telemetry) {
     namespace app = earshot::app;
     const app::LoopConfig config = loopConfig(sc, obstacles, controller);
 

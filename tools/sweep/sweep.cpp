@@ -173,8 +173,8 @@ namespace {
 
 double pct(long n, long d) { return d > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(d) : 0.0; }
 
-/// The totals as JSON; the two double fields keep the nine significant digits they are
-/// documented with.
+}  // namespace
+
 std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals>& totals) {
     using sim::json::Json;
     Json doc;
@@ -199,8 +199,6 @@ std::string totalsJson(const SweepOptions& o, const std::vector<ControllerTotals
     }
     return sim::json::text(doc);
 }
-
-}  // namespace
 
 int sweepMain(int argc, char** argv) {
     if (argc >= 2 && std::string(argv[1]) == "sites") {

@@ -63,6 +63,10 @@ struct SweepOptions {
 
 [[nodiscard]] std::vector<ControllerTotals> runSweep(const SweepOptions& options);
 
+/// The totals as JSON (what --json writes); the two double fields keep the nine significant
+/// digits they are documented with.
+[[nodiscard]] std::string totalsJson(const SweepOptions& options, const std::vector<ControllerTotals>& totals);
+
 /// `earshot-sweep` command line; returns the exit code (1: a barrier controller entered a
 /// physical radius, 2: bad usage or output file). `earshot-sweep sites ...` runs sitesMain
 /// (sites.hpp).

@@ -5,12 +5,17 @@
 // threads; each result lands in its own slot and summaries are taken in trial order, so a
 // parallel run, a serial run and any split into shards give identical numbers.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "sim/risk_timeline.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trial.hpp"
+
+namespace hal {
+class Telemetry;
+}
 
 namespace sim {
 
@@ -22,6 +27,10 @@ struct StudyOptions {
     int jobs = 0;                  ///< worker threads (0: hardware concurrency)
     std::vector<int> controllers;  ///< indices into kControllers
     std::string traceDir;          ///< non-empty: per-trial CSV traces there
+    /// Without traceDir: the telemetry trial `trial` of controller `controller` (an index into
+    /// kControllers) publishes to, or null for none. Called from the worker threads, once per
+    /// trial and controller (the Python bindings keep traces in memory this way).
+    std::function<hal::Telemetry*(int trial, int controller)> telemetryFor;
 };
 
 struct ControllerResults {

@@ -10,8 +10,8 @@
 #include "earshot/safety/filter_params.hpp"
 #include "sim/scenario.hpp"
 
-namespace hal::host {
-class CsvTelemetry;
+namespace hal {
+class Telemetry;
 }
 
 namespace sim {
@@ -54,12 +54,12 @@ struct ControllerSpec;
 /// enforces as z = 1. telemetry may be null.
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     const ControllerSpec& controller, const std::vector<float>& z,
-                                    const std::vector<std::uint8_t>& audioFaulted, hal::host::CsvTelemetry* telemetry);
+                                    const std::vector<std::uint8_t>& audioFaulted, hal::Telemetry* telemetry);
 
 /// The paper's controller with this barrier mode (no beyond-paper options).
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     earshot::safety::BarrierMode mode, const std::vector<float>& z,
-                                    hal::host::CsvTelemetry* telemetry);
+                                    hal::Telemetry* telemetry);
 
 /// Number of control ticks in the time limit.
 [[nodiscard]] int tickBudget(const Scenario& scenario);
