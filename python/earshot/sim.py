@@ -14,7 +14,7 @@ from ._earshot import sim as _sim
 
 CONTROLLERS = tuple(_sim.CONTROLLERS)
 
-__all__ = ["run", "Results", "scenario_toml", "CONTROLLERS"]
+__all__ = ["run", "Results", "load_scenario", "scenario_toml", "unicycle_flow", "CONTROLLERS"]
 
 
 class Results:
@@ -114,6 +114,34 @@ def scenario_toml(scenario):
     return "\n".join(lines) + "\n"
 
 
+def _source(scenario, base_dir):
+    """(path, text) of a scenario given as a file or a dict."""
+    if isinstance(scenario, dict):
+        base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+        return os.path.join(base, "<scenario dict>"), scenario_toml(scenario)
+    if isinstance(scenario, (str, os.PathLike)):
+        path = os.fspath(scenario)
+        if not path:
+            raise ValueError("scenario path is empty")
+        return path, ""
+    raise ValueError("scenario must be a TOML file path or a dict")
+
+
+def load_scenario(scenario, base_dir=None):
+    """The scenario as the product reads it: name, arena, walls (ax, ay, bx, by) including the
+    boundary, obstacles (x, y, radius, d_base), start (x, y, v, theta), waypoints, tolerances,
+    controller values and the audio timeline's ON intervals. ValueError with the product's
+    message for a bad scenario, FileNotFoundError for a missing file."""
+    path, text = _source(scenario, base_dir)
+    return _sim.scenario(path, text)
+
+
+def unicycle_flow(state, u, dt):
+    """The simulated plant's exact solution: [x, y, v, theta] after dt seconds under a constant
+    u = [a, omega] (double precision, as earshot-sim integrates its trials)."""
+    return _sim.unicycle_flow(state, u, dt)
+
+
 def _int(value, name):
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ValueError("%s must be an integer, got %r" % (name, value))
@@ -168,15 +196,6 @@ def run(scenario, controllers="all", trials=15, seed=1, detector="robust", audio
         except TypeError:
             raise ValueError("trace must be True, False or trial indices") from None
     audio_path = "" if audio is None else os.fspath(audio)
-    if isinstance(scenario, dict):
-        text = scenario_toml(scenario)
-        path = os.path.join(os.fspath(base_dir) if base_dir is not None else os.getcwd(), "<scenario dict>")
-    elif isinstance(scenario, (str, os.PathLike)):
-        text = ""
-        path = os.fspath(scenario)
-        if not path:
-            raise ValueError("scenario path is empty")
-    else:
-        raise ValueError("scenario must be a TOML file path or a dict")
+    path, text = _source(scenario, base_dir)
     raw = _sim.run(path, text, controllers, trials, seed, detector, audio_path, shard, jobs, traced)
     return Results(raw)

@@ -13,6 +13,7 @@
 
 #include "bindings.hpp"
 #include "hal/telemetry.hpp"
+#include "hal_host/unicycle_flow.hpp"
 #include "sim/controllers.hpp"
 #include "sim/run_study.hpp"
 #include "sim/summary.hpp"
@@ -262,6 +263,79 @@ py::dict run(const std::string& path, const std::string& text, const std::string
     return d;
 }
 
+/// The scenario as the product read it (the parts a plot or an environment needs).
+py::dict scenarioDict(const std::string& path, const std::string& text) {
+    sim::Scenario s;
+    std::string error;
+    if (text.empty()) {
+        if (!sim::loadScenario(path, s, error)) {
+            if (!std::filesystem::exists(path)) raiseFileNotFound(error);
+            raiseValue(error);
+        }
+    } else if (!sim::parseScenario(text, path, s, error)) {
+        raiseValue(error);
+    }
+    py::dict d;
+    d["name"] = s.name;
+    d["description"] = s.description;
+    d["arena"] = py::make_tuple(s.arenaWidthM, s.arenaHeightM);
+    py::list walls;
+    for (const sim::Wall& w : s.walls) walls.append(py::make_tuple(w.from.x, w.from.y, w.to.x, w.to.y));
+    d["walls"] = walls;
+    py::list obstacles;
+    for (const sim::ObstacleSpec& o : s.obstacles) {
+        obstacles.append(py::make_tuple(o.center.x, o.center.y, o.radiusM, o.dBaseM));
+    }
+    d["obstacles"] = obstacles;
+    d["start"] = py::make_tuple(s.startX, s.startY, s.startVMps, s.startThetaRad);
+    py::list waypoints;
+    for (const sim::Point& p : s.waypoints) waypoints.append(py::make_tuple(p.x, p.y));
+    d["waypoints"] = waypoints;
+    d["reach_tolerance_m"] = s.reachToleranceM;
+    d["time_limit_s"] = s.timeLimitS;
+    d["perturbation_factor"] = s.perturbationFactor;
+    const sim::ControllerParams& c = s.controller;
+    py::dict controller;
+    controller["c1"] = c.c1;
+    controller["c2"] = c.c2;
+    controller["dt_s"] = c.dtS;
+    controller["v_des_mps"] = c.vDesMps;
+    controller["k1"] = c.k1;
+    controller["k2"] = c.k2;
+    controller["a_max"] = c.aMax;
+    controller["omega_max"] = c.omegaMax;
+    controller["aspect"] = c.aspect;
+    controller["wall_clearance_m"] = c.wallClearanceM;
+    d["controller"] = controller;
+    py::list on;
+    for (const auto& [from, to] : s.audio.onIntervalsS) on.append(py::make_tuple(from, to));
+    d["audio_on_s"] = on;
+    return d;
+}
+
+/// The simulated plant's exact flow (hal::host::unicycleFlow) over dt under a constant u.
+py::array_t<double> flow(py::handle state, py::handle u, py::handle dt) {
+    const FloatMatrix s(state, "state", 4);
+    const FloatMatrix c(u, "u", 2);
+    const float t = finiteFloat(dt, "dt");
+    if (!(t > 0.0f)) raiseValue("dt must be > 0");
+    // The reader narrows to float32 (the filter's type); the plant integrates in double, from
+    // the double values given.
+    const py::array_t<double, py::array::forcecast> sd = py::array_t<double, py::array::forcecast>::ensure(state);
+    const py::array_t<double, py::array::forcecast> ud = py::array_t<double, py::array::forcecast>::ensure(u);
+    hal::host::PlantState p{sd.at(0), sd.at(1), sd.at(2), sd.at(3)};
+    double c1 = 0.0;
+    double s1 = 0.0;
+    const hal::host::PlantState next = hal::host::unicycleFlow(p, std::cos(p.theta), std::sin(p.theta), ud.at(0),
+                                                               ud.at(1), PyFloat_AsDouble(dt.ptr()), c1, s1);
+    py::array_t<double> out(4);
+    out.mutable_data()[0] = next.x;
+    out.mutable_data()[1] = next.y;
+    out.mutable_data()[2] = next.v;
+    out.mutable_data()[3] = next.theta;
+    return out;
+}
+
 }  // namespace
 
 void bindSim(py::module_& m) {
@@ -271,6 +345,11 @@ void bindSim(py::module_& m) {
             "run(path, text, controllers, trials, seed, detector, audio, shard, jobs, trace) -> dict: the "
             "scenario file at path (or, when text is not empty, the TOML text, with path naming it); the "
             "wrapper earshot.sim.run is the documented entry point");
+    sub.def("scenario", &scenarioDict, py::arg("path"), py::arg("text"),
+            "scenario(path, text) -> dict: a scenario file (or TOML text) as the product reads it");
+    sub.def("unicycle_flow", &flow, py::arg("state"), py::arg("u"), py::arg("dt"),
+            "unicycle_flow(state, u, dt) -> state after dt under constant u = [a, omega] (the simulated plant's "
+            "exact solution, in double precision)");
     py::list names;
     for (const sim::ControllerSpec& c : sim::kControllers) names.append(std::string(c.name));
     sub.attr("CONTROLLERS") = names;
