@@ -33,31 +33,33 @@ bool parseShard(const std::string& text, int& index, int& count) {
 
 bool checkRunSettings(const RunSettings& settings, SettingNames names, StudyOptions& options, DetectorKind& detector,
                       std::string& error) {
-    const auto name = [&](const char* flag) { return names == SettingNames::Flags ? std::string(flag) : flag + 2; };
+    const auto name = [&](const char* flag, const char* keyword) {
+        return std::string(names == SettingNames::Flags ? flag : keyword);
+    };
     options.trials = settings.trials;
     options.seed = settings.seed;
     options.jobs = settings.jobs;
     if (settings.trials < 1 || settings.trials > 10000000) {
-        error = name("--trials") + " must be in 1..10000000";
+        error = name("--trials", "trials") + " must be in 1..10000000";
         return false;
     }
     if (settings.jobs < 0 || settings.jobs > 256) {
-        error = name("--jobs") + " must be in 0..256";
+        error = name("--jobs", "jobs") + " must be in 0..256";
         return false;
     }
     if (!parseShard(settings.shard, options.shardIndex, options.shardCount)) {
-        error = name("--shard") + " wants K/N with 1 <= K <= N, got '" + settings.shard + "'";
+        error = name("--shard", "shard") + " wants K/N with 1 <= K <= N, got '" + settings.shard + "'";
         return false;
     }
     if (!parseControllers(settings.controllers, options.controllers, error)) {
-        error = name("--controller") + ": " + error;
+        error = name("--controller", "controllers") + ": " + error;
         return false;
     }
     detector = DetectorKind::Robust;
     if (settings.detector == "paper") {
         detector = DetectorKind::Paper;
     } else if (settings.detector != "robust") {
-        error = name("--detector") + " must be paper or robust, got '" + settings.detector + "'";
+        error = name("--detector", "detector") + " must be paper or robust, got '" + settings.detector + "'";
         return false;
     }
     return true;

@@ -1,0 +1,174 @@
+# SPDX-License-Identifier: MIT
+"""earshot.SafetyFilter: its step against independent oracles (the circle barrier's h1/h2 by
+their formula, the QP's optimum by candidate enumeration over the rows it reports, every kept
+row holding), the modes, the info object, the resolver, and a closed loop that stays out of
+every physical radius."""
+import math
+
+import numpy as np
+import pytest
+
+import earshot
+from earshot import sim
+from test_qp import oracle
+
+
+def box(params):
+    return np.array([-params.a_max, -params.omega_max]), np.array([params.a_max, params.omega_max])
+
+
+def test_defaults_and_shapes():
+    f = earshot.SafetyFilter()
+    u, info = f.step([1.0, 1.0, 0.0, 0.0], [5.0, 1.0], [[2.5, 1.0, 0.35, 0.2]], None, 0.0)
+    assert u.shape == (2,) and u.dtype == np.float64
+    assert info.status == "ok" and info.qp_status == "optimal" and info.relaxation == "none"
+    assert info.h1.shape == (1,) and info.rows[0].shape == (1, 2) and info.rows[1].shape == (1,)
+    assert set(info.obstacles) >= {"h1", "h2", "lg_h2", "rhs", "semi_major_m", "semi_minor_m", "dropped", "grad_h1"}
+    assert info.walls["h1"].shape == (0,)
+    assert f.params.mode == "elliptical" and f.dt_s == pytest.approx(0.1)
+    assert not info.recovering and not info.fallback_engaged and not info.escaping
+    np.testing.assert_array_equal(info.u, u)
+
+
+def test_nominal_mode_passes_the_nominal_command():
+    f = earshot.SafetyFilter(earshot.FilterParams(mode="nominal"))
+    u, info = f.step([0, 0, 0.2, 0.3], [3, 1], [[1.0, 0.0, 0.3, 0.0]], None, 0.0)
+    np.testing.assert_array_equal(u, info.u_nom)
+    # The paper's law: a = -k1 (v - v_des), omega = -k2 wrap(theta - atan2(dy, dx)).
+    np.testing.assert_allclose(u, [-(0.2 - 0.5), -(0.3 - math.atan2(1, 3))], atol=1e-6)
+
+
+def test_circle_barrier_values_by_formula():
+    p = earshot.FilterParams(mode="circular", c1=2.0)
+    f = earshot.SafetyFilter(p)
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        state = np.array([rng.uniform(0, 5), rng.uniform(0, 5), rng.uniform(0, 1), rng.uniform(-3, 3)])
+        obs = np.array([[rng.uniform(0, 5), rng.uniform(0, 5), rng.uniform(0.2, 0.6), rng.uniform(0, 0.3)]])
+        z = float(rng.uniform(0, 1))
+        _, info = f.step(state, [6.0, 6.0], obs, None, z)
+        if info.status != "ok":
+            continue
+        d = state[:2] - obs[0, :2]
+        radius = obs[0, 2] + obs[0, 3] * z
+        h1 = d @ d / radius ** 2 - 1.0
+        e = np.array([math.cos(state[3]), math.sin(state[3])])
+        h2 = p.c1 * h1 + state[2] * (2.0 * d / radius ** 2) @ e
+        assert info.h1[0] == pytest.approx(h1, rel=1e-4, abs=1e-4)
+        assert info.h2[0] == pytest.approx(h2, rel=1e-4, abs=1e-4)
+        assert info.obstacles["semi_major_m"][0] == pytest.approx(radius, rel=1e-6)
+
+
+def field(rng, n):
+    return np.column_stack([rng.uniform(1, 6, n), rng.uniform(1, 6, n), rng.uniform(0.2, 0.5, n),
+                            rng.uniform(0, 0.3, n)])
+
+
+@pytest.mark.parametrize("mode", ["circular", "elliptical"])
+def test_command_is_the_qp_optimum_over_the_reported_rows(mode):
+    p = earshot.FilterParams(mode=mode)
+    f = earshot.SafetyFilter(p)
+    lo, hi = box(p)
+    rng = np.random.default_rng(7)
+    compared = 0
+    for _ in range(400):
+        obs = field(rng, int(rng.integers(1, 6)))
+        state = np.array([rng.uniform(0, 7), rng.uniform(0, 7), rng.uniform(0, 0.8), rng.uniform(-3, 3)])
+        z = float(rng.uniform(0, 1))
+        u, info = f.step(state, [7.0, 7.0], obs, None, z)
+        if info.status != "ok" or info.relaxation != "none" or np.any(info.h1 < 0):
+            continue
+        lg, rhs = info.rows
+        # Every barrier condition holds at the command (rows the filter left out hold over the box).
+        assert np.all(lg @ u >= rhs - 1e-4 * np.maximum(1.0, np.linalg.norm(lg, axis=1)))
+        # And it is the optimum over them: the oracle on the rows the filter reports.
+        f32 = lambda a: np.asarray(a, np.float32).astype(float)
+        ref, ok = oracle(f32(info.u_nom), [1.0, 1.0], f32(lo), f32(hi), f32(lg), f32(rhs))
+        assert ok
+        np.testing.assert_allclose(u, ref, atol=5e-4)
+        compared += 1
+    assert compared > 150
+
+
+def test_invalid_but_finite_input_is_the_products_braking_command():
+    f = earshot.SafetyFilter()
+    u, info = f.step([1, 1, 0.4, 0], [5, 1], [[2.5, 1.0, -0.3, 0.0]], None, 0.0)  # negative radius
+    assert info.status == "invalid_input"
+    assert u[1] == 0.0 and u[0] == pytest.approx(-2.5)  # a = clamp(-v/dt), omega = 0
+    assert f.faults["invalid_input"] == 1
+    _, info = f.step([1, 1, 0.0, 0], [5, 1], None, None, 1.5)  # risk outside [0, 1]
+    assert info.status == "invalid_input"
+
+
+def test_walls_are_barriers():
+    f = earshot.SafetyFilter(earshot.FilterParams(relax=True))
+    walls = np.array([[3.0, -1.0, 3.0, 3.0, 0.15]])
+    u, info = f.step([2.0, 1.0, 0.5, 0.0], [5.0, 1.0], None, walls, 0.0)
+    assert info.walls["h1"].shape == (1,)
+    assert u[0] < info.u_nom[0]  # braking toward the wall
+    # (n, 4) walls take the default clearance.
+    _, info4 = f.step([2.0, 1.0, 0.5, 0.0], [5.0, 1.0], None, walls[:, :4], 0.0)
+    assert info4.walls["semi_minor_m"][0] == pytest.approx(0.1)
+
+
+def test_params_from_dict_and_kwargs():
+    a = earshot.SafetyFilter({"mode": "circular", "c1": 2.5, "relax": True})
+    b = earshot.SafetyFilter(earshot.FilterParams(mode="circular", c1=2.5, relax=True))
+    assert a.params.c1 == 2.5 and a.params.relax and a.params.mode == "circular"
+    s = [1.0, 1.0, 0.3, 0.2]
+    obs = [[2.0, 1.2, 0.4, 0.2]]
+    np.testing.assert_array_equal(a.step(s, [5, 1], obs, None, 0.5)[0], b.step(s, [5, 1], obs, None, 0.5)[0])
+    p = earshot.FilterParams(qp_weight=(2.0, 0.5), law="scheduled", aspect=2.0)
+    assert p.qp_weight == (2.0, 0.5) and p.law == "scheduled" and "aspect=2" in repr(p)
+
+
+def test_info_is_a_snapshot():
+    f = earshot.SafetyFilter()
+    _, first = f.step([1, 1, 0, 0], [5, 1], [[2.5, 1, 0.35, 0.2]], None, 0.0)
+    h1 = first.h1.copy()
+    f.step([2, 1, 0.5, 0], [5, 1], [[2.5, 1, 0.35, 0.2]], None, 1.0)
+    np.testing.assert_array_equal(first.h1, h1)
+
+
+def test_resolver_escapes_a_deadlock():
+    # Head-on into an obstacle on the line to the goal: the paper filter stalls in front of it.
+    obs = [[3.0, 1.0, 0.4, 0.0]]
+    for resolve in (False, True):
+        f = earshot.SafetyFilter(earshot.FilterParams(mode="circular", relax=True), resolve_deadlocks=resolve)
+        state = np.array([1.0, 1.0, 0.0, 0.0])
+        escaping = False
+        closest = math.inf
+        for _ in range(400):
+            u, info = f.step(state, [5.0, 1.0], obs, None, 0.0)
+            escaping = escaping or info.escaping
+            state = sim.unicycle_flow(state, u, 0.1)
+            closest = min(closest, np.hypot(state[0] - 5.0, state[1] - 1.0))
+        reached = closest < 0.25  # (the paper's law does not stop at the goal: it circles it)
+        assert reached == resolve, resolve
+        assert escaping == resolve
+        assert (f.escapes > 0) == resolve
+
+
+def test_closed_loop_stays_out_of_every_physical_radius():
+    rng = np.random.default_rng(3)
+    for mode in ("circular", "elliptical"):
+        f = earshot.SafetyFilter(earshot.FilterParams(mode=mode, relax=True, hold_margin_m=0.005),
+                                 resolve_deadlocks=True)
+        for episode in range(4):
+            obs = field(rng, 6)
+            obs = obs[np.hypot(obs[:, 0] - 0.0, obs[:, 1] - 0.0) > obs[:, 2] + obs[:, 3] + 0.5]
+            state = np.zeros(4)
+            f.reset()
+            for k in range(300):
+                z = 1.0 if (k // 40) % 2 else 0.0
+                u, info = f.step(state, [7.0, 7.0], obs, None, z, risk_rate=0.0)
+                state = sim.unicycle_flow(state, u, 0.1)
+                d = np.hypot(obs[:, 0] - state[0], obs[:, 1] - state[1]) - obs[:, 2]
+                assert d.min() > -1e-3, (mode, episode, k)
+
+
+def test_unicycle_flow_matches_closed_form():
+    s = sim.unicycle_flow([0.0, 0.0, 1.0, 0.0], [0.0, 0.0], 0.5)
+    np.testing.assert_allclose(s, [0.5, 0.0, 1.0, 0.0])
+    s = sim.unicycle_flow([0.0, 0.0, 1.0, 0.0], [0.0, 1.0], math.pi)  # half a unit circle
+    np.testing.assert_allclose(s, [0.0, 2.0, 1.0, math.pi], atol=1e-12)
