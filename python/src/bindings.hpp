@@ -49,6 +49,11 @@ private:
     int cols_ = 0;
 };
 
+/// `obj` as a real numeric ndarray: float64 and float32 arrays as they are, anything else
+/// (lists, integer arrays) converted to float64; ValueError for bool, complex, object, string
+/// and other non-real dtypes, and for what numpy cannot make a numeric array of.
+[[nodiscard]] py::array realArray(py::handle obj, const std::string& name);
+
 /// A finite float32 scalar argument (Python float or int, numpy scalar); ValueError otherwise.
 [[nodiscard]] float finiteFloat(py::handle obj, const char* name);
 

@@ -119,6 +119,21 @@ py::array_t<double> vec2(const Vec2f& v) {
     return a;
 }
 
+std::string text(py::handle v, const char* name) {
+    if (!PyUnicode_Check(v.ptr())) raiseValue(std::string(name) + " must be a string");
+    return v.cast<std::string>();
+}
+
+bool truth(py::handle v, const char* name) {
+    const std::string type = Py_TYPE(v.ptr())->tp_name;
+    if (PyBool_Check(v.ptr()) || PyLong_Check(v.ptr()) || type == "numpy.bool_") {
+        const int t = PyObject_IsTrue(v.ptr());
+        if (t >= 0) return t == 1;
+        PyErr_Clear();
+    }
+    raiseValue(std::string(name) + " must be True or False");
+}
+
 /// The Python-side filter: the product's filter and resolver, the World it is given each step
 /// (rewritten in place) and the last outputs (the resolver reads them).
 class Filter {
@@ -134,7 +149,8 @@ public:
     }
 
     py::tuple step(py::handle state, py::handle target, py::handle obstacles, py::handle walls, py::handle z,
-                   py::handle riskRate, py::handle steerTarget, bool stopAtGoal) {
+                   py::handle riskRate, py::handle steerTarget, py::handle stopAtGoalArg) {
+        const bool stopAtGoal = truth(stopAtGoalArg, "stop_at_goal");
         const FloatMatrix s(state, "state", 4);
         const FloatMatrix g(target, "target", 2);
         const FloatMatrix obs(obstacles, "obstacles", 3, 4, safety::kMaxObstacles);
@@ -233,7 +249,7 @@ void bindFilter(py::module_& m) {
                     "FilterParams(**kwargs): the product defaults, with the given parameters set.");
     paramsClass.def_property(
         "mode", [](const P& p) { return std::string(modeName(p.mode)); },
-        [](P& p, const std::string& v) { p.mode = modeOf(v); }, "'nominal', 'circular' or 'elliptical'");
+        [](P& p, py::handle v) { p.mode = modeOf(text(v, "mode")); }, "'nominal', 'circular' or 'elliptical'");
     floatParam(
         paramsClass, "c1", [](const P& p) { return p.c1; }, [](P& p, float v) { p.c1 = v; }, "CBF gain c1");
     floatParam(
@@ -261,7 +277,8 @@ void bindFilter(py::module_& m) {
         [](const P& p) {
             return std::string(p.nominal.law == earshot::control::NominalLaw::Scheduled ? "scheduled" : "paper");
         },
-        [](P& p, const std::string& v) {
+        [](P& p, py::handle value) {
+            const std::string v = text(value, "law");
             if (v != "paper" && v != "scheduled") raiseValue("law must be paper or scheduled, got '" + v + "'");
             p.nominal.law =
                 v == "scheduled" ? earshot::control::NominalLaw::Scheduled : earshot::control::NominalLaw::Paper;
@@ -286,7 +303,9 @@ void bindFilter(py::module_& m) {
     floatParam(
         paramsClass, "parallel", [](const P& p) { return p.tolerances.parallel; },
         [](P& p, float v) { p.tolerances.parallel = v; }, "QP parallel-row tolerance");
-    paramsClass.def_readwrite("relax", &P::relax, "the never-infeasible relaxation chain (beyond the paper)");
+    paramsClass.def_property(
+        "relax", [](const P& p) { return p.relax; }, [](P& p, py::handle v) { p.relax = truth(v, "relax"); },
+        "the never-infeasible relaxation chain (beyond the paper)");
     floatParam(
         paramsClass, "recovery_speed_mps", [](const P& p) { return p.recoverySpeedMps; },
         [](P& p, float v) { p.recoverySpeedMps = v; }, "with relax: speed of the recovery from inside a barrier");
@@ -368,7 +387,7 @@ void bindFilter(py::module_& m) {
         });
 
     py::class_<Filter>(m, "SafetyFilter", "The product's SafetyFilter (safety::SafetyFilter::step), one tick per step.")
-        .def(py::init([](py::object params, py::handle periodUs, bool resolve, py::handle reachM) {
+        .def(py::init([](py::object params, py::handle periodUs, py::handle resolve, py::handle reachM) {
                  safety::FilterParams p;
                  if (py::isinstance<P>(params)) {
                      p = params.cast<P>();
@@ -386,7 +405,8 @@ void bindFilter(py::module_& m) {
                      raiseValue("period_us must be an integer in 1000..10000000");
                  }
                  const float reach = finiteFloat(reachM, "reach_m");
-                 return std::make_unique<Filter>(p, static_cast<std::uint32_t>(us), resolve, reach);
+                 return std::make_unique<Filter>(p, static_cast<std::uint32_t>(us), truth(resolve, "resolve_deadlocks"),
+                                                 reach);
              }),
              py::arg("params") = py::none(), py::kw_only(), py::arg("period_us") = 100000,
              py::arg("resolve_deadlocks") = false, py::arg("reach_m") = 0.25)

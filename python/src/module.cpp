@@ -88,25 +88,7 @@ void FloatMatrix::read(py::handle obj, const char* name, int minCols, int maxCol
         }
         return;
     }
-    py::array array;  // (a default py::array is an empty float64 array, not a null handle)
-    bool isArray = false;
-    if (py::isinstance<py::array>(obj)) {
-        isArray = true;
-        array = py::reinterpret_borrow<py::array>(obj);
-        const char kind = array.dtype().kind();
-        if (kind == 'b' || kind == 'c' || kind == 'O' || kind == 'U' || kind == 'S' || kind == 'V' || kind == 'M' ||
-            kind == 'm') {
-            raiseValue(what + " must be a real numeric array, got dtype " + std::string(py::str(array.dtype())));
-        }
-    }
-    if (!isArray || !(array.dtype().kind() == 'f' && (array.itemsize() == 8 || array.itemsize() == 4))) {
-        // Lists, tuples, integer or float16 arrays: converted once to float64.
-        py::array converted = py::array_t<double, py::array::forcecast>::ensure(obj);
-        if (!converted) {
-            raiseValue(what + " must be a numeric array");
-        }
-        array = converted;
-    }
+    const py::array array = realArray(obj, what);
     const py::ssize_t size = array.size();
     int rows = 0;
     int cols = 0;
@@ -151,6 +133,30 @@ void FloatMatrix::read(py::handle obj, const char* name, int minCols, int maxCol
             store(r * cols + c, v, name);
         }
     }
+}
+
+py::array realArray(py::handle obj, const std::string& name) {
+    if (py::isinstance<py::array>(obj)) {
+        const auto array = py::reinterpret_borrow<py::array>(obj);
+        const char kind = array.dtype().kind();
+        if (kind != 'f' && kind != 'i' && kind != 'u') {
+            raiseValue(name + " must be a real numeric array, got dtype " + std::string(py::str(array.dtype())));
+        }
+        if (kind == 'f' && (array.itemsize() == 8 || array.itemsize() == 4)) {
+            return array;
+        }
+    } else if (PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr())) {
+        raiseValue(name + " must be numbers, not a string");
+    }
+    // Lists, tuples, integer or float16 arrays: converted once to float64.
+    py::array converted = py::array_t<double, py::array::forcecast>::ensure(obj);
+    if (!converted) {
+        raiseValue(name + " must be a numeric array");
+    }
+    if (converted.dtype().kind() != 'f') {
+        raiseValue(name + " must be a numeric array");
+    }
+    return converted;
 }
 
 float finiteFloat(py::handle obj, const char* name) {

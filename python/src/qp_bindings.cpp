@@ -73,8 +73,8 @@ void bindQp(py::module_& m) {
             if (offsets.is_none()) {
                 if (n.rows() > 0) raiseValue("offsets must be given with normals");
             } else {
-                py::array flat = py::array_t<double, py::array::forcecast>::ensure(offsets);
-                if (!flat || flat.ndim() != 1) raiseValue("offsets must be a numeric array of shape (m,)");
+                py::array flat = realArray(offsets, "offsets");
+                if (flat.ndim() != 1) raiseValue("offsets must be a numeric array of shape (m,)");
                 rows = static_cast<int>(flat.size());
                 if (rows != n.rows()) {
                     raiseValue("offsets has " + std::to_string(rows) + " values for " + std::to_string(n.rows()) +
