@@ -66,7 +66,7 @@ foreach(test ${EARSHOT_PY_TESTS})
   get_filename_component(name ${test} NAME_WE)
   add_test(NAME python:${name}
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${name} ${test})
+                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${name} ${test})
   set_tests_properties(python:${name} PROPERTIES ENVIRONMENT "${_py_env}" LABELS python TIMEOUT 300)
 endforeach()
 foreach(example quickstart study)

@@ -28,8 +28,9 @@ class Results:
                 and inf kept where the JSON writes null), plus ``audio_fault_ticks``
       traces    {controller: {trial: {column: numpy array}}} for the trials given as ``trace``:
                 t_s, time_us, tick, state (T, 4) [x, y, v, theta], u_nom (T, 2), u (T, 2), z,
-                waypoint_index, route_status, filter_status, and per obstacle barrier h1, h2,
-                rhs (T, m) and lg_h2 (T, m, 2) (NaN where the tick had no barrier)
+                waypoint_index, route_status, filter_status, per obstacle barrier h1, h2,
+                rhs (T, m) and lg_h2 (T, m, 2) (NaN where the tick had no barrier), and the
+                trial's perturbed obstacles (m, 4) [x, y, radius, d_base]
       risk      the risk timeline: z and faulted per tick, the detector's hops, a description
       obstacles the scenario's (unperturbed) obstacles, (x, y, radius, d_base) each
       seconds   wall time of the study, as the command line reports it

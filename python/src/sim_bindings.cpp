@@ -15,6 +15,7 @@
 #include "hal/telemetry.hpp"
 #include "hal_host/unicycle_flow.hpp"
 #include "sim/controllers.hpp"
+#include "sim/rng.hpp"
 #include "sim/run_study.hpp"
 #include "sim/summary.hpp"
 
@@ -248,7 +249,20 @@ py::dict run(const std::string& path, const std::string& text, const std::string
         trialsByController[name.c_str()] = trialArrays(cr.trials);
         py::dict perTrace;
         for (std::size_t i = 0; i < tracedTrials.size(); ++i) {
-            perTrace[py::int_(tracedTrials[i])] = recorders[i * nc + c]->arrays();
+            py::dict arrays = recorders[i * nc + c]->arrays();
+            // The trial's obstacles, perturbed as the study perturbed them.
+            const std::vector<sim::ObstacleSpec> field = sim::perturbObstacles(
+                scenario, sim::trialSeed(options.seed, static_cast<std::uint64_t>(tracedTrials[i])));
+            py::array_t<double> obstacles({static_cast<py::ssize_t>(field.size()), py::ssize_t{4}});
+            double* p = obstacles.mutable_data();
+            for (const sim::ObstacleSpec& o : field) {
+                *p++ = o.center.x;
+                *p++ = o.center.y;
+                *p++ = o.radiusM;
+                *p++ = o.dBaseM;
+            }
+            arrays["obstacles"] = obstacles;
+            perTrace[py::int_(tracedTrials[i])] = arrays;
         }
         traces[name.c_str()] = perTrace;
     }

@@ -98,6 +98,26 @@ def test_dict_scenario_equals_its_toml_file(sim_cli, scenarios, tmp_path):
     assert sim.load_scenario(scenario)["obstacles"][1] == (6.0, 3.0, 0.4, 0.2)
 
 
+def test_scenario_file_through_a_dict_is_the_same_study(scenarios):
+    tomllib = pytest.importorskip("tomllib")
+    path = scenarios / "paper-s2.toml"
+    with open(path, "rb") as f:
+        as_dict = tomllib.load(f)
+    assert sim.run(as_dict, trials=5, seed=9).summary == sim.run(path, trials=5, seed=9).summary
+
+
+def test_traced_obstacles_are_the_trials_geometry(sim_cli, scenarios, tmp_path):
+    path = scenarios / "paper-s1.toml"
+    out = tmp_path / "geo"
+    r = subprocess.run([sim_cli, "run", str(path), "--trials", "3", "--seed", "4", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    geometry = json.loads((out / "geometry.json").read_text())
+    res = sim.run(path, trials=3, seed=4, trace=[1], controllers="circular")
+    expected = [[o["center"][0], o["center"][1], o["radius_m"], o["d_base_m"]] for o in geometry["trials"][1]["obstacles"]]
+    assert res.traces["circular"][1]["obstacles"].tolist() == expected
+
+
 def read_trace(path):
     with open(path) as f:
         rows = list(csv.reader(f))
