@@ -44,7 +44,7 @@ private:
     void store(int index, double value, const char* name);
 
     static constexpr int kMaxValues = 256;
-    float values_[kMaxValues] = {};
+    float values_[kMaxValues];  // written before read: no per-call clearing of 1 KB
     int rows_ = 0;
     int cols_ = 0;
 };

@@ -188,13 +188,24 @@ public:
             in.stopAtGoal = stopAtGoal && !in.steerOverride;
         }
         filter_->step(world_, in, outputs_);
-        auto info = std::make_unique<StepInfo>();
-        info->out = outputs_;
-        info->fallbackEngaged = filter_->fallbackEngaged();
-        info->escaping = resolve_ && resolver_.escaping();
-        info->steerOverride = in.steerOverride;
-        info->steerTarget = in.steerTarget;
-        return py::make_tuple(vec2(outputs_.u), py::cast(std::move(info)));
+        // A result object nobody else holds any more is filled again instead of made anew
+        // (a step costs about a microsecond; making the two objects was a third of it). Two of
+        // each are kept, since in `u, info = f.step(...)` the previous pair is still held
+        // while the next step runs. Any object still referenced elsewhere is never touched.
+        py::object& infoObject = free(infos_);
+        if (!infoObject) infoObject = py::cast(std::make_unique<StepInfo>());
+        StepInfo& info = infoObject.cast<StepInfo&>();
+        info.out = outputs_;
+        info.fallbackEngaged = filter_->fallbackEngaged();
+        info.escaping = resolve_ && resolver_.escaping();
+        info.steerOverride = in.steerOverride;
+        info.steerTarget = in.steerTarget;
+        py::object& uObject = free(commands_);
+        if (!uObject) uObject = py::array_t<double>(2);
+        double* u = static_cast<double*>(py::reinterpret_borrow<py::array>(uObject).mutable_data());
+        u[0] = static_cast<double>(outputs_.u.x());
+        u[1] = static_cast<double>(outputs_.u.y());
+        return py::make_tuple(uObject, infoObject);
     }
 
     void reset() {
@@ -219,6 +230,18 @@ private:
     safety::World world_;
     safety::FilterInputs inputs_{};
     safety::FilterOutputs outputs_;
+    py::object infos_[2];
+    py::object commands_[2];
+
+    /// A slot whose object only this filter holds (or an empty slot); else the first slot,
+    /// emptied (its object stays with whoever holds it).
+    static py::object& free(py::object (&slots)[2]) {
+        for (py::object& o : slots) {
+            if (!o || Py_REFCNT(o.ptr()) == 1) return o;
+        }
+        slots[0] = py::object();
+        return slots[0];
+    }
 };
 
 template <class Getter, class Setter>

@@ -122,12 +122,18 @@ def test_params_from_dict_and_kwargs():
     assert p.qp_weight == (2.0, 0.5) and p.law == "scheduled" and "aspect=2" in repr(p)
 
 
-def test_info_is_a_snapshot():
+def test_results_held_are_never_overwritten():
+    # step() refills result objects only nobody else holds; every one kept stays as returned.
     f = earshot.SafetyFilter()
-    _, first = f.step([1, 1, 0, 0], [5, 1], [[2.5, 1, 0.35, 0.2]], None, 0.0)
-    h1 = first.h1.copy()
-    f.step([2, 1, 0.5, 0], [5, 1], [[2.5, 1, 0.35, 0.2]], None, 1.0)
-    np.testing.assert_array_equal(first.h1, h1)
+    kept = []
+    for k in range(6):
+        u, info = f.step([1 + 0.2 * k, 1, 0.1 * k, 0], [5, 1], [[2.5, 1, 0.35, 0.2]], None, k / 5)
+        kept.append((u, u.copy(), info, info.h1.copy(), info.u.copy()))
+    for u, u_copy, info, h1, info_u in kept:
+        np.testing.assert_array_equal(u, u_copy)
+        np.testing.assert_array_equal(info.h1, h1)
+        np.testing.assert_array_equal(info.u, info_u)
+    assert len({id(u) for u, *_ in kept}) == 6 and len({id(i) for _, _, i, *_ in kept}) == 6
 
 
 def test_resolver_escapes_a_deadlock():
