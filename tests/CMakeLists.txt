@@ -58,7 +58,8 @@ if(EARSHOT_CLANG_FORMAT AND CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT EARSHOT_SA
        ${PROJECT_SOURCE_DIR}/hal/*.cpp ${PROJECT_SOURCE_DIR}/hal/*.hpp ${PROJECT_SOURCE_DIR}/hal/*.h
        ${PROJECT_SOURCE_DIR}/hal/*.c ${PROJECT_SOURCE_DIR}/sim_host/*.cpp ${PROJECT_SOURCE_DIR}/sim_host/*.hpp
        ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tools/*.hpp
-       ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+       ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
+       ${PROJECT_SOURCE_DIR}/python/*.cpp ${PROJECT_SOURCE_DIR}/python/*.hpp)
   add_test(NAME clang_format COMMAND ${EARSHOT_CLANG_FORMAT} --dry-run --Werror ${EARSHOT_FORMATTED_SOURCES})
   set_tests_properties(clang_format PROPERTIES LABELS lint TIMEOUT 300)
 endif()

@@ -57,7 +57,7 @@ def test_truncation_and_random_actions_stay_safe():
         env.reset(seed=seed)
         for k in range(120):
             _, _, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2))
-            assert info["min_distance_m"] > -1e-3
+            assert info["min_distance_m"] > 0.0
             if terminated or truncated:
                 break
         assert terminated or truncated

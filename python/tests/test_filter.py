@@ -170,7 +170,7 @@ def test_closed_loop_stays_out_of_every_physical_radius():
                 u, info = f.step(state, [7.0, 7.0], obs, None, z, risk_rate=0.0)
                 state = sim.unicycle_flow(state, u, 0.1)
                 d = np.hypot(obs[:, 0] - state[0], obs[:, 1] - state[1]) - obs[:, 2]
-                assert d.min() > -1e-3, (mode, episode, k)
+                assert d.min() > 0.0, (mode, episode, k)
 
 
 def test_unicycle_flow_matches_closed_form():
