@@ -22,6 +22,14 @@
 namespace earshot_py {
 namespace {
 
+/// The vector's buffer as an array of `shape`, without a copy: the array owns the vector.
+template <class T>
+py::array_t<T> adopt(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+    auto* owned = new std::vector<T>(std::move(values));
+    const py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(std::move(shape), owned->data(), owner);
+}
+
 /// Every record of one trial, column by column (the CSV trace's columns, and a few more).
 class TraceRecorder final : public hal::Telemetry {
 public:
@@ -49,33 +57,32 @@ public:
         return hal::Status::Ok;
     }
 
-    [[nodiscard]] py::dict arrays() const {
+    /// The columns as arrays (the recorder's buffers move into them: call once).
+    [[nodiscard]] py::dict arrays() {
         const auto n = static_cast<py::ssize_t>(tick_.size());
         const auto m = static_cast<py::ssize_t>(barriers_);
         py::dict d;
         py::array_t<double> t(n);
         for (py::ssize_t k = 0; k < n; ++k) t.mutable_data()[k] = static_cast<double>(timeUs_[k]) * 1e-6;
         d["t_s"] = t;
-        d["time_us"] = py::array_t<std::uint64_t>(n, timeUs_.data());
-        d["tick"] = py::array_t<std::uint32_t>(n, tick_.data());
-        py::array_t<float> all({n, py::ssize_t{9}}, scalars_.data());
-        py::object slice = py::module_::import("builtins").attr("slice");
-        const auto cols = [&](int a, int b) { return all[py::make_tuple(slice(py::none(), py::none()), slice(a, b))]; };
+        d["time_us"] = adopt(std::move(timeUs_), {n});
+        d["tick"] = adopt(std::move(tick_), {n});
+        const py::array_t<float> all = adopt(std::move(scalars_), {n, py::ssize_t{9}});
+        const py::object slice = py::module_::import("builtins").attr("slice");
+        const py::object every = slice(py::none());
+        const auto cols = [&](int a, int b) { return all[py::make_tuple(every, slice(a, b))]; };
         d["state"] = cols(0, 4);
         d["u_nom"] = cols(4, 6);
         d["u"] = cols(6, 8);
-        d["z"] = all[py::make_tuple(slice(py::none(), py::none()), 8)];
-        d["waypoint_index"] = py::array_t<std::int32_t>(n, waypoint_.data());
-        d["route_status"] = py::array_t<std::uint8_t>(n, routeStatus_.data());
-        d["filter_status"] = py::array_t<std::uint8_t>(n, filterStatus_.data());
-        py::array_t<float> b({n, m, py::ssize_t{5}}, barrier_.data());
-        const auto col = [&](int c) {
-            return b[py::make_tuple(slice(py::none(), py::none()), slice(py::none(), py::none()), c)];
-        };
-        d["h1"] = col(0);
-        d["h2"] = col(1);
-        d["lg_h2"] = b[py::make_tuple(slice(py::none(), py::none()), slice(py::none(), py::none()), slice(2, 4))];
-        d["rhs"] = col(4);
+        d["z"] = all[py::make_tuple(every, 8)];
+        d["waypoint_index"] = adopt(std::move(waypoint_), {n});
+        d["route_status"] = adopt(std::move(routeStatus_), {n});
+        d["filter_status"] = adopt(std::move(filterStatus_), {n});
+        const py::array_t<float> b = adopt(std::move(barrier_), {n, m, py::ssize_t{5}});
+        d["h1"] = b[py::make_tuple(every, every, 0)];
+        d["h2"] = b[py::make_tuple(every, every, 1)];
+        d["lg_h2"] = b[py::make_tuple(every, every, slice(2, 4))];
+        d["rhs"] = b[py::make_tuple(every, every, 4)];
         return d;
     }
 
@@ -127,11 +134,12 @@ py::dict trialArrays(const std::vector<sim::TrialMetrics>& trials) {
     return d;
 }
 
-py::dict riskArrays(const sim::RiskTimeline& risk) {
+py::dict riskArrays(sim::RiskTimeline& risk) {
     py::dict d;
-    d["z"] = py::array_t<float>(static_cast<py::ssize_t>(risk.zAtTick.size()), risk.zAtTick.data());
-    d["faulted"] =
-        py::array_t<std::uint8_t>(static_cast<py::ssize_t>(risk.faultedAtTick.size()), risk.faultedAtTick.data());
+    const auto ticks = static_cast<py::ssize_t>(risk.zAtTick.size());
+    const auto faulted = static_cast<py::ssize_t>(risk.faultedAtTick.size());
+    d["z"] = adopt(std::move(risk.zAtTick), {ticks});
+    d["faulted"] = adopt(std::move(risk.faultedAtTick), {faulted});
     const auto n = static_cast<py::ssize_t>(risk.hops.size());
     py::array_t<double> end(n);
     py::array_t<float> snr(n), periodicity(n), impulsiveness(n), score(n);
