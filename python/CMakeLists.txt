@@ -44,6 +44,7 @@ pybind11_add_module(earshot_python MODULE NO_EXTRAS src/module.cpp src/filter_bi
 # NO_EXTRAS: no LTO and no stripping (the product's objects are linked as they are built).
 set_target_properties(earshot_python PROPERTIES OUTPUT_NAME _earshot LIBRARY_OUTPUT_DIRECTORY ${EARSHOT_PY_PACKAGE})
 target_include_directories(earshot_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(earshot_python PRIVATE EARSHOT_VERSION="${PROJECT_VERSION}")
 # Host code: exceptions and RTTI (pybind11 needs both); never earshot_embedded.
 target_link_libraries(earshot_python PRIVATE earshot_sweep earshot_sim earshot_app earshot_core earshot_warnings)
 

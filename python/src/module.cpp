@@ -185,6 +185,7 @@ float finiteFloat(py::handle obj, const char* name) {
 
 PYBIND11_MODULE(_earshot, m) {
     m.doc() = "Earshot's C++ product code (safety filter, QP, detectors, simulator, sweep) for Python";
+    m.attr("__version__") = EARSHOT_VERSION;
     earshot_py::bindFilter(m);
     earshot_py::bindQp(m);
     earshot_py::bindAudio(m);

@@ -17,6 +17,12 @@ def box(params):
     return np.array([-params.a_max, -params.omega_max]), np.array([params.a_max, params.omega_max])
 
 
+def test_package():
+    assert earshot.__version__.count(".") == 2
+    assert earshot.MAX_OBSTACLES == 16 and earshot.MAX_WALLS == 8 and earshot.qp.MAX_ROWS == 32
+    assert earshot.sim.CONTROLLERS == ("nominal", "circular", "elliptical", "circular-plus", "elliptical-plus")
+
+
 def test_defaults_and_shapes():
     f = earshot.SafetyFilter()
     u, info = f.step([1.0, 1.0, 0.0, 0.0], [5.0, 1.0], [[2.5, 1.0, 0.35, 0.2]], None, 0.0)
