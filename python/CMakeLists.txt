@@ -30,8 +30,9 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 message(STATUS "earshot Python module: pybind11 ${pybind11_VERSION}, ${Python3_EXECUTABLE}")
 
-# The static libraries the module links are compiled position independent. It changes no float
-# operation (the same instructions, addressed through the GOT), so every result stays the same.
+# The static libraries the module links are compiled position independent. That changes how code
+# and data are addressed, not any float operation (IEEE, -ffp-contract=off): earshot-sim's JSON,
+# tables and traces and earshot-sweep's JSON are byte-identical with and without it.
 foreach(lib earshot_core earshot_app earshot_hal_host earshot_hal_host_audio earshot_sim earshot_sweep)
   if(TARGET ${lib})
     set_property(TARGET ${lib} PROPERTY POSITION_INDEPENDENT_CODE ON)
