@@ -173,9 +173,13 @@ class SafetyFilterEnv:
 
     def step(self, action):
         """One control period: (observation, reward, terminated, truncated, info)."""
-        a = np.asarray(action, dtype=np.float64)
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("action must be 2 finite numbers") from None
         if a.shape != (2,) or not np.all(np.isfinite(a)):
-            raise ValueError("action must be 2 finite numbers, got %r" % (action,))
+            raise ValueError("action must be 2 finite numbers, got shape %s" % (a.shape,) if a.shape != (2,)
+                             else "action must be 2 finite numbers")
         a = np.clip(a, -1.0, 1.0)
         before = float(np.hypot(*(self._goal - self._state[:2])))
         steer = self._state[:2] + a * self.lookahead_m

@@ -143,9 +143,15 @@ def unicycle_flow(state, u, dt):
     return _sim.unicycle_flow(state, u, dt)
 
 
+def _what(value):
+    """A value for a one-line message: short reprs as they are, anything else by its type."""
+    text = repr(value)
+    return text if len(text) <= 40 and "\n" not in text else "a " + type(value).__name__
+
+
 def _int(value, name):
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError("%s must be an integer, got %r" % (name, value))
+        raise ValueError("%s must be an integer, got %s" % (name, _what(value)))
     return int(value)
 
 
@@ -179,6 +185,11 @@ def run(scenario, controllers="all", trials=15, seed=1, detector="robust", audio
     if seed < 0 or seed >= 2 ** 64:
         raise ValueError("seed must be in 0..2^64-1")
     jobs = _int(jobs, "jobs")
+    # (the C++ side checks these too; out of int64 range they would not reach it as numbers)
+    if not 1 <= trials <= 10000000:
+        raise ValueError("trials must be in 1..10000000")
+    if not 0 <= jobs <= 256:
+        raise ValueError("jobs must be in 0..256")
     if isinstance(shard, (list, tuple)):
         if len(shard) != 2:
             raise ValueError("shard must be 'K/N' or (K, N)")
@@ -196,6 +207,13 @@ def run(scenario, controllers="all", trials=15, seed=1, detector="robust", audio
             traced = [_int(t, "trace") for t in trace]
         except TypeError:
             raise ValueError("trace must be True, False or trial indices") from None
+    for t in traced:
+        if not 0 <= t < trials:
+            raise ValueError("trace: trial %d is not in 0..%d" % (t, trials - 1))
+    if audio is not None and not isinstance(audio, (str, os.PathLike)):
+        raise ValueError("audio must be a file path or None")
+    if base_dir is not None and not isinstance(base_dir, (str, os.PathLike)):
+        raise ValueError("base_dir must be a directory path or None")
     audio_path = "" if audio is None else os.fspath(audio)
     path, text = _source(scenario, base_dir)
     raw = _sim.run(path, text, controllers, trials, seed, detector, audio_path, shard, jobs, traced)

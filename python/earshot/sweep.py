@@ -14,9 +14,15 @@ from ._earshot import sweep as _sweep
 __all__ = ["fields", "sites"]
 
 
+def _what(value):
+    """A value for a one-line message: short reprs as they are, anything else by its type."""
+    text = repr(value)
+    return text if len(text) <= 40 and "\n" not in text else "a " + type(value).__name__
+
+
 def _int(value, name, lo, hi):
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError("%s must be an integer, got %r" % (name, value))
+        raise ValueError("%s must be an integer, got %s" % (name, _what(value)))
     if not lo <= int(value) <= hi:
         raise ValueError("%s must be in %d..%d" % (name, lo, hi))
     return int(value)
@@ -24,7 +30,7 @@ def _int(value, name, lo, hi):
 
 def _float(value, name):
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError("%s must be a number, got %r" % (name, value))
+        raise ValueError("%s must be a number, got %s" % (name, _what(value)))
     return float(value)
 
 

@@ -4,6 +4,7 @@
 // written straight into the returned array.
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <variant>
 
@@ -18,6 +19,22 @@ namespace earshot_py {
 namespace {
 
 namespace audio = earshot::audio;
+
+/// An integer argument in [lo, hi]; ValueError otherwise.
+long integer(py::handle v, const char* name, long lo, long hi) {
+    if (!PyLong_Check(v.ptr()) || PyBool_Check(v.ptr())) raiseValue(std::string(name) + " must be an integer");
+    int overflow = 0;
+    const long x = PyLong_AsLongAndOverflow(v.ptr(), &overflow);
+    if (overflow != 0 || x < lo || x > hi) {
+        raiseValue(std::string(name) + " must be in " + std::to_string(lo) + ".." + std::to_string(hi));
+    }
+    return x;
+}
+
+std::string text(py::handle v, const char* name) {
+    if (!PyUnicode_Check(v.ptr())) raiseValue(std::string(name) + " must be a string");
+    return v.cast<std::string>();
+}
 
 class Detector {
 public:
@@ -87,27 +104,39 @@ public:
         if (reports) {
             py::array_t<audio::HopReport> out(hops);
             audio::HopReport* dst = out.mutable_data();
-            feed(a, isInt16, count, [&](const audio::HopReport& r) { *dst++ = r; });
+            audio::HopReport* const end = dst + hops;
+            feed(a, isInt16, count, [&](const audio::HopReport& r) {
+                if (dst != end) *dst++ = r;
+            });
+            checkFilled(dst == end);
             return out;
         }
         py::array_t<std::uint8_t> out(hops);
         std::uint8_t* dst = out.mutable_data();
-        feed(a, isInt16, count, [&](const audio::HopReport& r) { *dst++ = r.state; });
+        std::uint8_t* const end = dst + hops;
+        feed(a, isInt16, count, [&](const audio::HopReport& r) {
+            if (dst != end) *dst++ = r.state;
+        });
+        checkFilled(dst == end);
         return out;
     }
 
-    py::array_t<std::uint8_t> noteMissing(long samples) {
-        if (samples < 0 || samples > (1L << 30)) raiseValue("samples must be in 0..2^30");
+    py::array_t<std::uint8_t> noteMissing(py::handle count) {
+        const long samples = integer(count, "samples", 0, 1L << 30);
         const int hop = hopSamples();
         const long hops = (fill_ + samples) / hop;
         fill_ = static_cast<int>((fill_ + samples) % hop);
         py::array_t<std::uint8_t> out(hops);
         std::uint8_t* dst = out.mutable_data();
+        std::uint8_t* const end = dst + hops;
         std::visit(
             [&](auto& d) {
-                d->noteMissing(static_cast<int>(samples), [&](const audio::HopReport& r) { *dst++ = r.state; });
+                d->noteMissing(static_cast<int>(samples), [&](const audio::HopReport& r) {
+                    if (dst != end) *dst++ = r.state;
+                });
             },
             det_);
+        checkFilled(dst == end);
         return out;
     }
 
@@ -128,6 +157,12 @@ public:
     [[nodiscard]] const std::string& kind() const { return kind_; }
 
 private:
+    /// The hops a call completes are counted beforehand (fill_ mirrors the detector's framing);
+    /// writes never pass that count, and a different count would be a broken invariant.
+    static void checkFilled(bool exact) {
+        if (!exact) throw std::runtime_error("earshot.Detector: hop count differs from the framing (internal error)");
+    }
+
     template <class Sink>
     void feed(const py::array& a, bool isInt16, int count, Sink&& sink) {
         std::visit(
@@ -155,18 +190,23 @@ void bindAudio(py::module_& m) {
                             "periodicity", impulsiveness, "impulsiveness", score, "score", fault, "fault", rms, "rms",
                             floorRms, "floor_rms", shape, "shape");
     py::class_<Detector>(m, "Detector", "A jackhammer detector of the product (docs/audio.md), streaming.")
-        .def(py::init<const std::string&, int>(), py::arg("kind") = "robust", py::arg("rate") = 16000,
+        .def(py::init([](py::handle kind, py::handle rate) {
+                 // Any integer: an out-of-range rate gets the product's message.
+                 return std::make_unique<Detector>(text(kind, "kind"),
+                                                   static_cast<int>(integer(rate, "rate", -(1L << 30), 1L << 30)));
+             }),
+             py::arg("kind") = "robust", py::arg("rate") = 16000,
              "Detector(kind='robust', rate=16000): kind 'paper', 'robust' or 'energy'; rate 8000..48000 Hz")
         .def(
             "process",
-            [](Detector& d, py::handle samples, const std::string& nan) { return d.process(samples, nan, false); },
+            [](Detector& d, py::handle samples, py::handle nan) { return d.process(samples, text(nan, "nan"), false); },
             py::arg("samples"), py::kw_only(), py::arg("nan") = "raise",
             "process(samples) -> uint8 array: the state (0/1) of every hop the samples complete. samples: 1-D "
             "float32 (full scale 1) or int16, read in place; float64 is converted. Non-finite samples raise "
             "ValueError unless nan='fault' (then they are the detector's fault hops, as in the product).")
         .def(
             "process_reports",
-            [](Detector& d, py::handle samples, const std::string& nan) { return d.process(samples, nan, true); },
+            [](Detector& d, py::handle samples, py::handle nan) { return d.process(samples, text(nan, "nan"), true); },
             py::arg("samples"), py::kw_only(), py::arg("nan") = "raise",
             "process_reports(samples) -> structured array of the hops' reports (end_sample, state, snr_db, "
             "periodicity, impulsiveness, score, fault, rms, floor_rms, shape)")

@@ -43,8 +43,8 @@ private:
     void read(py::handle obj, const char* name, int minCols, int maxCols, int maxRows, bool vector);
     void store(int index, double value, const char* name);
 
-    static constexpr int kMaxValues = 256;
-    float values_[kMaxValues];  // written before read: no per-call clearing of 1 KB
+    static constexpr int kMaxValues = 256;  ///< enough for every caller: rows * columns <= 160
+    float values_[kMaxValues];              // written before read: no per-call clearing of 1 KB
     int rows_ = 0;
     int cols_ = 0;
 };

@@ -114,6 +114,9 @@ void FloatMatrix::read(py::handle obj, const char* name, int minCols, int maxCol
     } else {
         raiseValue(what + " must have shape (n, " + colsText(minCols, maxCols) + "), got " + shapeText(array));
     }
+    if (rows * cols > kMaxValues) {
+        raiseValue(what + " has too many values");  // (no caller asks for more than fit)
+    }
     rows_ = rows;
     cols_ = cols;
     const auto* base = static_cast<const char*>(array.data());

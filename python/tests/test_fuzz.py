@@ -111,7 +111,7 @@ def test_fuzz_detectors():
         if out is not None:
             assert out.dtype == np.uint8 and set(np.unique(out)) <= {0, 1}
         if rng.random() < 0.05:
-            call(d.note_missing, int(rng.integers(-5, 5000)))
+            call(d.note_missing, random_value(rng) if rng.random() < 0.5 else int(rng.integers(-5, 5000)))
 
 
 def test_fuzz_constructors_and_params():
@@ -129,4 +129,40 @@ def test_fuzz_constructors_and_params():
             if out is not None:
                 assert np.all(np.isfinite(out[0]))
     for _ in range(300):
-        call(earshot.Detector, ["paper", "robust", "x", ""][int(rng.integers(0, 4))], int(rng.integers(-1, 100000)))
+        kind = ["paper", "robust", "x", "", None, 3][int(rng.integers(0, 6))]
+        rate = [int(rng.integers(-1, 100000)), random_value(rng)][int(rng.integers(0, 2))]
+        d = call(earshot.Detector, kind, rate)
+        if d is not None:
+            call(d.process, random_value(rng), nan=["raise", "fault", "x", 1][int(rng.integers(0, 4))])
+
+
+def test_fuzz_sim_and_sweep_settings(scenarios):
+    rng = np.random.default_rng(5)
+    path = scenarios / "paper-s1.toml"
+    good = {"controllers": "circular", "trials": 2, "seed": 3, "detector": "robust", "jobs": 1, "shard": "1/1",
+            "trace": [0]}
+    choices = {"controllers": ["all", "paper", "nope", "", "circular,,x", ["circular", 3], []],
+               "trials": [0, 1, 3, -1, 10 ** 12, 2.5], "seed": [0, -1, 2 ** 64, 2 ** 64 - 1, 1.0],
+               "detector": ["paper", "energy", ""], "jobs": [0, 300, -1], "shard": ["1/2", "0/1", "2/1", "a/b", (1, 2),
+                                                                                 (2, 2, 2), "1/"],
+               "trace": [True, False, [-1], [1, 1], "ab", 7]}
+    for _ in range(300):
+        kwargs = dict(good)
+        for key in choices:
+            if rng.random() < 0.3:
+                options = choices[key] + [random_value(rng)]
+                kwargs[key] = options[int(rng.integers(0, len(options)))]
+        try:
+            r = earshot.sim.run(path, **kwargs)
+        except ValueError as e:
+            assert str(e) and "\n" not in str(e)
+            continue
+        assert r.summary["scenario"] == "paper-s1"
+    for _ in range(150):
+        kwargs = {"trials": 2, "seed": 1, "jobs": 1}
+        for key, options in {"controllers": ["barrier", "x", ["circular"]], "max_obstacles": [0, 1, 65, 2.0],
+                             "risk": ["on", "off", "x", None], "trials": [0, 1], "replay": [[1, 2], [-1], "ab"]}.items():
+            if rng.random() < 0.3:
+                options = options + [random_value(rng)]
+                kwargs[key] = options[int(rng.integers(0, len(options)))]
+        call(earshot.sweep.fields, **kwargs)
