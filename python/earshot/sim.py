@@ -57,7 +57,7 @@ def _toml_key(key):
         raise ValueError("scenario keys must be non-empty strings, got %r" % (key,))
     if all(c.isalnum() or c in "-_" for c in key):
         return key
-    return json.dumps(key)
+    return _toml_value(key, "a key")
 
 
 def _toml_value(value, where):
@@ -73,7 +73,8 @@ def _toml_value(value, where):
             return "inf" if v > 0 else "-inf"
         return repr(v)  # the shortest text that reads back to the same double
     if isinstance(value, str):
-        return json.dumps(value)  # a TOML basic string is a JSON string for these characters
+        # A JSON string (UTF-8, control characters escaped) is a TOML basic string.
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
     if hasattr(value, "tolist"):  # numpy arrays and scalars
         return _toml_value(value.tolist(), where)
     if isinstance(value, (list, tuple)):

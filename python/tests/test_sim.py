@@ -118,6 +118,16 @@ def test_traced_obstacles_are_the_trials_geometry(sim_cli, scenarios, tmp_path):
     assert res.traces["circular"][1]["obstacles"].tolist() == expected
 
 
+def test_dict_strings_and_numpy_values_reach_the_parser_unchanged(scenarios):
+    name = 'quote " backslash \\ tab \t snowman \u2603 face \U0001F600 del \x7f'
+    scenario = {"name": name, "obstacles": [{"center": np.float32([2.0, 2.5]), "radius_m": np.float64(0.3)}],
+                "start": {"position": [0.5, 0.5]}, "route": {"waypoints": np.array([[4.0, 4.0]])},
+                "perturbation": {"center_factor": np.int64(0)}}
+    r = sim.run(scenario, trials=1, controllers="circular")
+    assert r.summary["scenario"] == name
+    assert sim.load_scenario(scenario)["obstacles"] == [(2.0, 2.5, 0.3, 0.0)]
+
+
 def read_trace(path):
     with open(path) as f:
         rows = list(csv.reader(f))
