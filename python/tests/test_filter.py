@@ -184,3 +184,30 @@ def test_unicycle_flow_matches_closed_form():
     np.testing.assert_allclose(s, [0.5, 0.0, 1.0, 0.0])
     s = sim.unicycle_flow([0.0, 0.0, 1.0, 0.0], [0.0, 1.0], math.pi)  # half a unit circle
     np.testing.assert_allclose(s, [0.0, 2.0, 1.0, math.pi], atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["circular", "elliptical"])
+def test_step_replays_the_simulators_control_loop_bit_for_bit(scenarios, mode):
+    # The paper's controllers in earshot-sim's loop are SafetyFilter::step on the odometry state,
+    # the current waypoint, the trial's obstacles and z: stepping a filter from Python through a
+    # traced trial's records gives every command the loop sent, to the bit.
+    path = scenarios / "paper-s2.toml"
+    scenario = sim.load_scenario(path)
+    c = scenario["controller"]
+    waypoints = np.array(scenario["waypoints"])
+    res = sim.run(path, trials=3, seed=3, trace=True, controllers=mode)
+    for t, trace in res.traces[mode].items():
+        f = earshot.SafetyFilter(
+            earshot.FilterParams(mode=mode, c1=c["c1"], c2=c["c2"], aspect=c["aspect"], k1=c["k1"], k2=c["k2"],
+                                 v_des_mps=c["v_des_mps"], a_max=c["a_max"], omega_max=c["omega_max"]),
+            period_us=round(c["dt_s"] * 1e6))
+        filtered = 0
+        for k in range(len(trace["tick"])):
+            w = trace["waypoint_index"][k]
+            if w >= len(waypoints):  # every waypoint reached: the loop brakes without the filter
+                continue
+            u, info = f.step(trace["state"][k], waypoints[w], trace["obstacles"], None, trace["z"][k])
+            assert np.array_equal(u.astype(np.float32), trace["u"][k]), (t, k)
+            assert np.array_equal(info.h1.astype(np.float32), trace["h1"][k]), (t, k)
+            filtered += 1
+        assert filtered >= len(trace["tick"]) - 1
