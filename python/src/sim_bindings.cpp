@@ -327,6 +327,7 @@ py::dict scenarioDict(const std::string& path, const std::string& text) {
     controller["a_max"] = c.aMax;
     controller["omega_max"] = c.omegaMax;
     controller["aspect"] = c.aspect;
+    controller["qp_weight"] = py::make_tuple(c.qpWeightA, c.qpWeightOmega);
     controller["wall_clearance_m"] = c.wallClearanceM;
     d["controller"] = controller;
     py::list on;
