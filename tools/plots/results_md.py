@@ -221,8 +221,9 @@ def ellipse_gap(gap, s1, s2, k1, k2, out_path):
         "u = u_nom + lambda W^-1 (L_g h2)^T with lambda >= 0 and W = diag(w_a, w_omega). L_g h2 = "
         "[g_along, v g_across] (docs/math.md). With psi the angle between the heading and the inward normal "
         "-grad h1, g_along = -|grad h1| cos psi and g_across = |grad h1| sin psi: the correction brakes by "
-        "lambda |grad h1| cos psi / w_a and steers away by lambda v |grad h1| sin psi / w_omega, so "
-        "dtheta / (-dv) = (w_a / w_omega) v tan psi. At 0.5 m/s it mostly brakes, and as v goes to 0 the "
+        "lambda |grad h1| cos psi / w_a and steers away by lambda v |grad h1| sin psi / w_omega. The nominal "
+        "command is about zero there (at v_des, heading for the goal), so dtheta / (-dv) = (w_a / w_omega) v "
+        "tan psi. At 0.5 m/s it mostly brakes, and as v goes to 0 the "
         "steering column v g_across vanishes: a robot that comes to rest in front of a barrier stays there. "
         "Deadlock is an exact equilibrium of the paper's controllers.")
     L.append(
