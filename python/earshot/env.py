@@ -14,6 +14,8 @@ robot for one control period.
 """
 import math
 
+import numbers
+
 import numpy as np
 
 from ._earshot import FilterParams, SafetyFilter
@@ -100,11 +102,24 @@ class SafetyFilterEnv:
             layout = {"arena": s["arena"], "obstacles": s["obstacles"],
                       "walls": [tuple(w) + (clearance,) for w in s["walls"]],
                       "start": s["start"], "goal": s["waypoints"][-1]}
-        self._obstacles = np.array(layout.get("obstacles", []), dtype=np.float64).reshape(-1, 4)
-        walls = layout.get("walls", [])
-        self._walls = np.array(walls, dtype=np.float64).reshape(len(walls), -1) if len(walls) else None
-        self._start = np.array(layout["start"], dtype=np.float64).reshape(4)
-        self._goal = np.array(layout["goal"], dtype=np.float64).reshape(2)
+        if "start" not in layout:
+            raise ValueError("layout needs 'start' [x, y, v, theta] and 'goal' [x, y]")
+        try:
+            obstacles = np.array(layout.get("obstacles", []), dtype=np.float64)
+            if obstacles.size == 0:
+                obstacles = np.zeros((0, 4))
+            obstacles = obstacles.reshape(-1, obstacles.shape[-1]) if obstacles.ndim >= 1 else obstacles
+            if obstacles.ndim != 2 or obstacles.shape[1] not in (3, 4):
+                raise ValueError("layout obstacles must be rows [x, y, radius] or [x, y, radius, d_base]")
+            if obstacles.shape[1] == 3:
+                obstacles = np.hstack([obstacles, np.zeros((len(obstacles), 1))])
+            self._obstacles = obstacles
+            walls = layout.get("walls", [])
+            self._walls = np.array(walls, dtype=np.float64).reshape(len(walls), -1) if len(walls) else None
+            self._start = np.array(layout["start"], dtype=np.float64).reshape(4)
+            self._goal = np.array(layout["goal"], dtype=np.float64).reshape(2)
+        except (TypeError, ValueError) as e:
+            raise ValueError("layout: %s" % str(e).splitlines()[0]) from None
         if params is None:
             params = FilterParams(mode="elliptical", relax=True)
         self._filter = SafetyFilter(params, period_us=period_us)
@@ -116,8 +131,9 @@ class SafetyFilterEnv:
             self._risk = lambda t, z=z: z
         else:
             self._risk = risk
-        if not (isinstance(max_steps, int) and max_steps >= 1):
+        if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
             raise ValueError("max_steps must be a positive integer")
+        max_steps = int(max_steps)
         self.max_steps = max_steps
         self.lookahead_m = float(lookahead_m)
         self.reach_m = float(reach_m)

@@ -116,13 +116,27 @@ def scenario_toml(scenario):
     return "\n".join(lines) + "\n"
 
 
+def _path_text(value, what):
+    """A file path as the product takes it (UTF-8, no NUL); ValueError otherwise."""
+    path = os.fspath(value)
+    if isinstance(path, bytes):
+        raise ValueError("%s must be a str path, not bytes" % what)
+    if "\0" in path:
+        raise ValueError("%s contains a NUL character" % what)
+    try:
+        path.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("%s is not valid UTF-8" % what) from None
+    return path
+
+
 def _source(scenario, base_dir):
     """(path, text) of a scenario given as a file or a dict."""
     if isinstance(scenario, dict):
-        base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+        base = _path_text(base_dir, "base_dir") if base_dir is not None else os.getcwd()
         return os.path.join(base, "<scenario dict>"), scenario_toml(scenario)
     if isinstance(scenario, (str, os.PathLike)):
-        path = os.fspath(scenario)
+        path = _path_text(scenario, "scenario path")
         if not path:
             raise ValueError("scenario path is empty")
         return path, ""
@@ -215,7 +229,7 @@ def run(scenario, controllers="all", trials=15, seed=1, detector="robust", audio
         raise ValueError("audio must be a file path or None")
     if base_dir is not None and not isinstance(base_dir, (str, os.PathLike)):
         raise ValueError("base_dir must be a directory path or None")
-    audio_path = "" if audio is None else os.fspath(audio)
+    audio_path = "" if audio is None else _path_text(audio, "audio path")
     path, text = _source(scenario, base_dir)
     raw = _sim.run(path, text, controllers, trials, seed, detector, audio_path, shard, jobs, traced)
     return Results(raw)

@@ -22,13 +22,7 @@ namespace audio = earshot::audio;
 
 /// An integer argument in [lo, hi]; ValueError otherwise.
 long integer(py::handle v, const char* name, long lo, long hi) {
-    if (!PyLong_Check(v.ptr()) || PyBool_Check(v.ptr())) raiseValue(std::string(name) + " must be an integer");
-    int overflow = 0;
-    const long x = PyLong_AsLongAndOverflow(v.ptr(), &overflow);
-    if (overflow != 0 || x < lo || x > hi) {
-        raiseValue(std::string(name) + " must be in " + std::to_string(lo) + ".." + std::to_string(hi));
-    }
-    return x;
+    return static_cast<long>(integerArg(v, name, lo, hi));
 }
 
 std::string text(py::handle v, const char* name) {
@@ -193,7 +187,7 @@ void bindAudio(py::module_& m) {
         .def(py::init([](py::handle kind, py::handle rate) {
                  // Any integer: an out-of-range rate gets the product's message.
                  return std::make_unique<Detector>(text(kind, "kind"),
-                                                   static_cast<int>(integer(rate, "rate", -(1L << 30), 1L << 30)));
+                                                   static_cast<int>(integer(rate, "rate", 1, 1L << 30)));
              }),
              py::arg("kind") = "robust", py::arg("rate") = 16000,
              "Detector(kind='robust', rate=16000): kind 'paper', 'robust' or 'energy'; rate 8000..48000 Hz")

@@ -23,8 +23,9 @@ void bindSweep(py::module_& m);
 /// Raises ValueError with `message` (one line).
 [[noreturn]] void raiseValue(const std::string& message);
 
-/// A float matrix argument read in place: a float64 or float32 ndarray of any strides is not
-/// copied; anything else (lists, tuples, integer arrays) is converted to float64 once.
+/// A float matrix argument read in place: a native-byte-order float64 or float32 ndarray of any
+/// strides is not copied; anything else (lists, tuples, integer or byte-swapped arrays) is
+/// converted to float64 once.
 class FloatMatrix {
 public:
     /// Reads `obj` as an (n, c) matrix with minCols <= c <= maxCols and n <= maxRows (a 1-D
@@ -49,12 +50,15 @@ private:
     int cols_ = 0;
 };
 
-/// `obj` as a real numeric ndarray: float64 and float32 arrays as they are, anything else
-/// (lists, integer arrays) converted to float64; ValueError for bool, complex, object, string
+/// `obj` as a real numeric ndarray: native-byte-order float64 and float32 arrays as they are,
+/// anything else (lists, integer or byte-swapped arrays) converted to float64; ValueError for bool, complex, object, string
 /// and other non-real dtypes, and for what numpy cannot make a numeric array of.
 [[nodiscard]] py::array realArray(py::handle obj, const std::string& name);
 
 /// A finite float32 scalar argument (Python float or int, numpy scalar); ValueError otherwise.
 [[nodiscard]] float finiteFloat(py::handle obj, const char* name);
+
+/// An integer argument (Python int or numpy integer, not bool) in [lo, hi]; ValueError otherwise.
+[[nodiscard]] long long integerArg(py::handle obj, const char* name, long long lo, long long hi);
 
 }  // namespace earshot_py

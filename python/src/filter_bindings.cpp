@@ -188,10 +188,10 @@ public:
             in.stopAtGoal = stopAtGoal && !in.steerOverride;
         }
         filter_->step(world_, in, outputs_);
-        // A result object nobody else holds any more is filled again instead of made anew
-        // (a step costs about a microsecond; making the two objects was a third of it). Two of
-        // each are kept, since in `u, info = f.step(...)` the previous pair is still held
-        // while the next step runs. Any object still referenced elsewhere is never touched.
+        // An info object nobody else holds any more is filled again instead of made anew (a step
+        // costs about a microsecond; making it was a fifth of that). Two are kept, since in
+        // `u, info = f.step(...)` the previous one is still held while the next step runs. An
+        // object still referenced elsewhere is never touched; its fields are not writable.
         py::object& infoObject = free(infos_);
         if (!infoObject) infoObject = py::cast(std::make_unique<StepInfo>());
         StepInfo& info = infoObject.cast<StepInfo&>();
@@ -200,12 +200,12 @@ public:
         info.escaping = resolve_ && resolver_.escaping();
         info.steerOverride = in.steerOverride;
         info.steerTarget = in.steerTarget;
-        py::object& uObject = free(commands_);
-        if (!uObject) uObject = py::array_t<double>(2);
-        double* u = static_cast<double*>(py::reinterpret_borrow<py::array>(uObject).mutable_data());
+        // u is a new array each step: a caller may resize, retype or freeze the one it was given.
+        py::array_t<double> uObject(2);
+        double* u = uObject.mutable_data();
         u[0] = static_cast<double>(outputs_.u.x());
         u[1] = static_cast<double>(outputs_.u.y());
-        return py::make_tuple(uObject, infoObject);
+        return py::make_tuple(std::move(uObject), infoObject);
     }
 
     void reset() {
@@ -231,7 +231,6 @@ private:
     safety::FilterInputs inputs_{};
     safety::FilterOutputs outputs_;
     py::object infos_[2];
-    py::object commands_[2];
 
     /// A slot whose object only this filter holds (or an empty slot); else the first slot,
     /// emptied (its object stays with whoever holds it).
@@ -262,7 +261,12 @@ void bindFilter(py::module_& m) {
                         py::object self = py::cast(p.get(), py::return_value_policy::reference);
                         for (const auto& item : kwargs) {
                             const std::string key = py::str(item.first);
-                            if (!py::hasattr(py::type::of(self), key.c_str()) || key.rfind('_', 0) == 0) {
+                            // Only the properties defined below (a data descriptor of the class
+                            // itself), never other attributes of the type such as `mro`.
+                            PyObject* own = reinterpret_cast<PyTypeObject*>(py::type::of(self).ptr())->tp_dict;
+                            const auto attr =
+                                py::reinterpret_borrow<py::object>(PyDict_GetItemString(own, key.c_str()));
+                            if (!attr || !PyObject_TypeCheck(attr.ptr(), &PyProperty_Type)) {
                                 raiseValue("FilterParams: unknown parameter '" + key + "'");
                             }
                             py::setattr(self, key.c_str(), item.second);
@@ -415,18 +419,16 @@ void bindFilter(py::module_& m) {
                  if (py::isinstance<P>(params)) {
                      p = params.cast<P>();
                  } else if (py::isinstance<py::dict>(params)) {
+                     for (const auto& item : params.cast<py::dict>()) {
+                         if (!PyUnicode_Check(item.first.ptr())) raiseValue("params: keys must be strings");
+                     }
                      p = py::module_::import("earshot._earshot")
                              .attr("FilterParams")(**params.cast<py::dict>())
                              .cast<P>();
                  } else if (!params.is_none()) {
                      raiseValue("params must be a FilterParams, a dict or None");
                  }
-                 long us = 0;
-                 if (!PyLong_Check(periodUs.ptr()) || PyBool_Check(periodUs.ptr()) ||
-                     (us = PyLong_AsLong(periodUs.ptr())) < 1000 || us > 10000000) {
-                     PyErr_Clear();
-                     raiseValue("period_us must be an integer in 1000..10000000");
-                 }
+                 const long long us = integerArg(periodUs, "period_us", 1000, 10000000);
                  const float reach = finiteFloat(reachM, "reach_m");
                  return std::make_unique<Filter>(p, static_cast<std::uint32_t>(us), truth(resolve, "resolve_deadlocks"),
                                                  reach);

@@ -7,9 +7,28 @@
 
 #include "bindings.hpp"
 
+#include <bit>
+
 namespace earshot_py {
 
-void raiseValue(const std::string& message) { throw py::value_error(message); }
+void raiseValue(const std::string& message) {
+    // One line, whole: names taken from the caller (dict keys, controller names) may hold line
+    // breaks or NUL bytes, which would split or cut the message.
+    std::string line;
+    line.reserve(message.size());
+    for (const char c : message) {
+        if (c == '\n') {
+            line += "\\n";
+        } else if (c == '\r') {
+            line += "\\r";
+        } else if (c == '\0') {
+            line += "\\0";
+        } else {
+            line += c;
+        }
+    }
+    throw py::value_error(line);
+}
 
 namespace {
 
@@ -98,8 +117,9 @@ void FloatMatrix::read(py::handle obj, const char* name, int minCols, int maxCol
         }
         rows = static_cast<int>(size);
         cols = 1;
-    } else if (size == 0) {
-        rows = 0;
+    } else if (size == 0 &&
+               (array.ndim() == 1 || (array.ndim() == 2 && array.shape(1) >= minCols && array.shape(1) <= maxCols))) {
+        rows = 0;  // (0,) or (0, c): no rows
         cols = minCols;
     } else if (array.ndim() == 1 && size >= minCols && size <= maxCols) {
         rows = 1;
@@ -145,7 +165,10 @@ py::array realArray(py::handle obj, const std::string& name) {
         if (kind != 'f' && kind != 'i' && kind != 'u') {
             raiseValue(name + " must be a real numeric array, got dtype " + std::string(py::str(array.dtype())));
         }
-        if (kind == 'f' && (array.itemsize() == 8 || array.itemsize() == 4)) {
+        // Read in place only in the machine's byte order; a byte-swapped array is converted below.
+        const char order = py::detail::array_descriptor_proxy(array.dtype().ptr())->byteorder;
+        const bool native = order != (std::endian::native == std::endian::little ? '>' : '<');
+        if (kind == 'f' && (array.itemsize() == 8 || array.itemsize() == 4) && native) {
             return array;
         }
     } else if (PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr())) {
@@ -182,6 +205,24 @@ float finiteFloat(py::handle obj, const char* name) {
                                                          : " is not finite (" + numberText(v) + ")"));
     }
     return f;
+}
+
+long long integerArg(py::handle obj, const char* name, long long lo, long long hi) {
+    const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+    if (PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr())) {
+        raiseValue(std::string(name) + " must be an integer in " + range);
+    }
+    const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
+    if (!index) {
+        PyErr_Clear();
+        raiseValue(std::string(name) + " must be an integer in " + range);
+    }
+    int overflow = 0;
+    const long long x = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+    if (overflow != 0 || x < lo || x > hi) {
+        raiseValue(std::string(name) + " must be an integer in " + range);
+    }
+    return x;
 }
 
 }  // namespace earshot_py

@@ -17,8 +17,8 @@ def random_value(rng):
     kind = rng.integers(0, 12)
     shape = tuple(int(s) for s in rng.integers(0, 6, size=int(rng.integers(0, 4))))
     if kind <= 3:
-        dtype = [np.float64, np.float32, np.int16, np.int64, np.float16, np.uint8, bool, np.complex64][
-            int(rng.integers(0, 8))]
+        dtype = [np.float64, np.float32, np.int16, np.int64, np.float16, np.uint8, bool, np.complex64,
+                 np.dtype(">f8"), np.dtype(">f4")][int(rng.integers(0, 10))]
         a = rng.normal(scale=10.0 ** rng.integers(-3, 6), size=shape)
         if np.issubdtype(dtype, np.floating) and a.size and rng.random() < 0.4:
             a.flat[int(rng.integers(0, a.size))] = SPECIALS[int(rng.integers(0, len(SPECIALS)))]
