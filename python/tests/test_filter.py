@@ -211,3 +211,36 @@ def test_step_replays_the_simulators_control_loop_bit_for_bit(scenarios, mode):
             assert np.array_equal(info.h1.astype(np.float32), trace["h1"][k]), (t, k)
             filtered += 1
         assert filtered >= len(trace["tick"]) - 1
+
+
+def test_steer_target_moves_the_nominal_heading_not_the_ellipses():
+    """The nominal law turns toward steer_target (left of the robot, omega > 0), while the
+    ellipse stays aligned with target: its phi is the obstacle-to-target direction."""
+    f = earshot.SafetyFilter(earshot.FilterParams(mode="elliptical"))
+    state, target, obstacle = [0.0, 0.0, 0.3, 0.0], [5.0, 0.0], [[2.0, 1.0, 0.3, 0.0]]
+    _, plain = f.step(state, target, obstacles=obstacle)
+    f.reset()
+    _, steered = f.step(state, target, obstacles=obstacle, steer_target=[0.0, 5.0])
+    assert abs(plain.u_nom[1]) < 1e-6 and steered.u_nom[1] > 0.5
+    assert steered.steer_override and np.allclose(steered.steer_target, [0.0, 5.0])
+    phi = math.atan2(0.0 - 1.0, 5.0 - 2.0)
+    assert steered.obstacles["phi_rad"][0] == pytest.approx(phi, abs=1e-6)
+    assert plain.obstacles["phi_rad"][0] == pytest.approx(phi, abs=1e-6)
+
+
+def test_scheduled_law_stops_at_the_goal_only_when_asked():
+    params = earshot.FilterParams(mode="nominal", law="scheduled")
+    # 0.05 m short of the goal at v_des = 0.5 m/s: the stopping profile sqrt(a_max d) = 0.35 m/s
+    # is below the speed, so the law brakes; without stop_at_goal it holds v_des.
+    state, goal = [1.95, 0.0, 0.5, 0.0], [2.0, 0.0]
+    go, _ = earshot.SafetyFilter(params).step(state, goal)
+    stop, _ = earshot.SafetyFilter(params).step(state, goal, stop_at_goal=True)
+    assert go[0] == 0.0 and stop[0] < -1.0
+
+
+def test_v_command_is_v_plus_a_dt():
+    f = earshot.SafetyFilter(earshot.FilterParams(mode="circular"), period_us=50000)
+    u, info = f.step([2.6, 2.7, 0.5, 0.0], [8.0, 2.75], obstacles=[[3.5, 2.75, 0.4, 0.0]])
+    assert info.dt_s == pytest.approx(0.05)
+    assert info.v_command_mps == pytest.approx(np.float32(0.5) + np.float32(u[0]) * np.float32(0.05), abs=1e-6)
+    assert info.inflation_scale == pytest.approx(1.0)
