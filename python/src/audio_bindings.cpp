@@ -58,6 +58,7 @@ public:
     /// The states (reports == false, uint8) or reports of the hops the samples complete.
     py::array process(py::handle samples, const std::string& nan, bool reports) {
         if (nan != "raise" && nan != "fault") raiseValue("nan must be 'raise' or 'fault', got '" + nan + "'");
+        if (samples.is_none()) raiseValue("samples must be a 1-D float32, float64 or int16 array, not None");
         py::array a;
         if (py::isinstance<py::array>(samples)) {
             a = py::reinterpret_borrow<py::array>(samples);
@@ -75,20 +76,20 @@ public:
             raiseValue("samples must be a float32, float64 or int16 array, got dtype " +
                        std::string(py::str(a.dtype())));
         }
+        if (a.size() > (1LL << 30)) raiseValue("samples: at most 2^30 samples per call");  // before any copy
         if (isInt16) {
             a = py::array_t<std::int16_t, py::array::c_style | py::array::forcecast>::ensure(
                 a);  // no copy if contiguous
         } else {
             a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);  // float64: converted
         }
-        if (a.size() > (1LL << 30)) raiseValue("samples: at most 2^30 samples per call");
         const int count = static_cast<int>(a.size());
         if (!isInt16 && nan == "raise") {
             const auto* x = static_cast<const float*>(a.data());
             for (int i = 0; i < count; ++i) {
                 if (!std::isfinite(x[i])) {
-                    raiseValue("samples[" + std::to_string(i) + "] is not finite (pass nan='fault' to feed it to " +
-                               "the detector's fail-safe)");
+                    raiseValue("samples[" + std::to_string(i) + "] is not a finite float32 (NaN, infinity or " +
+                               "beyond float32's range; pass nan='fault' to feed it to the detector's fail-safe)");
                 }
             }
         }

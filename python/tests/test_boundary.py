@@ -106,3 +106,12 @@ def test_environment_layouts():
                                        "obstacles": [[3.5, 2.75, 0.4]]}, max_steps=np.int64(5))
     obs, info = env.reset(seed=1)
     assert np.all(np.isfinite(obs))
+
+
+def test_detector_samples_the_product_cannot_take():
+    d = earshot.Detector("robust", 16000)
+    with pytest.raises(ValueError, match="not None"):
+        d.process(None)
+    with np.errstate(over="ignore"), pytest.raises(ValueError, match=r"samples\[1\] is not a finite float32"):
+        d.process(np.array([0.0, 1e300]))  # finite in float64, beyond float32
+    assert d.process(np.zeros(16000, np.float32)).dtype == np.uint8

@@ -97,7 +97,7 @@ def test_fail_safe_on_missing_and_non_finite_audio():
     assert states[-1] == 1 and d.fault_count > 0
     x = np.zeros(640, np.float32)
     x[5] = np.nan
-    with pytest.raises(ValueError, match=r"samples\[5\] is not finite"):
+    with pytest.raises(ValueError, match=r"samples\[5\] is not a finite float32"):
         earshot.Detector("paper").process(x)
     reports = earshot.Detector("paper").process_reports(x, nan="fault")
     assert reports["fault"][0] == 1 and reports["fault"][1] == 0
