@@ -192,7 +192,7 @@ def pp(x):
     return f"{100 * x:.1f} %"
 
 
-def ellipse_gap(gap, s1, s2, k1, k2, out_path):
+def ellipse_gap(gap, s1, s2, k1, k2):
     """The section that explains the ellipse gap, from tools/study/ellipse_gap.py's numbers."""
     n = gap["trials"]
     v0 = gap["v0_mps"]
@@ -318,13 +318,11 @@ def ellipse_gap(gap, s1, s2, k1, k2, out_path):
                  f"({min(odds[least]['p_at_least'], odds[least]['p_at_most']):.2g} in its tail).")
     L.append("")
     L.append("### Cheaper steering reproduces the paper's ellipse\n")
-    figs = [p for p in gap["figures"]]
     for png, title in (("docs/figures/weight_study.png", "Success against the QP weight on steering"),
                        ("docs/figures/weight_study_plus.png", "The -plus controllers against the QP weight")):
-        if png not in figs:
+        if png not in gap["figures"]:
             continue
-        rel = os.path.relpath(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(out_path))), png),
-                              os.path.dirname(os.path.abspath(out_path)))
+        rel = os.path.relpath(png, "docs")  # gap["figures"] is relative to the repository; results.md is in docs/
         if png.endswith("weight_study.png"):
             L.append(
                 f"Success against w_omega (w_a = 1), {n} trials per point; dashed: the critical-offset model "
@@ -433,7 +431,7 @@ def main():
         md.append(comparison("paper-s2", [("ours, Euler plant, N = 15", e2)]) + "\n")
     md.append(discussion(s1_15, s1_1k, s2_15, s2_1k, s2r_1k, e1))
     if gap and k1_1k and k2_1k:
-        md.append(ellipse_gap(gap, s1_1k, s2_1k, k1_1k, k2_1k, out_path))
+        md.append(ellipse_gap(gap, s1_1k, s2_1k, k1_1k, k2_1k))
     if all(n in s1_1k["controllers"] for n in PLUS):
         md.append("## Beyond the paper: deadlock resolution, safe inflation, never infeasible, walls\n")
         md.append("`circular-plus` and `elliptical-plus` are the paper's barriers with the additions of "

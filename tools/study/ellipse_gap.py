@@ -270,7 +270,7 @@ def sensitivity_study(sim, s1, trials):
     return rows
 
 
-def weight_study(sim, s1, s2, trials, jobs_controllers):
+def weight_study(sim, s1, s2, trials, controllers):
     """Success against w_omega for every controller on both scenarios, with the model's curve on
     scenario 1 (measured critical offsets)."""
     r = s1["obstacles"][0]["radius_m"]
@@ -280,7 +280,7 @@ def weight_study(sim, s1, s2, trials, jobs_controllers):
            "violations": {"paper-s1": {}, "paper-s2": {}}}
     for w in STUDY_W_OMEGA:
         for name, d, det in (("paper-s1", s1, None), ("paper-s2", s2, "paper")):
-            got = sim.summary(variant(d, w_omega=w), jobs_controllers, trials, detector=det)
+            got = sim.summary(variant(d, w_omega=w), controllers, trials, detector=det)
             for c, v in got.items():
                 out[name].setdefault(c, []).append(v["rate"])
                 for key in ("path_m", "time_s", "violations"):
@@ -294,14 +294,14 @@ def weight_study(sim, s1, s2, trials, jobs_controllers):
 def plot_weights(study, figures):
     import matplotlib
     matplotlib.use("Agg")
+    matplotlib.rcParams["svg.hashsalt"] = "earshot"  # stable element ids, as tools/plots/plot_run.py
     import matplotlib.pyplot as plt
 
     w = study["w_omega"]
     styles = {"circular": ("tab:blue", "Circular CBF", "o"), "elliptical": ("tab:orange", "Elliptical CBF", "s"),
               "circular-plus": ("tab:blue", "Circular CBF+", "o"),
               "elliptical-plus": ("tab:orange", "Elliptical CBF+", "s")}
-    paper = {"paper-s1": {"circular": 7 / 15, "elliptical": 11 / 15},
-             "paper-s2": {"circular": 5 / 15, "elliptical": 12 / 15}}
+    paper = {s: {c: k / PAPER_TRIALS for c, k in counts.items()} for s, counts in PAPER_COUNTS.items()}
     written = []
     for stem, controllers, title in (
             ("weight_study", ("circular", "elliptical"), "The paper's controllers"),
@@ -349,9 +349,9 @@ def plot_weights(study, figures):
             grid[1][0].legend(fontsize=7)
         fig.suptitle(title + ": success against the QP weight on steering")
         fig.tight_layout()
-        for ext in ("png", "svg"):
+        for ext, metadata in (("png", {"Software": None}), ("svg", {"Date": None})):
             path = os.path.join(figures, f"{stem}.{ext}")
-            fig.savefig(path, dpi=110)
+            fig.savefig(path, dpi=110, metadata=metadata)  # no date or version: figures diff cleanly
             written.append(path)
         plt.close(fig)
     return written
