@@ -9,7 +9,8 @@
 namespace earshot::app {
 
 ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, const hal::Clock& execClock,
-                         hal::OdometrySource& odometry, hal::ActuatorSink& actuator, hal::Telemetry* telemetry)
+                         hal::OdometrySource& odometry, hal::ActuatorSink& actuator, hal::Telemetry* telemetry,
+                         hal::CommandSource* command)
     : config_(config),
       dtS_(config.period.seconds()),
       clock_(clock),
@@ -17,16 +18,22 @@ ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, cons
       odometrySource_(odometry),
       actuator_(actuator),
       telemetry_(telemetry),
+      commandSource_(command),
       odometry_(config.odometry, config.filter.nominal.aMax, config.filter.nominal.omegaMax),
+      external_(config.external, config.filter.nominal.aMax, config.filter.nominal.omegaMax, dtS_),
       route_(config_.planRoutes, config_.route, config_.period, config_.obstacles.data(), config_.obstacles.size(),
              config_.walls.data(), config_.walls.size()),
       filterStage_(config_) {
     (void)tracker_.load(config_.waypoints.data(), config_.waypoints.size(), config_.reachToleranceM);
+    if (!config_.waypoints.empty()) {
+        alignGoal_ = config_.waypoints[config_.waypoints.size() - 1];
+    }
 }
 
 LoopFaults ControlLoop::faults() const {
     LoopFaults f;
     f.odometry = odometry_.faults();
+    f.command = external_.faults();
     f.risk = riskFaults_;
     f.route = route_.faults();
     f.filter = filterStage_.faults();
@@ -92,6 +99,15 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
         brake(v);
         odometry_.followBraking(v, outputs_.u.x(), dtS_);
         outcome = TickOutcome::Braked;
+    } else if (config_.nominal == NominalSource::External) {
+        // 3. The external command instead of the tracker and the route stage; the filter
+        // guards it, or the braking command when it is missing or unusable.
+        hal::VelocityCommand command{};
+        const hal::Status commandStatus =
+            commandSource_ != nullptr ? commandSource_->read(command) : hal::Status::NotReady;
+        const ExternalNominalCommand nominal = external_.update(commandStatus, command, odom.state.v, startUs);
+        filterStage_.runExternal(odom.state, alignGoal_, nominal.uNom, risk_, outputs_);
+        outcome = nominal.usable ? TickOutcome::Filtered : TickOutcome::CommandLost;
     } else if (tracker_.update(odom.state.position())) {
         brake(odom.state.v);
         outcome = route_.skipped() > 0 ? TickOutcome::Unreachable : TickOutcome::GoalReached;

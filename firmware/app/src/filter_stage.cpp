@@ -75,6 +75,18 @@ FilterStage::FilterStage(const LoopConfig& config)
     }
 }
 
+void FilterStage::selectObstacles(const UnicycleState& state, float risk) {
+    if (config_.obstacles.size() > safety::kMaxObstacles) {
+        // More obstacles than the filter holds: the most critical at the full target margin
+        // are kept, the others counted.
+        dropped_ = safety::selectMostCritical(config_.obstacles.data(), config_.obstacles.size(), state.position(),
+                                              risk, world_.obstacles);
+        if (dropped_ > 0) {
+            math::saturatingAdd(faults_.obstaclesDropped);
+        }
+    }
+}
+
 void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, bool hold,
                       float risk, safety::FilterOutputs& outputs) {
     const safety::FilterWork workBefore = filter_.work();
@@ -86,15 +98,8 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
     inputs_.goal = config_.planRoutes && !hold ? aim : waypoint;
     inputs_.stopAtGoal = stop;
     inputs_.steerOverride = false;
-    if (config_.obstacles.size() > safety::kMaxObstacles) {
-        // More obstacles than the filter holds: the most critical at the full target margin
-        // are kept, the others counted.
-        dropped_ = safety::selectMostCritical(config_.obstacles.data(), config_.obstacles.size(), state.position(),
-                                              risk, world_.obstacles);
-        if (dropped_ > 0) {
-            math::saturatingAdd(faults_.obstaclesDropped);
-        }
-    }
+    inputs_.externalNominal = false;
+    selectObstacles(state, risk);
     if (config_.resolveDeadlocks) {
         // Uses last tick's barrier reports; only the nominal command's target changes.
         inputs_.steerTarget = resolver_.update(world_, inputs_, outputs, config_.reachToleranceM);
@@ -111,6 +116,27 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
             inputs_.steerTarget = along;
         }
     }
+    filterTick(risk, outputs);
+    lastWork_ = workUnits(workBefore, filter_.work(), resolver_.escapes() - escapesBefore);
+    countStatus(outputs);
+}
+
+void FilterStage::runExternal(const UnicycleState& state, const Vec2f& alignGoal, const Vec2f& uNom, float risk,
+                              safety::FilterOutputs& outputs) {
+    const safety::FilterWork workBefore = filter_.work();
+    inputs_.state = state;
+    inputs_.goal = alignGoal;
+    inputs_.stopAtGoal = false;
+    inputs_.steerOverride = false;
+    inputs_.externalNominal = true;
+    inputs_.nominal = uNom;
+    selectObstacles(state, risk);
+    filterTick(risk, outputs);
+    lastWork_ = workUnits(workBefore, filter_.work(), 0u);
+    countStatus(outputs);
+}
+
+void FilterStage::filterTick(float risk, safety::FilterOutputs& outputs) {
     if (config_.governInflation) {
         const safety::RiskCommand governed = governor_.update(risk, world_, inputs_, filter_, outputs);
         inputs_.risk = governed.risk;
@@ -129,7 +155,9 @@ void FilterStage::run(const UnicycleState& state, const Vec2f& waypoint, const V
         inputs_.riskRate = 0.0f;
         filter_.step(world_, inputs_, outputs);
     }
-    lastWork_ = workUnits(workBefore, filter_.work(), resolver_.escapes() - escapesBefore);
+}
+
+void FilterStage::countStatus(const safety::FilterOutputs& outputs) {
     if (outputs.status == safety::FilterStatus::InvalidInput) {
         math::saturatingAdd(faults_.invalid);
     } else if (outputs.status == safety::FilterStatus::Infeasible) {

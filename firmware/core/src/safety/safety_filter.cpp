@@ -16,7 +16,8 @@ namespace {
 
 [[nodiscard]] bool validInputs(const World& world, const FilterInputs& in, BarrierMode mode) {
     if (!math::isFinite(in.state) || !math::isFinite(in.goal) || !math::isFinite(in.steerTarget) ||
-        !math::isFinite(in.risk) || in.risk < 0.0f || in.risk > 1.0f || !math::isFinite(in.riskRate)) {
+        !math::isFinite(in.risk) || in.risk < 0.0f || in.risk > 1.0f || !math::isFinite(in.riskRate) ||
+        (in.externalNominal && !math::isFinite(in.nominal))) {
         return false;
     }
     for (const Obstacle& o : world.obstacles) {
@@ -117,8 +118,10 @@ bool SafetyFilter::run(const World& world, const FilterInputs& in, FilterOutputs
         return false;
     }
 
-    out.uNom = control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
-                                   control::TargetKind{in.stopAtGoal, dtS_});
+    out.uNom = in.externalNominal ? Vec2f(math::clampFinite(in.nominal.x(), -gains.aMax, gains.aMax),
+                                          math::clampFinite(in.nominal.y(), -gains.omegaMax, gains.omegaMax))
+                                  : control::nominalFor(in.state, in.steerOverride ? in.steerTarget : in.goal, gains,
+                                                        control::TargetKind{in.stopAtGoal, dtS_});
     // The problem lives in the filter (static storage): no 24-row value-initialisation per run;
     // every field it uses is set here and by the assembly.
     RowProblem& problem = problem_;

@@ -7,6 +7,7 @@
 // composition root: a board main or the SIL simulator). No heap, no exceptions, float.
 #include <cstdint>
 
+#include "earshot/app/external_nominal.hpp"
 #include "earshot/app/filter_stage.hpp"
 #include "earshot/app/loop_config.hpp"
 #include "earshot/app/loop_stats.hpp"
@@ -16,6 +17,7 @@
 #include "earshot/safety/filter_outputs.hpp"
 #include "hal/actuator_sink.hpp"
 #include "hal/clock.hpp"
+#include "hal/command_source.hpp"
 #include "hal/odometry_source.hpp"
 #include "hal/telemetry.hpp"
 
@@ -24,6 +26,7 @@ namespace earshot::app {
 /// Counted faults (saturating). Each has a documented safe behaviour in ControlLoop::tick().
 struct LoopFaults {
     OdometryFaults odometry{};           ///< odometry unusable: brake
+    ExternalCommandFaults command{};     ///< external command unusable: the filter brakes
     RiskFaults risk{};                   ///< audio faulted or risk invalid: z = 1 (full margin)
     RouteFaults route{};                 ///< unreachable waypoints (braked or skipped), re-plans
     FilterStageFaults filter{};          ///< filter invalid input (braked), infeasible, obstacles left out
@@ -36,6 +39,7 @@ enum class TickOutcome : std::uint8_t {
     Braked,       ///< odometry unusable: braking command, no steering
     GoalReached,  ///< all waypoints reached: braking command
     Unreachable,  ///< no route to the current waypoint (RouteStage): braking command
+    CommandLost,  ///< external nominal: no usable command, the filter guards a braking command
 };
 
 class ControlLoop {
@@ -44,8 +48,11 @@ public:
     /// @param execClock  clock used to time the tick's execution (may be the same object; the SIL
     ///                   passes a wall clock here because its `clock` is simulated time)
     /// @param telemetry  optional (nullptr: no records)
+    /// @param command    the external command when config.nominal is External (nullptr there:
+    ///                   never a command, so every tick brakes and counts it); unused otherwise
     ControlLoop(const LoopConfig& config, const hal::Clock& clock, const hal::Clock& execClock,
-                hal::OdometrySource& odometry, hal::ActuatorSink& actuator, hal::Telemetry* telemetry);
+                hal::OdometrySource& odometry, hal::ActuatorSink& actuator, hal::Telemetry* telemetry,
+                hal::CommandSource* command = nullptr);
     ControlLoop(const ControlLoop&) = delete;
     ControlLoop& operator=(const ControlLoop&) = delete;
 
@@ -60,6 +67,7 @@ public:
     [[nodiscard]] const control::WaypointTracker& tracker() const { return tracker_; }
     [[nodiscard]] const FilterStage& filterStage() const { return filterStage_; }
     [[nodiscard]] const RouteStage& routeStage() const { return route_; }
+    [[nodiscard]] const ExternalNominal& externalNominal() const { return external_; }
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filterStage_.filter(); }
     /// The risk this tick took in, after the fault checks (z = 1 when faulted or invalid).
     [[nodiscard]] float lastRisk() const { return risk_; }
@@ -82,7 +90,10 @@ private:
     hal::OdometrySource& odometrySource_;
     hal::ActuatorSink& actuator_;
     hal::Telemetry* telemetry_;
+    hal::CommandSource* commandSource_;
     OdometryMonitor odometry_;
+    ExternalNominal external_;
+    Vec2f alignGoal_ = Vec2f::Zero();  ///< external nominal: the point the ellipses align to
     control::WaypointTracker tracker_{};
     RouteStage route_;
     FilterStage filterStage_;

@@ -37,6 +37,12 @@ public:
     void run(const UnicycleState& state, const Vec2f& waypoint, const Vec2f& aim, bool stop, bool hold, float risk,
              safety::FilterOutputs& outputs);
 
+    /// One filtered tick that stays closest to an external nominal command `uNom` = (a, omega)
+    /// (ExternalNominal). `alignGoal` aligns the ellipses (a fixed point; unused by circles).
+    /// No resolver and no route aim: the external planner owns where the robot goes.
+    void runExternal(const UnicycleState& state, const Vec2f& alignGoal, const Vec2f& uNom, float risk,
+                     safety::FilterOutputs& outputs);
+
     [[nodiscard]] const safety::SafetyFilter& filter() const { return filter_; }
     [[nodiscard]] const safety::InflationGovernor& governor() const { return governor_; }
     [[nodiscard]] const safety::DeadlockResolver& resolver() const { return resolver_; }
@@ -53,6 +59,12 @@ public:
     [[nodiscard]] int lastWork() const { return lastWork_; }
 
 private:
+    /// The risk (governed or raw) and the filter step for the inputs set by run() or runExternal().
+    void filterTick(float risk, safety::FilterOutputs& outputs);
+    /// Keeps the most critical obstacles when the world exceeds the filter's capacity.
+    void selectObstacles(const UnicycleState& state, float risk);
+    void countStatus(const safety::FilterOutputs& outputs);
+
     const LoopConfig& config_;
     safety::SafetyFilter filter_;
     safety::InflationGovernor governor_;

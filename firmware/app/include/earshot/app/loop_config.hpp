@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Everything the control loop needs that does not change while it runs.
+#include <cstdint>
+
+#include "earshot/app/external_nominal.hpp"
 #include "earshot/app/odometry_monitor.hpp"
 #include "earshot/app/route_stage.hpp"
 #include "earshot/container/vector.hpp"
@@ -23,6 +26,12 @@ namespace earshot::app {
 inline constexpr int kMaxWorldObstacles = EARSHOT_MAX_WORLD_OBSTACLES;
 static_assert(kMaxWorldObstacles >= safety::kMaxObstacles, "the world holds at least the filter's capacity");
 
+/// Where a tick's nominal command comes from.
+enum class NominalSource : std::uint8_t {
+    Tracker,   ///< the waypoint tracker (and the route stage): the loop drives to its waypoints
+    External,  ///< hal::CommandSource (a planner's cmd_vel): the loop filters what it is given
+};
+
 struct LoopConfig {
     ControlPeriod period{};  ///< the one control period every stage derives its timing from
     safety::FilterParams filter{};
@@ -39,6 +48,10 @@ struct LoopConfig {
     safety::DeadlockParams deadlock{};
     bool planRoutes = false;  ///< route planning around obstacles and walls (RouteStage)
     RouteParams route{};
+    /// External: the tracker, the route stage and the deadlock resolver are not used; the
+    /// ellipses align to the last waypoint (the origin if there is none).
+    NominalSource nominal = NominalSource::Tracker;
+    ExternalCommandLimits external{};
 };
 
 }  // namespace earshot::app

@@ -16,6 +16,11 @@ struct FilterInputs {
     /// The nominal target (steerTarget when steerOverride is set) is the final goal: the
     /// scheduled nominal law arrives there to a stop.
     bool stopAtGoal = false;
+    /// When set, the nominal command is `nominal` (clamped to the input box) instead of the
+    /// nominal law's: an external planner's command (app::ExternalNominal). The goal then only
+    /// aligns the ellipses.
+    bool externalNominal = false;
+    Vec2f nominal = Vec2f::Zero();
     float risk = 0.0f;  ///< audio risk z in [0, 1]: inflation d = dBase * z for every obstacle
     /// dz/dt [1/s] over the coming tick (a rate-limited inflation, InflationGovernor). Non-zero
     /// adds the barrier's time derivative to the constraint, so inflating stays a CBF.
