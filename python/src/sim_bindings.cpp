@@ -131,6 +131,7 @@ py::dict trialArrays(const std::vector<sim::TrialMetrics>& trials) {
     d["wall_contacts"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.wallContacts; });
     d["ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.ticks; });
     d["audio_fault_ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.audioFaultTicks; });
+    d["command_lost_ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.commandLostTicks; });
     return d;
 }
 

@@ -68,6 +68,15 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
                 safety::Wall{toVec(w.from), toVec(w.to), static_cast<float>(sc.controller.wallClearanceM)});
         }
     }
+    if (sc.nominal.external) {
+        // The planner outside owns where the robot goes: no tracker, routes or escapes.
+        config.nominal = earshot::app::NominalSource::External;
+        config.external.maxAgeUs = static_cast<std::uint32_t>(std::llround(sc.nominal.commandTimeoutS * 1e6));
+        config.external.vMaxMps = static_cast<float>(sc.nominal.vMaxMps);
+        config.external.speedTimeConstantS = static_cast<float>(sc.nominal.speedTimeConstantS);
+        config.planRoutes = false;
+        config.resolveDeadlocks = false;
+    }
     return config;
 }
 

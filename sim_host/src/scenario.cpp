@@ -174,7 +174,7 @@ private:
 void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     r.allowOnly(root,
                 {"name", "description", "arena", "walls", "obstacles", "start", "route", "controller", "perturbation",
-                 "audio", "metrics", "plant"},
+                 "audio", "metrics", "plant", "nominal"},
                 "");
     (void)r.optionalString(root, "name", s.name, "");
     (void)r.optionalString(root, "description", s.description, "");
@@ -343,6 +343,44 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
             r.require(integrator == "exact" || integrator == "semi-implicit-euler", n,
                       "plant.integrator must be \"exact\" or \"semi-implicit-euler\", not \"" + integrator + "\"");
             s.integrator = integrator == "exact" ? PlantIntegrator::Exact : PlantIntegrator::SemiImplicitEuler;
+        }
+    }
+    if (const auto* t = r.table(root, "nominal")) {
+        r.allowOnly(
+            *t,
+            {"source", "speed_mps", "rate_hz", "command_timeout_s", "v_max_mps", "speed_time_constant_s", "outages"},
+            "nominal.");
+        auto& n = s.nominal;
+        std::string source;
+        if (const toml::node* sn = r.optionalString(*t, "source", source, "nominal.")) {
+            r.require(source == "tracker" || source == "external", sn,
+                      "nominal.source must be \"tracker\" or \"external\", not \"" + source + "\"");
+            n.external = source == "external";
+        }
+        n.speedMps = r.number(*t, "speed_mps", n.speedMps, "nominal.");
+        n.rateHz = r.number(*t, "rate_hz", n.rateHz, "nominal.");
+        n.commandTimeoutS = r.number(*t, "command_timeout_s", n.commandTimeoutS, "nominal.");
+        n.vMaxMps = r.number(*t, "v_max_mps", n.vMaxMps, "nominal.");
+        n.speedTimeConstantS = r.number(*t, "speed_time_constant_s", n.speedTimeConstantS, "nominal.");
+        r.require(n.speedMps < 0.0 || n.speedMps <= 5.0, t, "nominal.speed_mps must be <= 5 (or < 0: v_des_mps)");
+        r.require(n.rateHz >= 0.1 && n.rateHz <= 1000.0, t, "nominal.rate_hz must be in [0.1, 1000]");
+        r.require(n.commandTimeoutS > 0.0 && n.commandTimeoutS <= 10.0, t,
+                  "nominal.command_timeout_s must be in (0, 10]");
+        r.require(n.vMaxMps > 0.0 && n.vMaxMps <= 5.0, t, "nominal.v_max_mps must be in (0, 5]");
+        r.require(n.speedTimeConstantS >= 0.0 && n.speedTimeConstantS <= 5.0, t,
+                  "nominal.speed_time_constant_s must be in [0, 5]");
+        if (const toml::node* on = t->get("outages")) {
+            const auto* arr = on->as_array();
+            r.require(arr != nullptr, on, "'nominal.outages' must be an array of [start_s, end_s] pairs");
+            double lastEnd = 0.0;
+            for (std::size_t i = 0; i < arr->size(); ++i) {
+                const Point iv = r.point(*arr->get(i), "nominal.outages[" + std::to_string(i) + "]");
+                r.require(iv.x >= lastEnd && iv.y > iv.x, arr->get(i),
+                          "nominal.outages intervals must be increasing, non-overlapping [start_s, end_s] with "
+                          "end > start");
+                n.outagesS.emplace_back(iv.x, iv.y);
+                lastEnd = iv.y;
+            }
         }
     }
     if (const auto* t = r.table(root, "metrics")) {

@@ -204,6 +204,7 @@ std::string toJson(const StudyResult& r) {
                                {"qp_infeasible_steps", t.qpInfeasibleSteps},
                                {"invalid_input_steps", t.invalidInputSteps},
                                {"wall_contacts", t.wallContacts},
+                               {"command_lost_ticks", t.commandLostTicks},
                                {"ticks", t.ticks}});
         }
     }
@@ -286,6 +287,10 @@ bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
     t.wallContacts = static_cast<std::uint32_t>(walls);
     t.ticks = static_cast<std::uint32_t>(ticks);
     t.waypointsSkipped = static_cast<int>(skipped);
+    // Optional: 0 when absent (a record of a trial without an external command source).
+    if (const auto lost = item.find("command_lost_ticks"); lost != item.end() && lost->is_number_unsigned()) {
+        t.commandLostTicks = lost->get<std::uint32_t>();
+    }
     return true;
 }
 

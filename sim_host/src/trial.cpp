@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "earshot/app/control_loop.hpp"
 #include "hal/telemetry.hpp"
 #include "hal_host/clocks.hpp"
+#include "hal_host/pursuit_planner.hpp"
 #include "hal_host/simulated_plant.hpp"
 #include "sim/controllers.hpp"
 #include "sim/loop_config.hpp"
@@ -96,7 +98,20 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     hal::host::SimulatedPlant plant(start, clock, sc.metrics.substeps,
                                     sc.integrator == PlantIntegrator::Exact ? hal::host::Integrator::Exact
                                                                             : hal::host::Integrator::SemiImplicitEuler);
-    app::ControlLoop loop(config, clock, wall, plant, plant, telemetry);
+    // [nominal] source = "external": a planner blind to obstacles gives the nominal command.
+    std::unique_ptr<hal::host::PursuitPlanner> planner;
+    if (sc.nominal.external) {
+        hal::host::PursuitPlannerParams pp;
+        for (const Point& w : sc.waypoints) pp.waypoints.emplace_back(w.x, w.y);
+        pp.reachToleranceM = sc.reachToleranceM;
+        pp.speedMps = sc.nominal.speedMps >= 0.0 ? sc.nominal.speedMps : sc.controller.vDesMps;
+        pp.headingGain = sc.controller.k2;
+        pp.omegaMaxRadps = sc.controller.omegaMax;
+        pp.periodUs = static_cast<std::uint32_t>(std::llround(1e6 / sc.nominal.rateHz));
+        pp.outagesS = sc.nominal.outagesS;
+        planner = std::make_unique<hal::host::PursuitPlanner>(std::move(pp), plant.state(), clock);
+    }
+    app::ControlLoop loop(config, clock, wall, plant, plant, telemetry, planner.get());
 
     TrialMetrics m;
     const double inf = std::numeric_limits<double>::infinity();
@@ -158,7 +173,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         } else if (out.status == earshot::safety::FilterStatus::InvalidInput) {
             ++m.invalidInputSteps;
         }
-        if (outcome == app::TickOutcome::GoalReached) {
+        if (outcome == app::TickOutcome::GoalReached || (planner && planner->done())) {
             done = true;
             break;
         }
@@ -228,6 +243,11 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     const auto& goal = sc.waypoints.back();
     m.finalGoalDistanceM = std::hypot(plant.state().x - goal.x, plant.state().y - goal.y);
     m.audioFaultTicks = loop.faults().risk.audioFault;
+    const earshot::app::ExternalCommandFaults& cf = loop.faults().command;
+    m.commandLostTicks = cf.notReady + cf.stale + cf.invalid + cf.error;
+    if (planner) {
+        m.waypointsReached = static_cast<int>(planner->waypointIndex());
+    }
     m.execMaxUs = loop.stats().execution.maxUs();
     m.execMeanUs = static_cast<double>(loop.stats().execution.meanUs());
     if (obstacles.empty()) {

@@ -36,8 +36,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::require(world.walls.size() >= 0 && world.walls.size() <= safety::kMaxWalls);
         in.risk = bytes.take<float>();
         in.riskRate = bytes.take<float>();
-        in.steerOverride = (bytes.take<std::uint8_t>() & 1u) != 0;
+        const std::uint8_t flags = bytes.take<std::uint8_t>();
+        in.steerOverride = (flags & 1u) != 0;
         in.steerTarget = Vec2f(bytes.take<float>(), bytes.take<float>());
+        // An external planner's (a, omega), any floats: the same bytes as the steering target.
+        in.externalNominal = (flags & 2u) != 0;
+        in.nominal = in.steerTarget;
         // Every slot of the capacity: the ones beyond the size are what a later resize exposes.
         for (int i = 0; i < safety::kMaxObstacles; ++i) {
             world.obstacles[i] = {Vec2f(bytes.take<float>(), bytes.take<float>()), bytes.take<float>(),

@@ -7,6 +7,7 @@ if(NOT TARGET earshot_sim)
 endif()
 earshot_add_doctest(NAME sil SOURCES test_scenarios.cpp test_scenario_errors.cpp test_determinism.cpp
                     test_audio_in_loop.cpp test_audio_fault_in_loop.cpp test_beyond_paper.cpp
+                    test_external_in_loop.cpp
                     LIBS earshot_sim earshot_test_fakes)
 target_compile_definitions(sil PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
 

@@ -62,6 +62,30 @@ TEST_CASE("controller.qp_weight: a pair of weights, each in [0.001, 1000]") {
           "/tmp/bad.toml:4: 'controller.qp_weight' must be [w_a, w_omega]");
 }
 
+TEST_CASE("[nominal]: the external planner's settings, each checked") {
+    sim::Scenario s;
+    std::string error;
+    REQUIRE(sim::parseScenario(
+        std::string(kMinimal) + "[nominal]\nsource = \"external\"\nrate_hz = 20\noutages = [[1, 2], [3, 4.5]]\n",
+        "/tmp/n.toml", s, error));
+    CHECK(s.nominal.external);
+    CHECK(s.nominal.rateHz == 20.0);
+    REQUIRE(s.nominal.outagesS.size() == 2);
+    CHECK(s.nominal.outagesS[1].second == 4.5);
+    const auto config = sim::loopConfig(s, s.obstacles, sim::kControllers[3]);
+    CHECK(config.nominal == earshot::app::NominalSource::External);
+    CHECK_FALSE(config.planRoutes);
+    CHECK_FALSE(config.resolveDeadlocks);
+    CHECK(config.external.maxAgeUs == 250000u);
+    CHECK(errorOf(std::string(kMinimal) + "[nominal]\nsource = \"planner\"\n") ==
+          "/tmp/bad.toml:4: nominal.source must be \"tracker\" or \"external\", not \"planner\"");
+    CHECK(errorOf(std::string(kMinimal) + "[nominal]\nrate = 10\n")
+              .rfind("/tmp/bad.toml:4: unknown key 'nominal.rate'", 0) == 0);
+    CHECK(errorOf(std::string(kMinimal) + "[nominal]\ncommand_timeout_s = 0\n") ==
+          "/tmp/bad.toml:3: nominal.command_timeout_s must be in (0, 10]");
+    CHECK(errorOf(std::string(kMinimal) + "[nominal]\noutages = [[2, 1]]\n").find("end > start") != std::string::npos);
+}
+
 TEST_CASE("wrong type: file, line, the key and the type found") {
     const std::string e = errorOf(std::string(kMinimal) + "[controller]\ndt_s = \"fast\"\n");
     CHECK(e == "/tmp/bad.toml:4: 'controller.dt_s' must be a number, not a string");

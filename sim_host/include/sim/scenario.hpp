@@ -69,6 +69,20 @@ struct MetricParams {
 
 enum class PlantIntegrator { Exact, SemiImplicitEuler };
 
+/// [nominal]: where the loop's nominal command comes from. External: a scripted planner (the
+/// host's PursuitPlanner) publishes (v, omega) straight at each waypoint in turn, blind to
+/// obstacles, and the loop filters it (app::NominalSource::External).
+struct NominalSpec {
+    bool external = false;
+    double speedMps = -1.0;           ///< the planner's speed (< 0: controller.v_des_mps)
+    double rateHz = 10.0;             ///< how often the planner publishes (commands held between)
+    double commandTimeoutS = 0.25;    ///< an older command is stale: the loop brakes
+    double vMaxMps = 1.0;             ///< the loop clamps faster commands
+    double speedTimeConstantS = 0.0;  ///< a = (v_cmd - v) / max(this, dt)
+    /// The planner publishes nothing in these [start, end) intervals (a crashed planner).
+    std::vector<std::pair<double, double>> outagesS;
+};
+
 /// What the "-plus" controllers do at a waypoint that no route reaches ([route] on_unreachable).
 enum class UnreachablePolicy { Stop, Skip };
 
@@ -95,6 +109,7 @@ struct Scenario {
     AudioSpec audio;
     MetricParams metrics;
     PlantIntegrator integrator = PlantIntegrator::Exact;  ///< [plant] integrator
+    NominalSpec nominal;
 };
 
 /// Reads and validates a scenario. On failure returns false and sets `error` to one line

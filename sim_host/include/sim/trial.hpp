@@ -39,6 +39,8 @@ struct TrialMetrics {
     std::uint32_t wallContacts = 0;  ///< times the robot came into contact with a wall
     std::uint32_t ticks = 0;
     std::uint32_t audioFaultTicks = 0;  ///< ticks the loop enforced z = 1 for a faulted audio path
+    /// [nominal] source = "external": ticks braked for a missing or stale planner command.
+    std::uint32_t commandLostTicks = 0;
     // Host timing of ControlLoop::tick (not deterministic: never written to JSON).
     std::uint32_t execMaxUs = 0;
     double execMeanUs = 0.0;
