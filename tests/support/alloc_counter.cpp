@@ -9,11 +9,20 @@ namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<std::size_t> g_news{0};
 std::atomic<std::size_t> g_mallocs{0};
+// Thread mode: only the armed thread counts (initial-exec TLS of the executable: no allocation).
+thread_local bool t_armed = false;
+std::atomic<std::size_t> g_threadNews{0};
+std::atomic<std::size_t> g_threadMallocs{0};
 
 void noteNew() {
     if (g_armed.load(std::memory_order_relaxed)) {
         g_news.fetch_add(1, std::memory_order_relaxed);
     }
+    if (t_armed) g_threadNews.fetch_add(1, std::memory_order_relaxed);
+}
+[[maybe_unused]] void noteMalloc() {
+    if (g_armed.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    if (t_armed) g_threadMallocs.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -25,6 +34,15 @@ Scope::Scope() {
 }
 Scope::~Scope() { g_armed = false; }
 Counts Scope::counts() const { return Counts{g_news.load(), g_mallocs.load()}; }
+void armThisThread() {
+    g_threadNews = 0;
+    g_threadMallocs = 0;
+    t_armed = true;
+}
+Counts disarmThisThread() {
+    t_armed = false;
+    return Counts{g_threadNews.load(), g_threadMallocs.load()};
+}
 }  // namespace alloc_count
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -38,15 +56,15 @@ void* __libc_realloc(void*, std::size_t);
 void __libc_free(void*);
 
 void* malloc(std::size_t size) {
-    if (g_armed.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    noteMalloc();
     return __libc_malloc(size);
 }
 void* calloc(std::size_t n, std::size_t size) {
-    if (g_armed.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    noteMalloc();
     return __libc_calloc(n, size);
 }
 void* realloc(void* p, std::size_t size) {
-    if (g_armed.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    noteMalloc();
     return __libc_realloc(p, size);
 }
 void free(void* p) { __libc_free(p); }

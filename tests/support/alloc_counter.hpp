@@ -23,6 +23,12 @@ public:
     [[nodiscard]] Counts counts() const;
 };
 
+/// Counts only the calling thread's allocations from armThisThread() to disarmThisThread(), for
+/// code whose other threads allocate on their own (a middleware's receive threads). One thread
+/// at a time; independent of Scope.
+void armThisThread();
+[[nodiscard]] Counts disarmThisThread();
+
 /// True when C malloc is being counted (false under ASan, which cannot be interposed).
 [[nodiscard]] bool mallocCountingActive();
 
