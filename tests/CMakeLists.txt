@@ -32,7 +32,7 @@ find_program(EARSHOT_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # support the shared oracles and helpers; fuzz the libFuzzer targets (host-fuzz preset only).
 add_subdirectory(support)
 add_subdirectory(fakes)
-foreach(dir core app hal sim fuzz)
+foreach(dir core app hal sim fuzz dds)
   add_subdirectory(${dir})
 endforeach()
 # The installed package used from outside the tree (Release builds: host-release).
