@@ -46,3 +46,16 @@ add_library(earshot_dds_convert STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/ros_conve
 target_include_directories(earshot_dds_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(earshot_dds_convert PUBLIC earshot_ros_msgs CycloneDDS::ddsc earshot_hal_api earshot_core
                       PRIVATE earshot_warnings)
+
+# earshot-node: the control loop between a planner's cmd_vel and the drive (docs/robot.md). Its
+# configuration reuses the scenario reader and the scenario-to-loop mapping of earshot_sim.
+find_package(Threads REQUIRED)
+add_library(earshot_node STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/node.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/node_config.cpp)
+target_include_directories(earshot_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(earshot_node PUBLIC earshot_dds_convert earshot_app earshot_sim earshot_hal_host Threads::Threads
+                      PRIVATE earshot_warnings)
+if(TARGET earshot_hal_host_alsa)
+  target_link_libraries(earshot_node PRIVATE earshot_hal_host_alsa)
+endif()
+add_executable(earshot-node ${CMAKE_CURRENT_SOURCE_DIR}/src/node_main.cpp)
+target_link_libraries(earshot-node PRIVATE earshot_node earshot_warnings)

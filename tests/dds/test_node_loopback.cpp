@@ -275,8 +275,10 @@ TEST_CASE("earshot-node: stale odom or cmd_vel_in brakes within one period of th
     std::string error;
     REQUIRE_MESSAGE(node.start(error), error);
     Peer peer(f.domain.participant());
-    // Free space behind the robot (x = -5): filtered = v + min(0.8 - v, a_max dt) = 0.55; braking 0.45.
-    const double filtered = 0.55, braking = 0.45;
+    // Free space behind the robot (x = -5): filtered = v + min(0.8 - v, a_max dt) = 0.55. Without
+    // usable odometry the command is a stop (v = 0); without a planner command the filter guards
+    // a braking nominal: v + a dt = 0.5 - a_max dt = 0.45.
+    const double filtered = 0.55, stop = 0.0, braking = 0.45;
     auto near = [](double a, double b) { return std::fabs(a - b) < 1e-5; };
     REQUIRE(drive(peer, 3.0, -5.0, 0.5, 0.8, [&] { return near(peer.last().v, filtered); }));
     const double period = 1.0 / config.rateHz, slack = 0.02;  // slack: scheduling and loopback transport
@@ -285,14 +287,14 @@ TEST_CASE("earshot-node: stale odom or cmd_vel_in brakes within one period of th
         const std::uint32_t staleBefore = node.status().faults.odometry.stale;
         double lastOdom = peer.lastOdomS;
         const double until = nowS() + 1.0;
-        while (nowS() < until && !near(peer.last().v, braking)) {
+        while (nowS() < until && !near(peer.last().v, stop)) {
             peer.cmd(0.8, 0.0);  // the planner keeps going
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
         const std::vector<Peer::Out> log = peer.received();
         double firstBrake = -1;
         for (const auto& o : log) {
-            if (o.t > lastOdom && near(o.v, braking) && firstBrake < 0) firstBrake = o.t;
+            if (o.t > lastOdom && near(o.v, stop) && firstBrake < 0) firstBrake = o.t;
         }
         REQUIRE(firstBrake > 0);
         CHECK(firstBrake - lastOdom <= config.odomTimeoutS + period + slack);
@@ -339,7 +341,7 @@ TEST_CASE("earshot-node: malformed and out-of-range messages are counted, braked
         while (nowS() < end) {
             publishBad();
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
-            if (near(peer.last().v, 0.45) || near(peer.last().v, 0.0)) return true;
+            if (near(peer.last().v, 0.45) || near(peer.last().v, 0.0)) return true;  // guarded brake, or stop
         }
         return false;
     };
@@ -397,7 +399,7 @@ TEST_CASE("earshot-node: a killed publisher process brakes the robot, counted, a
         }));
         const std::uint32_t staleBefore = node.status().faults.odometry.stale;
         robot.kill();
-        CHECK(waitFor(1.0, [&] { return node.status().lastCommand.velocityMps == 0.0f; }));
+        CHECK(waitFor(1.0, [&] { return node.status().lastCommand.velocityMps == 0.0f; }));  // a stop
         const auto s = node.status();
         CHECK(s.lastOutcome == app::TickOutcome::Braked);
         CHECK(s.faults.odometry.stale > staleBefore);

@@ -18,6 +18,7 @@
 #include "earshot/app/control_loop.hpp"
 #include "hal_dds/latest.hpp"
 #include "hal_dds/node_config.hpp"
+#include "hal_host/clocks.hpp"
 
 namespace hal::dds {
 
@@ -111,7 +112,7 @@ private:
     std::unique_ptr<OdomPort> odomPort_;
     std::unique_ptr<CommandPort> commandPort_;
     std::unique_ptr<ActuatorPort> actuatorPort_;
-    std::unique_ptr<hal::Clock> clock_;
+    std::unique_ptr<hal::host::WallClock> clock_;
     std::unique_ptr<earshot::app::ControlLoop> loop_;
 
     std::atomic<bool> running_{false};
