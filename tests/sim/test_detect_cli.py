@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-"""ctest: earshot-sim detect end to end (CSV layout, stdout/--csv, raw stdin, bad input errors)."""
+"""ctest: earshot-sim detect end to end (CSV layout, stdout/--csv, raw stdin, bad input errors,
+live capture with --alsa through alsa-lib's file plugin, no sound card needed)."""
 import argparse
 import math
 import os
@@ -13,6 +14,61 @@ import wave
 def fail(msg):
     print("FAIL: " + msg)
     sys.exit(1)
+
+
+def check_alsa(a, samples, wav_rows):
+    """--alsa DEVICE: a capture device defined in an ALSA configuration of its own (ALSA_CONFIG_PATH,
+    no system or user file): alsa-lib's file plugin over a null device, with the tone as its
+    input file. The rows must be the WAV's rows exactly."""
+    raw = os.path.join(a.workdir, "alsa-in.raw")
+    with open(raw, "wb") as f:
+        f.write(struct.pack("<%dh" % len(samples), *samples))
+    conf = os.path.join(a.workdir, "asound.conf")
+    with open(conf, "w") as f:
+        f.write('pcm.earshot_test { type file; slave.pcm { type null }; file "/dev/null"; infile "%s"; format "raw" }\n'
+                % raw)
+    env = dict(os.environ, ALSA_CONFIG_PATH=conf)
+    seconds = len(samples) / 16000
+
+    def detect(*args):
+        return subprocess.run([a.sim, "detect"] + list(args), capture_output=True, text=True, env=env)
+
+    # Exactly one of FILE and --alsa: one line, exit 2, nothing on stdout.
+    for args, reason in ((["x.wav", "--alsa", "earshot_test"], "not both"), ([], "--alsa DEVICE")):
+        r = detect(*args)
+        if r.returncode != 2 or r.stderr.count("\n") != 1 or reason not in r.stderr or r.stdout:
+            fail("detect %s: %d %r" % (" ".join(args), r.returncode, r.stderr))
+    for args, reason in ((["--alsa", "earshot_test", "--seconds", "0"], "--seconds"),
+                         (["--alsa", "earshot_test", "--seconds", "nan"], "--seconds"),
+                         ([os.path.join(a.workdir, "tone.wav"), "--seconds", "2"], "--seconds requires --alsa")):
+        r = detect(*args)
+        if r.returncode != 2 or r.stderr.count("\n") != 1 or reason not in r.stderr:
+            fail("detect %s: %d %r" % (" ".join(args), r.returncode, r.stderr))
+
+    out = os.path.join(a.workdir, "alsa.csv")
+    r = detect("--alsa", "earshot_test", "--seconds", "%g" % seconds, "--csv", out)
+    if "built without ALSA" in r.stderr:
+        print("detect CLI: this earshot-sim has no ALSA; --alsa checks skipped")
+        return
+    if r.returncode != 0:
+        fail("--alsa: exit %d: %s" % (r.returncode, r.stderr))
+    if open(out).read().splitlines() != wav_rows:
+        fail("--alsa rows differ from the WAV rows")
+    if (r.stderr.count("\n") != 1 or "ALSA device 'earshot_test'" not in r.stderr
+            or "%.3f s of audio at 16000 Hz" % seconds not in r.stderr
+            or "0 overruns (0 samples missing)" not in r.stderr):
+        fail("--alsa summary line: %r" % r.stderr)
+
+    # A missing device or a bad capture setting: one line naming the device, no CSV.
+    for args, reason in ((["--alsa", "no_such_device"], "ALSA device 'no_such_device': cannot open for capture"),
+                         (["--alsa", "earshot_test", "--channels", "9"], "ALSA device 'earshot_test': 9 channels"),
+                         (["--alsa", "earshot_test", "--rate", "96000"], "--rate 96000 Hz")):
+        bad = os.path.join(a.workdir, "alsa-bad.csv")
+        r = detect(*args, "--seconds", "1", "--csv", bad)
+        if r.returncode == 0 or r.stderr.count("\n") != 1 or reason not in r.stderr:
+            fail("detect %s: %d %r" % (" ".join(args), r.returncode, r.stderr))
+        if os.path.exists(bad) or any(f.startswith("alsa-bad.csv") for f in os.listdir(a.workdir)):
+            fail("detect %s: output written" % " ".join(args))
 
 
 def main():
@@ -92,6 +148,7 @@ def main():
     r = subprocess.run([a.sim, "detect", "-", "--format", "mp3"], input=b"", capture_output=True)
     if r.returncode == 0:
         fail("bad --format accepted")
+    check_alsa(a, samples, stdout_rows)
     print("detect CLI: all checks passed")
     return 0
 
