@@ -5,8 +5,8 @@
 // receives (held between messages) and publishes its Odometry. Both at --rate Hz, for
 // --duration s or until killed. With --csv it logs every cmd_vel it receives (monotonic time,
 // v, omega) and, at the end, its closest approach to the site's obstacles.
-#include <CLI/CLI.hpp>
 #include <dds/dds.h>
+#include <CLI/CLI.hpp>
 
 #include <array>
 #include <atomic>
@@ -91,9 +91,12 @@ int main(int argc, char** argv) {
     const std::string in = "rt/" + prefix + "cmd_vel_in";
     const std::string od = "rt/" + prefix + "odom";
     const std::string out = "rt/" + prefix + "cmd_vel";
-    const dds_entity_t tIn = dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, in.c_str(), nullptr, nullptr);
-    const dds_entity_t tOdom = dds_create_topic(participant, &nav_msgs_msg_dds__Odometry__desc, od.c_str(), nullptr, nullptr);
-    const dds_entity_t tOut = dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, out.c_str(), nullptr, nullptr);
+    const dds_entity_t tIn =
+        dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, in.c_str(), nullptr, nullptr);
+    const dds_entity_t tOdom =
+        dds_create_topic(participant, &nav_msgs_msg_dds__Odometry__desc, od.c_str(), nullptr, nullptr);
+    const dds_entity_t tOut =
+        dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, out.c_str(), nullptr, nullptr);
     dds_qos_t* reliable = qos(true);
     const dds_entity_t wIn = dds_create_writer(participant, tIn, reliable, nullptr);
     const dds_entity_t wOdom = dds_create_writer(participant, tOdom, reliable, nullptr);

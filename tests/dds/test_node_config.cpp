@@ -45,11 +45,12 @@ TEST_CASE("node config: defaults, the site's obstacles and the loop it runs") {
 TEST_CASE("node config: topics, QoS, frames, inputs and audio are read") {
     hal::dds::NodeConfig c;
     std::string error;
-    const std::string text = kMinimal +
-                             "rate_hz = 100\ncontroller = \"elliptical\"\n[topics]\nodom = \"robot/odom\"\n"
-                             "scan = \"scan\"\n[qos.cmd_vel]\nreliability = \"best_effort\"\ndepth = 5\n"
-                             "durability = \"transient_local\"\n[frames]\nodom = \"\"\n[inputs]\n"
-                             "cmd_vel_timeout_s = 0.5\nv_reverse_max_mps = 0.2\n[audio]\nsource = \"none\"\nrisk = 1.0\n";
+    const std::string text =
+        kMinimal +
+        "rate_hz = 100\ncontroller = \"elliptical\"\n[topics]\nodom = \"robot/odom\"\n"
+        "scan = \"scan\"\n[qos.cmd_vel]\nreliability = \"best_effort\"\ndepth = 5\n"
+        "durability = \"transient_local\"\n[frames]\nodom = \"\"\n[inputs]\n"
+        "cmd_vel_timeout_s = 0.5\nv_reverse_max_mps = 0.2\n[audio]\nsource = \"none\"\nrisk = 1.0\n";
     REQUIRE_MESSAGE(hal::dds::parseNodeConfig(text, kPath, c, error), error);
     CHECK(c.rateHz == 100.0);
     CHECK(c.controller == "elliptical");
@@ -75,8 +76,7 @@ TEST_CASE("node config: a bad file is one line naming the file, the line and the
     CHECK(errorOf(kMinimal + "rate_hz = 0\n") == kPath + ":1: node.rate_hz must be in [1, 1000]");
     CHECK(errorOf("[node]\n") == kPath + ":1: missing key 'node.site' (a scenario file with the site's obstacles)");
     CHECK(errorOf("[node]\nsite = \"nope.toml\"\n").find("node.site: ") != std::string::npos);
-    CHECK(errorOf(kMinimal + "[topics]\ncmd_vel = \"cmd vel\"\n").find("is not a ROS topic name") !=
-          std::string::npos);
+    CHECK(errorOf(kMinimal + "[topics]\ncmd_vel = \"cmd vel\"\n").find("is not a ROS topic name") != std::string::npos);
     CHECK(errorOf(kMinimal + "[topics]\nodom = \"\"\n").find("topics.odom must not be empty") != std::string::npos);
     CHECK(errorOf(kMinimal + "[audio]\nsource = \"pulse\"\n").find("audio.source must be") != std::string::npos);
     CHECK(errorOf(kMinimal + "[inputs]\nodom_timeout_s = 0.001\n").find("at least one period") != std::string::npos);

@@ -4,8 +4,8 @@
 // stale and malformed inputs brake (counted) and the node recovers, a killed publisher process
 // is survived, and the loop thread allocates nothing in its steady state. Nothing is left
 // behind: every DDS entity is deleted, every child process reaped, /dev/shm unchanged.
-#include <doctest/doctest.h>
 #include <dds/dds.h>
+#include <doctest/doctest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -47,10 +47,11 @@ std::string prefix() { return "earshot_test_" + std::to_string(getpid()) + "_"; 
 
 hal::dds::NodeConfig nodeConfig(int domainId, const std::string& extra = "") {
     const std::string p = prefix();
-    const std::string text = "[node]\nsite = \"site.toml\"\ncontroller = \"circular-plus\"\nrate_hz = 50\ndomain_id = " +
-                             std::to_string(domainId) + "\n[topics]\ncmd_vel_in = \"" + p + "cmd_vel_in\"\nodom = \"" +
-                             p + "odom\"\ncmd_vel = \"" + p + "cmd_vel\"\nscan = \"" + p + "scan\"\nrisk = \"" + p +
-                             "risk\"\ndiagnostics = \"" + p + "diagnostics\"\n" + extra;
+    const std::string text =
+        "[node]\nsite = \"site.toml\"\ncontroller = \"circular-plus\"\nrate_hz = 50\ndomain_id = " +
+        std::to_string(domainId) + "\n[topics]\ncmd_vel_in = \"" + p + "cmd_vel_in\"\nodom = \"" + p +
+        "odom\"\ncmd_vel = \"" + p + "cmd_vel\"\nscan = \"" + p + "scan\"\nrisk = \"" + p + "risk\"\ndiagnostics = \"" +
+        p + "diagnostics\"\n" + extra;
     hal::dds::NodeConfig c;
     std::string error;
     const bool ok = hal::dds::parseNodeConfig(text, std::string(EARSHOT_DDS_TEST_DATA) + "/node.toml", c, error);
@@ -389,8 +390,9 @@ TEST_CASE("earshot-node: a killed publisher process brakes the robot, counted, a
     hal::dds::Node node(config);
     std::string error;
     REQUIRE_MESSAGE(node.start(error), error);
-    const std::vector<std::string> argv{EARSHOT_FAKE_ROBOT, "--domain", std::to_string(f.domain.domainId()),
-                                        "--topic-prefix", prefix(), "--x", "-8", "--speed", "0.4"};
+    const std::vector<std::string> argv{
+        EARSHOT_FAKE_ROBOT, "--domain", std::to_string(f.domain.domainId()), "--topic-prefix", prefix(), "--x", "-8",
+        "--speed",          "0.4"};
     {
         Child robot(argv);
         REQUIRE(waitFor(10.0, [&] {

@@ -63,11 +63,11 @@ std::uint32_t quantileUs(const std::vector<std::uint32_t>& hist, double q, std::
 
 dds_qos_t* makeQos(const TopicQos& q) {
     dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, q.reliability == Reliability::Reliable ? DDS_RELIABILITY_RELIABLE
-                                                                     : DDS_RELIABILITY_BEST_EFFORT,
-                         DDS_MSECS(100));
-    dds_qset_durability(qos, q.durability == Durability::Volatile ? DDS_DURABILITY_VOLATILE
-                                                                  : DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_reliability(
+        qos, q.reliability == Reliability::Reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+        DDS_MSECS(100));
+    dds_qset_durability(
+        qos, q.durability == Durability::Volatile ? DDS_DURABILITY_VOLATILE : DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
     return qos;
 }
@@ -258,8 +258,7 @@ bool Node::createEntities(std::string& error) {
                 dds_strretcode(d.participant) + ")";
         return false;
     }
-    auto topicOf = [&](const TopicConfig& t, const dds_topic_descriptor_t* desc, const char* key,
-                       dds_entity_t& topic) {
+    auto topicOf = [&](const TopicConfig& t, const dds_topic_descriptor_t* desc, const char* key, dds_entity_t& topic) {
         const std::string name = std::string(kRosTopicPrefix) + t.name;
         topic = dds_create_topic(d.participant, desc, name.c_str(), nullptr, nullptr);
         if (topic < 0) {
@@ -286,8 +285,7 @@ bool Node::createEntities(std::string& error) {
         }
         return true;
     };
-    auto writer = [&](const TopicConfig& t, const dds_topic_descriptor_t* desc, const char* key,
-                      dds_entity_t& out) {
+    auto writer = [&](const TopicConfig& t, const dds_topic_descriptor_t* desc, const char* key, dds_entity_t& out) {
         if (t.name.empty()) return true;
         dds_entity_t topic = 0;
         if (!topicOf(t, desc, key, topic)) return false;
@@ -332,15 +330,17 @@ bool Node::start(std::string& error) {
         CPU_ZERO(&set);
         CPU_SET(static_cast<unsigned>(config_.cpu), &set);
         const int rc = pthread_setaffinity_np(loopThread_.native_handle(), sizeof(set), &set);
-        if (rc != 0) why = config_.path + ": node.cpu: cannot pin the loop thread to CPU " +
-                           std::to_string(config_.cpu) + " (" + std::strerror(rc) + ")";
+        if (rc != 0)
+            why = config_.path + ": node.cpu: cannot pin the loop thread to CPU " + std::to_string(config_.cpu) + " (" +
+                  std::strerror(rc) + ")";
     }
     if (why.empty() && config_.realtimePriority > 0) {
         sched_param p{};
         p.sched_priority = config_.realtimePriority;
         const int rc = pthread_setschedparam(loopThread_.native_handle(), SCHED_FIFO, &p);
-        if (rc != 0) why = config_.path + ": node.realtime_priority: cannot run the loop at SCHED_FIFO " +
-                           std::to_string(config_.realtimePriority) + " (" + std::strerror(rc) + ")";
+        if (rc != 0)
+            why = config_.path + ": node.realtime_priority: cannot run the loop at SCHED_FIFO " +
+                  std::to_string(config_.realtimePriority) + " (" + std::strerror(rc) + ")";
     }
     if (!why.empty()) {
         stop();
@@ -398,8 +398,7 @@ void Node::loopThread() {
     while (running_.load(std::memory_order_relaxed)) {
         deadline += periodUs_;
         const timespec wake{static_cast<time_t>(deadline / 1000000u), static_cast<long>((deadline % 1000000u) * 1000u)};
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) {
-        }
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) {}
         const std::uint64_t start = monotonicUs();
         const earshot::app::RiskSample risk =
             audio_ ? audio_->update() : earshot::app::RiskSample{config_.audio.fixedRisk, false};
@@ -451,7 +450,8 @@ void Node::loopThread() {
 
 void Node::publisherThread() {
     Dds& d = *dds_;
-    const auto diagnosticsPeriod = std::chrono::microseconds(static_cast<std::int64_t>(1e6 / config_.diagnosticsRateHz));
+    const auto diagnosticsPeriod =
+        std::chrono::microseconds(static_cast<std::int64_t>(1e6 / config_.diagnosticsRateHz));
     auto nextDiagnostics = std::chrono::steady_clock::now() + diagnosticsPeriod;
     std::vector<std::string> keys, values;
     std::vector<diagnostic_msgs_msg_dds__KeyValue_> pairs;
@@ -500,22 +500,14 @@ void Node::publisherThread() {
                     "period_jitter_p99_us",
                     "exec_p99_us",
                     "overruns"};
-            values = {std::to_string(s.counters.ticks),
-                      std::to_string(f.odometry.notReady),
-                      std::to_string(f.odometry.stale),
-                      std::to_string(f.odometry.invalid),
-                      std::to_string(f.odometry.implausible),
-                      std::to_string(f.command.notReady),
-                      std::to_string(f.command.stale),
-                      std::to_string(f.command.invalid),
-                      std::to_string(f.command.clamped),
-                      std::to_string(f.filter.infeasible),
-                      std::to_string(f.filter.invalid),
-                      std::to_string(s.risk),
-                      std::to_string(f.risk.audioFault),
-                      s.scanStale ? "true" : "false",
-                      std::to_string(s.timing.jitterP99Us),
-                      std::to_string(s.timing.execP99Us),
+            values = {std::to_string(s.counters.ticks),       std::to_string(f.odometry.notReady),
+                      std::to_string(f.odometry.stale),       std::to_string(f.odometry.invalid),
+                      std::to_string(f.odometry.implausible), std::to_string(f.command.notReady),
+                      std::to_string(f.command.stale),        std::to_string(f.command.invalid),
+                      std::to_string(f.command.clamped),      std::to_string(f.filter.infeasible),
+                      std::to_string(f.filter.invalid),       std::to_string(s.risk),
+                      std::to_string(f.risk.audioFault),      s.scanStale ? "true" : "false",
+                      std::to_string(s.timing.jitterP99Us),   std::to_string(s.timing.execP99Us),
                       std::to_string(s.timing.overruns)};
             pairs.resize(keys.size());
             for (std::size_t i = 0; i < keys.size(); ++i) {

@@ -39,8 +39,8 @@ bool validTopicName(const std::string& name) {
     if (name.empty()) return true;
     if (name.front() >= '0' && name.front() <= '9') return false;
     for (const char c : name) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                        c == '/';
+        const bool ok =
+            (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
         if (!ok) return false;
     }
     return name.find("//") == std::string::npos && name.back() != '/';
@@ -50,7 +50,8 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
     r.allowOnly(root, {"node", "topics", "qos", "frames", "inputs", "audio"}, "");
     const toml::table* node = r.table(root, "node");
     r.require(node != nullptr, &root, "missing table [node] (site, controller)");
-    r.allowOnly(*node, {"domain_id", "rate_hz", "controller", "site", "realtime_priority", "cpu", "diagnostics_rate_hz"},
+    r.allowOnly(*node,
+                {"domain_id", "rate_hz", "controller", "site", "realtime_priority", "cpu", "diagnostics_rate_hz"},
                 "node.");
     c.domainId = static_cast<int>(r.integer(*node, "domain_id", c.domainId, "node."));
     r.require(c.domainId >= 0 && c.domainId <= 232, node, "node.domain_id must be in [0, 232]");

@@ -23,26 +23,25 @@ std::string statsJson(const hal::dds::NodeStatus& s, double rateHz) {
     const auto& t = s.timing;
     const auto& f = s.faults;
     char buf[1400];
-    std::snprintf(buf, sizeof buf,
-                  "{\n  \"rate_hz\": %.3f,\n  \"ticks\": %llu,\n  \"period_mean_us\": %.1f,\n"
-                  "  \"jitter_p50_us\": %u,\n  \"jitter_p99_us\": %u,\n  \"jitter_max_us\": %u,\n"
-                  "  \"lateness_p99_us\": %u,\n  \"lateness_max_us\": %u,\n"
-                  "  \"exec_p50_us\": %u,\n  \"exec_p99_us\": %u,\n  \"exec_max_us\": %u,\n  \"overruns\": %llu,\n"
-                  "  \"odom_received\": %llu,\n  \"odom_rejected\": %llu,\n  \"cmd_received\": %llu,\n"
-                  "  \"cmd_rejected\": %llu,\n  \"commands_published\": %llu,\n  \"publish_skipped\": %llu,\n"
-                  "  \"odom_faults\": %u,\n  \"cmd_faults\": %u\n}\n",
-                  rateHz, static_cast<unsigned long long>(s.counters.ticks), t.periodMeanUs, t.jitterP50Us,
-                  t.jitterP99Us, t.jitterMaxUs, t.latenessP99Us, t.latenessMaxUs, t.execP50Us, t.execP99Us,
-                  t.execMaxUs, static_cast<unsigned long long>(t.overruns),
-                  static_cast<unsigned long long>(s.counters.odomReceived),
-                  static_cast<unsigned long long>(s.counters.odomRejected),
-                  static_cast<unsigned long long>(s.counters.cmdReceived),
-                  static_cast<unsigned long long>(s.counters.cmdRejected),
-                  static_cast<unsigned long long>(s.counters.commandsPublished),
-                  static_cast<unsigned long long>(s.counters.publishSkipped),
-                  f.odometry.notReady + f.odometry.stale + f.odometry.invalid + f.odometry.error +
-                      f.odometry.implausible,
-                  f.command.notReady + f.command.stale + f.command.invalid + f.command.error);
+    std::snprintf(
+        buf, sizeof buf,
+        "{\n  \"rate_hz\": %.3f,\n  \"ticks\": %llu,\n  \"period_mean_us\": %.1f,\n"
+        "  \"jitter_p50_us\": %u,\n  \"jitter_p99_us\": %u,\n  \"jitter_max_us\": %u,\n"
+        "  \"lateness_p99_us\": %u,\n  \"lateness_max_us\": %u,\n"
+        "  \"exec_p50_us\": %u,\n  \"exec_p99_us\": %u,\n  \"exec_max_us\": %u,\n  \"overruns\": %llu,\n"
+        "  \"odom_received\": %llu,\n  \"odom_rejected\": %llu,\n  \"cmd_received\": %llu,\n"
+        "  \"cmd_rejected\": %llu,\n  \"commands_published\": %llu,\n  \"publish_skipped\": %llu,\n"
+        "  \"odom_faults\": %u,\n  \"cmd_faults\": %u\n}\n",
+        rateHz, static_cast<unsigned long long>(s.counters.ticks), t.periodMeanUs, t.jitterP50Us, t.jitterP99Us,
+        t.jitterMaxUs, t.latenessP99Us, t.latenessMaxUs, t.execP50Us, t.execP99Us, t.execMaxUs,
+        static_cast<unsigned long long>(t.overruns), static_cast<unsigned long long>(s.counters.odomReceived),
+        static_cast<unsigned long long>(s.counters.odomRejected),
+        static_cast<unsigned long long>(s.counters.cmdReceived),
+        static_cast<unsigned long long>(s.counters.cmdRejected),
+        static_cast<unsigned long long>(s.counters.commandsPublished),
+        static_cast<unsigned long long>(s.counters.publishSkipped),
+        f.odometry.notReady + f.odometry.stale + f.odometry.invalid + f.odometry.error + f.odometry.implausible,
+        f.command.notReady + f.command.stale + f.command.invalid + f.command.error);
     return buf;
 }
 
@@ -90,16 +89,18 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     while (!g_stop.load()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        if (durationS > 0.0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= durationS)
+        if (durationS > 0.0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= durationS)
             break;
     }
     node.stop();
     const hal::dds::NodeStatus s = node.status();
-    std::printf("earshot-node: %llu ticks, period mean %.1f us, jitter p50 %u us p99 %u us max %u us, "
-                "exec p99 %u us, %llu overruns\n",
-                static_cast<unsigned long long>(s.counters.ticks), s.timing.periodMeanUs, s.timing.jitterP50Us,
-                s.timing.jitterP99Us, s.timing.jitterMaxUs, s.timing.execP99Us,
-                static_cast<unsigned long long>(s.timing.overruns));
+    std::printf(
+        "earshot-node: %llu ticks, period mean %.1f us, jitter p50 %u us p99 %u us max %u us, "
+        "exec p99 %u us, %llu overruns\n",
+        static_cast<unsigned long long>(s.counters.ticks), s.timing.periodMeanUs, s.timing.jitterP50Us,
+        s.timing.jitterP99Us, s.timing.jitterMaxUs, s.timing.execP99Us,
+        static_cast<unsigned long long>(s.timing.overruns));
     if (!statsPath.empty()) {
         std::string why;
         if (!hal::host::writeFileAtomic(statsPath, statsJson(s, config.rateHz), why)) {

@@ -28,8 +28,8 @@ struct NodeCounters {
     std::uint64_t odomReceived = 0;
     std::uint64_t odomRejected = 0;  ///< invalid values or a frame id other than configured
     std::uint64_t cmdReceived = 0;
-    std::uint64_t cmdRejected = 0;            ///< non-finite or out-of-range values
-    std::uint64_t cmdIgnoredComponents = 0;   ///< commands with linear.y/z or angular.x/y set
+    std::uint64_t cmdRejected = 0;           ///< non-finite or out-of-range values
+    std::uint64_t cmdIgnoredComponents = 0;  ///< commands with linear.y/z or angular.x/y set
     std::uint64_t scansReceived = 0;
     std::uint64_t scansMalformed = 0;
     std::uint64_t commandsPublished = 0;

@@ -52,7 +52,7 @@ struct NodeConfig {
     TopicConfig risk{"earshot/risk", {Reliability::Reliable, Durability::Volatile, 1}};
     TopicConfig diagnostics{"diagnostics", {Reliability::Reliable, Durability::Volatile, 10}};
     double diagnosticsRateHz = 1.0;
-    std::string odomFrame = "odom";      ///< Odometry header.frame_id expected ("" : any)
+    std::string odomFrame = "odom";       ///< Odometry header.frame_id expected ("" : any)
     std::string baseFrame = "base_link";  ///< Odometry child_frame_id expected ("" : any)
     double odomTimeoutS = 0.1;
     double cmdVelTimeoutS = 0.25;
