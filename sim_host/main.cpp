@@ -14,7 +14,7 @@ struct Subcommand {
 };
 
 constexpr Subcommand kSubcommands[] = {
-    {"detect", sim::detectCommand, "run a jackhammer detector over an audio file, write a CSV"},
+    {"detect", sim::detectCommand, "run a jackhammer detector over an audio file or a live ALSA device, write a CSV"},
     {"run", sim::runCommand, "run a scenario (Monte Carlo over controllers), print the table"},
     {"merge", sim::mergeCommand, "merge the JSON summaries of --shard runs"},
 };

@@ -13,6 +13,8 @@ path) and so to a layer, or else is a system or third-party header:
                             freestanding standard library only
   hal/host       hal_host   includes anything but sim_host/ and hal/mps2/ (board/)
   hal/mps2       board      includes anything but hal/host (hal_host), sim_host/ and tools/
+  hal/dds        node       includes anything but hal/mps2 (board/): earshot-node is a host
+                            composition root, as sim_host is
   sim_host       sim        includes anything but hal/mps2 (board/)
 
 and no product file includes tests/. Comments are ignored. A violation is reported as
@@ -39,11 +41,12 @@ LAYERS = [
     ("hal/include/", "port"),
     ("hal/host/", "hal_host"),
     ("hal/mps2/", "board"),
+    ("hal/dds/", "node"),
     ("sim_host/", "sim"),
     ("tools/", "tools"),
     ("tests/", "tests"),
 ]
-CHECKED = ("core", "app", "testbed", "port", "hal_host", "board", "sim")
+CHECKED = ("core", "app", "testbed", "port", "hal_host", "board", "node", "sim")
 SOURCE_SUFFIXES = (".hpp", ".h", ".cpp", ".cc", ".c", ".inc", ".ipp", ".S")
 
 # The freestanding (no heap, no I/O, no threads) part of the standard library, and the
@@ -66,6 +69,7 @@ FORBIDDEN = {
     "hal_host": ({"sim", "board"}, "hal/host never includes sim_host/ or hal/mps2 (board/)"),
     "board": ({"hal_host", "sim", "tools"}, "hal/mps2 never includes hal/host (hal_host), sim_host/ or tools/"),
     "sim": ({"board"}, "sim_host never includes hal/mps2 (board/)"),
+    "node": ({"board"}, "hal/dds never includes hal/mps2 (board/)"),
 }
 CORE_RULE = "firmware/core includes only firmware/core, Eigen and the freestanding standard library"
 TESTS_RULE = "product code never includes tests/"

@@ -20,3 +20,27 @@ if(TARGET earshot_node)
   earshot_add_doctest(NAME dds_node_config SOURCES test_node_config.cpp LIBS earshot_node)
   target_compile_definitions(dds_node_config PRIVATE EARSHOT_DDS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endif()
+
+# The executable: bad configs fail with one line naming the file and the key, a good one runs.
+if(TARGET earshot-node)
+  set(_node $<TARGET_FILE:earshot-node>)
+  set(_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  function(earshot_node_cli_error name regex)
+    add_test(NAME dds_node_cli:${name} COMMAND ${CMAKE_COMMAND} -DREGEX=${regex} -P
+                                               ${PROJECT_SOURCE_DIR}/tests/sim/expect_error.cmake -- ${ARGN})
+  endfunction()
+  earshot_node_cli_error(unknown_key "bad-key.toml:4: unknown key 'topics.odm'" ${_node} --config ${_data}/bad-key.toml)
+  earshot_node_cli_error(bad_qos "bad-qos.toml:4: qos.cmd_vel.reliability must be \"reliable\" or \"best_effort\", not \"sometimes\""
+                         ${_node} --config ${_data}/bad-qos.toml)
+  earshot_node_cli_error(missing_device "missing-device.toml: audio.device: ALSA device 'hw:97': "
+                         ${_node} --config ${_data}/missing-device.toml)
+  earshot_node_cli_error(missing_config "^/nonexistent.toml: cannot open the node's config file"
+                         ${_node} --config /nonexistent.toml)
+  earshot_node_cli_error(bad_flag "^earshot-node: .*--bogus" ${_node} --config ${_data}/bad-key.toml --bogus)
+  # The shipped example starts (loopback-only DDS, a domain of its own) and stops cleanly.
+  add_test(NAME dds_node_cli:example_runs COMMAND ${_node} --config ${PROJECT_SOURCE_DIR}/examples/node.toml
+                                                  --domain-id 231 --duration 1)
+  set_tests_properties(dds_node_cli:example_runs PROPERTIES
+    ENVIRONMENT "CYCLONEDDS_URI=<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General></Domain></CycloneDDS>"
+    PASS_REGULAR_EXPRESSION "running circular-plus at 50 Hz.*started in 0\\.[0-9]+ s.*[0-9]+ ticks")
+endif()

@@ -33,7 +33,8 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET earshot_hal_host AND TARGET earshot_hal_h
   set_target_properties(earshot_hal_host PROPERTIES EXPORT_NAME hal_host)
   set_target_properties(earshot_hal_host_audio PROPERTIES EXPORT_NAME hal_host_audio)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/host/include/ ${PROJECT_SOURCE_DIR}/hal/host/audio/include/
-          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"
+          PATTERN "alsa_capture.hpp" EXCLUDE)  # its library (ALSA) is not part of the package
   install(TARGETS earshot_hal_host earshot_hal_host_audio EXPORT earshotHalHostTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
