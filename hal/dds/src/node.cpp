@@ -4,6 +4,7 @@
 #include <dds/dds.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -338,9 +339,23 @@ bool Node::start(std::string& error) {
         sched_param p{};
         p.sched_priority = config_.realtimePriority;
         const int rc = pthread_setschedparam(loopThread_.native_handle(), SCHED_FIFO, &p);
-        if (rc != 0)
+        if (rc == EPERM) {
+            // Not allowed (no root, CAP_SYS_NICE or rtprio limit): run, but say so; the loop's
+            // jitter then depends on the machine's load.
+            warning_ = config_.path + ": node.realtime_priority: SCHED_FIFO " +
+                       std::to_string(config_.realtimePriority) +
+                       " not permitted here; the loop runs at normal priority";
+        } else if (rc != 0) {
             why = config_.path + ": node.realtime_priority: cannot run the loop at SCHED_FIFO " +
                   std::to_string(config_.realtimePriority) + " (" + std::strerror(rc) + ")";
+        } else {
+            realtime_ = true;
+            // No page faults in the loop: everything mapped now and later stays in memory.
+            if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+                warning_ = config_.path + ": node.realtime_priority: memory not locked (" + std::strerror(errno) +
+                           "); page faults may delay the loop";
+            }
+        }
     }
     if (!why.empty()) {
         stop();
@@ -357,6 +372,11 @@ void Node::stop() {
         if (publisherThread_.joinable()) publisherThread_.join();
         const std::lock_guard<std::mutex> lock(statusMutex_);
         status_.timing = timingSummary();  // the loop thread has ended: its histograms are still
+    }
+    if (dds_) {
+        const NodeStatus last = status();  // the DDS counters, kept past the entities
+        const std::lock_guard<std::mutex> lock(statusMutex_);
+        status_.counters = last.counters;
     }
     dds_.reset();
     audio_.reset();
@@ -404,6 +424,8 @@ void Node::loopThread() {
             audio_ ? audio_->update() : earshot::app::RiskSample{config_.audio.fixedRisk, false};
         const earshot::app::TickOutcome outcome = loop_->tick(risk);
         ++ticks;
+        const std::uint64_t end = monotonicUs();  // the tick itself: the hand-over below wakes a thread
+        noteTiming(start, deadline, end);
         // Hand the command over; if the publisher is copying the last one, this one is skipped
         // (the drive holds the last command for one more period).
         {
@@ -417,8 +439,6 @@ void Node::loopThread() {
                 publishSkipped_.fetch_add(1, std::memory_order_relaxed);
             }
         }
-        const std::uint64_t end = monotonicUs();
-        noteTiming(start, deadline, end);
         if (start > deadline + periodUs_) {
             ++overruns_;
             deadline = start;  // re-anchor: no burst of catch-up ticks
@@ -558,7 +578,7 @@ NodeStatus Node::status() const {
         s.counters.writeErrors = d.writeErrors.load();
     }
     s.counters.publishSkipped = publishSkipped_.load();
-    return s;
+    return s;  // after stop(): the counters kept by stop()
 }
 
 }  // namespace hal::dds

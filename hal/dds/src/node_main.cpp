@@ -82,10 +82,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", error.c_str());
         return 2;
     }
+    if (!node.warning().empty()) std::fprintf(stderr, "%s\n", node.warning().c_str());
     const double startS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("earshot-node: running %s at %.0f Hz on domain %d (rt/%s -> rt/%s), started in %.3f s\n",
-                config.controller.c_str(), config.rateHz, config.domainId, config.cmdVelIn.name.c_str(),
-                config.cmdVel.name.c_str(), startS);
+    std::printf("earshot-node: running %s at %.0f Hz%s on domain %d (rt/%s -> rt/%s), started in %.3f s\n",
+                config.controller.c_str(), config.rateHz, node.realtime() ? " (SCHED_FIFO)" : "", config.domainId,
+                config.cmdVelIn.name.c_str(), config.cmdVel.name.c_str(), startS);
     std::fflush(stdout);
     while (!g_stop.load()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

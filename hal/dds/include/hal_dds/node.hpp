@@ -73,6 +73,11 @@ public:
     /// Stops the threads and deletes every DDS entity. Idempotent.
     void stop();
     [[nodiscard]] bool running() const { return running_.load(); }
+    /// The loop thread runs at SCHED_FIFO node.realtime_priority.
+    [[nodiscard]] bool realtime() const { return realtime_; }
+    /// What start() could not do but ran without (one line; empty if nothing), e.g. SCHED_FIFO
+    /// not permitted to this process.
+    [[nodiscard]] const std::string& warning() const { return warning_; }
 
     /// A consistent copy of the counters, faults and timing (taken under a lock).
     [[nodiscard]] NodeStatus status() const;
@@ -116,6 +121,8 @@ private:
     std::unique_ptr<earshot::app::ControlLoop> loop_;
 
     std::atomic<bool> running_{false};
+    bool realtime_ = false;
+    std::string warning_;
     std::thread loopThread_;
     std::thread publisherThread_;
 
