@@ -17,6 +17,11 @@ if(TARGET earshot_node)
   target_compile_definitions(dds_node PRIVATE EARSHOT_DDS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               EARSHOT_FAKE_ROBOT="$<TARGET_FILE:earshot_fake_robot>")
   add_dependencies(dds_node earshot_fake_robot)
+  if(TARGET earshot_test_alsa_clock)  # a test ALSA device (tests/hal), for the live-microphone case
+    target_link_libraries(dds_node PRIVATE earshot_hal_host_alsa)
+    target_compile_definitions(dds_node PRIVATE EARSHOT_ALSA_CLOCK_PLUGIN="$<TARGET_FILE:earshot_test_alsa_clock>")
+    add_dependencies(dds_node earshot_test_alsa_clock)
+  endif()
   earshot_add_doctest(NAME dds_node_config SOURCES test_node_config.cpp LIBS earshot_node)
   target_compile_definitions(dds_node_config PRIVATE EARSHOT_DDS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endif()

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <string>
@@ -450,3 +451,45 @@ TEST_CASE("earshot-node: the loop thread allocates nothing in its steady state")
     REQUIRE(probe.done);
     CHECK(probe.counts.total() == 0u);
 }
+
+#if EARSHOT_HAVE_ALSA
+TEST_CASE("earshot-node: a live ALSA microphone feeds the loop's risk without stalls or overruns") {
+    // No sound card here: a test ALSA device that captures in real time (alsa_clock_pcm.cpp),
+    // declared in a configuration of our own that alsa-lib reads instead of the system's.
+    std::string pattern = (std::filesystem::temp_directory_path() / "earshot_node_alsa_XXXXXX").string();
+    REQUIRE(::mkdtemp(pattern.data()) != nullptr);
+    struct Cleanup {
+        std::string dir;
+        ~Cleanup() {
+            ::unsetenv("ALSA_CONFIG_PATH");
+            std::error_code ignored;
+            std::filesystem::remove_all(dir, ignored);
+        }
+    } cleanup{pattern};
+    const std::string conf = pattern + "/asound.conf";
+    {
+        std::ofstream out(conf);
+        out << "pcm_type.earshot_clock { lib \"" << EARSHOT_ALSA_CLOCK_PLUGIN << "\" }\n"
+            << "pcm.earshot_clock { type earshot_clock }\n";
+    }
+    REQUIRE(::setenv("ALSA_CONFIG_PATH", conf.c_str(), 1) == 0);
+
+    Fixture f;
+    const hal::dds::NodeConfig config =
+        nodeConfig(f.domain.domainId(), "[audio]\nsource = \"alsa\"\ndevice = \"earshot_clock\"\nrate_hz = 16000\n");
+    hal::dds::Node node(config);
+    std::string error;
+    REQUIRE_MESSAGE(node.start(error), error);
+    Peer peer(f.domain.participant());
+    (void)drive(peer, 0.6, -5.0, 0.5, 0.8, [] { return false; });
+    const hal::dds::NodeStatus early = node.status();
+    (void)drive(peer, 1.5, -5.0, 0.5, 0.8, [] { return false; });
+    const hal::dds::NodeStatus late = node.status();
+    node.stop();
+    CHECK(late.counters.ticks > early.counters.ticks + 60);
+    CHECK(late.faults.risk.audioFault == early.faults.risk.audioFault);  // samples kept flowing
+    CHECK(late.audioOverruns == 0u);
+    CHECK(late.audioMissingSamples == 0u);
+    CHECK(late.lastOutcome == app::TickOutcome::Filtered);
+}
+#endif
