@@ -22,7 +22,7 @@ if(TARGET earshot_node)
     target_compile_definitions(dds_node PRIVATE EARSHOT_ALSA_CLOCK_PLUGIN="$<TARGET_FILE:earshot_test_alsa_clock>")
     add_dependencies(dds_node earshot_test_alsa_clock)
   endif()
-  earshot_add_doctest(NAME dds_node_config SOURCES test_node_config.cpp LIBS earshot_node)
+  earshot_add_doctest(NAME dds_node_config SOURCES test_node_config.cpp test_held_odometry.cpp LIBS earshot_node)
   target_compile_definitions(dds_node_config PRIVATE EARSHOT_DDS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endif()
 

@@ -73,13 +73,18 @@ TEST_CASE("node config: a bad file is one line naming the file, the line and the
           kPath + ":4: qos.odom.reliability must be \"reliable\" or \"best_effort\", not \"relable\"");
     CHECK(errorOf(kMinimal + "[qos.odom]\ndepth = 0\n") == kPath + ":3: qos.odom.depth must be in [1, 1000]");
     CHECK(errorOf(kMinimal + "controller = \"nominal\"\n").find("node.controller must be") != std::string::npos);
-    CHECK(errorOf(kMinimal + "rate_hz = 0\n") == kPath + ":1: node.rate_hz must be in [1, 1000]");
+    CHECK(errorOf(kMinimal + "rate_hz = 0\n") == kPath + ":3: node.rate_hz must be in [1, 1000]");
+    CHECK(errorOf(kMinimal + "[inputs]\ncmd_vel_timeout_s = 0.001\n") ==
+          kPath + ":4: inputs.cmd_vel_timeout_s must be in [1 / node.rate_hz, 10] s");
+    CHECK(errorOf(kMinimal + "[qos.odom]\ndurability = \"transient_local\"\n") ==
+          kPath + ":4: qos.odom.durability must be \"volatile\" for an input");
     CHECK(errorOf("[node]\n") == kPath + ":1: missing key 'node.site' (a scenario file with the site's obstacles)");
     CHECK(errorOf("[node]\nsite = \"nope.toml\"\n").find("node.site: ") != std::string::npos);
     CHECK(errorOf(kMinimal + "[topics]\ncmd_vel = \"cmd vel\"\n").find("is not a ROS topic name") != std::string::npos);
     CHECK(errorOf(kMinimal + "[topics]\nodom = \"\"\n").find("topics.odom must not be empty") != std::string::npos);
     CHECK(errorOf(kMinimal + "[audio]\nsource = \"pulse\"\n").find("audio.source must be") != std::string::npos);
-    CHECK(errorOf(kMinimal + "[inputs]\nodom_timeout_s = 0.001\n").find("at least one period") != std::string::npos);
+    CHECK(errorOf(kMinimal + "[inputs]\nodom_timeout_s = 0.001\n") ==
+          kPath + ":4: inputs.odom_timeout_s must be in [1 / node.rate_hz, 10] s");
     CHECK(errorOf(kMinimal + "[extra]\n").rfind(kPath + ":3: unknown key 'extra'", 0) == 0);
     hal::dds::NodeConfig c;
     std::string error;

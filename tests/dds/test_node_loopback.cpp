@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -145,15 +146,16 @@ private:
     std::vector<Out> log_;
 };
 
-/// Publishes odom and cmd_vel_in at 50 Hz for `seconds` (or until `until` returns true).
+/// Publishes odom and cmd_vel_in every `periodMs` (50 Hz by default) for `seconds` (or until
+/// `until` returns true).
 template <class Until>
-bool drive(Peer& peer, double seconds, double x, double v, double vCmd, Until until) {
+bool drive(Peer& peer, double seconds, double x, double v, double vCmd, Until until, int periodMs = 20) {
     const double end = nowS() + seconds;
     while (nowS() < end) {
         peer.odom(x, 0.0, 0.0, v);
         peer.cmd(vCmd, 0.0);
         if (until()) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        std::this_thread::sleep_for(std::chrono::milliseconds(periodMs));
     }
     return false;
 }
@@ -255,9 +257,12 @@ TEST_CASE("earshot-node: the filtered command is the core's for the same inputs"
     std::string error;
     REQUIRE_MESSAGE(node.start(error), error);
     Peer peer(f.domain.participant());
-    // 1.2 m short of an obstacle at 0.5 m/s, the planner asks for 1 m/s straight at it.
-    REQUIRE(drive(peer, 3.0, 0.3, 0.5, 1.0, [&] { return node.status().counters.ticks > 60; }));
-    (void)drive(peer, 0.5, 0.3, 0.5, 1.0, [] { return false; });
+    // 1.2 m short of an obstacle at 0.5 m/s, the planner asks for 1 m/s straight at it. Odometry
+    // comes every 4 ms, so every tick has a new sample (a held one is carried forward).
+    REQUIRE(drive(
+        peer, 3.0, 0.3, 0.5, 1.0, [&] { return node.status().counters.ticks > 60; }, 4));
+    (void)drive(
+        peer, 0.5, 0.3, 0.5, 1.0, [] { return false; }, 4);
     const hal::ActuatorCommand core = coreCommand(config, 0.3f, 0.5f, 1.0f);
     const Peer::Out got = peer.last();
     CHECK(got.v == static_cast<double>(core.velocityMps));
@@ -415,6 +420,35 @@ TEST_CASE("earshot-node: a killed publisher process brakes the robot, counted, a
         }));
     }
     node.stop();
+}
+
+TEST_CASE("earshot-node: stops cleanly while inputs keep arriving, leaving the drive a stop") {
+    Fixture f;
+    const hal::dds::NodeConfig config = nodeConfig(f.domain.domainId());
+    Peer peer(f.domain.participant());
+    std::atomic<bool> publishing{true};
+    std::thread publisher([&] {
+        while (publishing) {
+            peer.odom(-5.0, 0.0, 0.0, 0.5);
+            peer.cmd(0.8, 0.0);
+            std::this_thread::sleep_for(std::chrono::microseconds(500));
+        }
+    });
+    for (int run = 0; run < 8; ++run) {
+        hal::dds::Node node(config);
+        std::string error;
+        REQUIRE_MESSAGE(node.start(error), error);
+        std::this_thread::sleep_for(std::chrono::milliseconds(150 + 20 * run));
+        node.stop();  // listeners are firing all the while
+        const hal::dds::NodeStatus s = node.status();
+        CHECK(s.counters.odomReceived > 0u);  // the counters outlive the DDS entities
+        CHECK(s.counters.cmdReceived > 0u);
+        CHECK(s.counters.commandsPublished > 0u);
+    }
+    publishing = false;
+    publisher.join();
+    // The last thing the drive heard from the node was a stop.
+    CHECK(waitFor(1.0, [&] { return peer.last().v == 0.0 && peer.last().omega == 0.0; }));
 }
 
 namespace {

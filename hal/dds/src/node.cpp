@@ -16,6 +16,7 @@
 #include "earshot/app/audio_risk.hpp"
 #include "earshot/audio/paper_detector.hpp"
 #include "earshot/audio/robust_detector.hpp"
+#include "hal_dds/held_odometry.hpp"
 #include "hal_dds/ros_convert.hpp"
 #include "hal_dds/ros_types.hpp"
 #include "hal_host/clocks.hpp"
@@ -80,14 +81,22 @@ struct ScanInfo {
 
 }  // namespace
 
-/// Odometry port: the newest Odometry the listener converted.
+/// Odometry port: the newest Odometry the listener converted; a sample the loop has already
+/// used is carried forward under the last command (HeldOdometry).
 class Node::OdomPort final : public hal::OdometrySource {
 public:
+    OdomPort(float periodS, const ActuatorCommand& lastCommand) : held_(periodS), lastCommand_(lastCommand) {}
     [[nodiscard]] Status read(OdomSample& out) override {
-        if (!latest.tryTake(out)) return Status::NotReady;
+        OdomSample sample;
+        if (!latest.tryTake(sample)) return Status::NotReady;
+        out = held_.update(sample, lastCommand_);
         return out.valid ? Status::Ok : Status::Invalid;
     }
     Latest<OdomSample> latest;
+
+private:
+    HeldOdometry held_;
+    const ActuatorCommand& lastCommand_;
 };
 
 /// Command port: the newest cmd_vel_in the listener converted.
@@ -203,6 +212,8 @@ Node::Node(NodeConfig config)
     : config_(std::move(config)),
       loopConfig_(nodeLoopConfig(config_)),
       periodUs_(static_cast<std::uint32_t>(std::llround(1e6 / config_.rateHz))),
+      vMax_(static_cast<float>(config_.vMaxMps)),
+      vReverseMax_(static_cast<float>(config_.vReverseMaxMps)),
       jitterHist_(kBins, 0u),
       latenessHist_(kBins, 0u),
       execHist_(kBins, 0u) {}
@@ -311,14 +322,14 @@ bool Node::createEntities(std::string& error) {
 
 bool Node::start(std::string& error) {
     if (running_) return true;
-    odomPort_ = std::make_unique<OdomPort>();
-    commandPort_ = std::make_unique<CommandPort>();
     actuatorPort_ = std::make_unique<ActuatorPort>();
+    odomPort_ = std::make_unique<OdomPort>(loopConfig_.period.seconds(), actuatorPort_->last);
+    commandPort_ = std::make_unique<CommandPort>();
     clock_ = std::make_unique<hal::host::WallClock>();
     loop_ = std::make_unique<earshot::app::ControlLoop>(loopConfig_, *clock_, *clock_, *odomPort_, *actuatorPort_,
                                                         nullptr, commandPort_.get());
     if (!openAudio(error) || !createEntities(error)) {
-        dds_.reset();
+        releaseEntities();
         audio_.reset();
         return false;
     }
@@ -374,12 +385,31 @@ void Node::stop() {
         status_.timing = timingSummary();  // the loop thread has ended: its histograms are still
     }
     if (dds_) {
+        // A drive without its own cmd_vel timeout keeps the last command: leave it a stop.
+        if (dds_->cmdVelWriter > 0) {
+            geometry_msgs_msg_dds__Twist_ zero{};
+            if (dds_write(dds_->cmdVelWriter, &zero) == DDS_RETCODE_OK) {
+                dds_->published.fetch_add(1, std::memory_order_relaxed);
+            }
+        }
         const NodeStatus last = status();  // the DDS counters, kept past the entities
-        const std::lock_guard<std::mutex> lock(statusMutex_);
-        status_.counters = last.counters;
+        {
+            const std::lock_guard<std::mutex> lock(statusMutex_);
+            status_.counters = last.counters;
+        }
+        releaseEntities();
+    }
+    audio_.reset();
+}
+
+void Node::releaseEntities() {
+    // The listeners reach the entities through dds_: delete them (dds_delete waits for running
+    // listeners and stops new ones) while dds_ still points at them, then drop the rest.
+    if (dds_ && dds_->participant > 0) {
+        (void)dds_delete(dds_->participant);
+        dds_->participant = 0;
     }
     dds_.reset();
-    audio_.reset();
 }
 
 void Node::noteTiming(std::uint64_t startUs, std::uint64_t deadlineUs, std::uint64_t endUs) {
@@ -487,7 +517,10 @@ void Node::publisherThread() {
             outboxFresh_ = false;
         }
         geometry_msgs_msg_dds__Twist_ twist{};
-        twistFromCommand(out.command.velocityMps, out.command.omegaRadps, twist);
+        // The filter may end a braking tick a hair below zero (v + a dt): a robot that may not
+        // reverse is told to stop instead; nor is it ever sent faster than v_max.
+        const float v = std::clamp(out.command.velocityMps, -vReverseMax_, vMax_);
+        twistFromCommand(v, out.command.omegaRadps, twist);
         if (d.cmdVelWriter > 0) {
             if (dds_write(d.cmdVelWriter, &twist) < 0) {
                 d.writeErrors.fetch_add(1, std::memory_order_relaxed);
@@ -536,10 +569,12 @@ void Node::publisherThread() {
             }
             const bool braking = s.lastOutcome != earshot::app::TickOutcome::Filtered;
             std::string name = "earshot: safety filter";
-            std::string message = braking ? "braking: an input is missing or stale" : "filtering";
+            std::string message = braking       ? "braking: an input is missing or stale"
+                                  : s.scanStale ? "filtering; the scan is stale or malformed"
+                                                : "filtering";
             std::string hardware = "earshot-node";
             diagnostic_msgs_msg_dds__DiagnosticStatus_ status{};
-            status.level = braking ? diagnostic_level::kWarn : diagnostic_level::kOk;
+            status.level = braking || s.scanStale ? diagnostic_level::kWarn : diagnostic_level::kOk;
             status.name = name.data();
             status.message = message.data();
             status.hardware_id = hardware.data();

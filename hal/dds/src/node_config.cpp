@@ -46,6 +46,12 @@ bool validTopicName(const std::string& name) {
     return name.find("//") == std::string::npos && name.back() != '/';
 }
 
+/// The node to blame for a bad value of `key`: the key itself when present, else its table.
+const toml::node* at(const toml::table& t, std::string_view key) {
+    const toml::node* n = t.get(key);
+    return n != nullptr ? n : &t;
+}
+
 void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
     r.allowOnly(root, {"node", "topics", "qos", "frames", "inputs", "audio"}, "");
     const toml::table* node = r.table(root, "node");
@@ -54,11 +60,11 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
                 {"domain_id", "rate_hz", "controller", "site", "realtime_priority", "cpu", "diagnostics_rate_hz"},
                 "node.");
     c.domainId = static_cast<int>(r.integer(*node, "domain_id", c.domainId, "node."));
-    r.require(c.domainId >= 0 && c.domainId <= 232, node, "node.domain_id must be in [0, 232]");
+    r.require(c.domainId >= 0 && c.domainId <= 232, at(*node, "domain_id"), "node.domain_id must be in [0, 232]");
     c.rateHz = r.number(*node, "rate_hz", c.rateHz, "node.");
-    r.require(c.rateHz >= 1.0 && c.rateHz <= 1000.0, node, "node.rate_hz must be in [1, 1000]");
+    r.require(c.rateHz >= 1.0 && c.rateHz <= 1000.0, at(*node, "rate_hz"), "node.rate_hz must be in [1, 1000]");
     c.diagnosticsRateHz = r.number(*node, "diagnostics_rate_hz", c.diagnosticsRateHz, "node.");
-    r.require(c.diagnosticsRateHz > 0.0 && c.diagnosticsRateHz <= c.rateHz, node,
+    r.require(c.diagnosticsRateHz > 0.0 && c.diagnosticsRateHz <= c.rateHz, at(*node, "diagnostics_rate_hz"),
               "node.diagnostics_rate_hz must be in (0, rate_hz]");
     if (const toml::node* n = r.optionalString(*node, "controller", c.controller, "node.")) {
         const int index = sim::findController(c.controller);
@@ -67,9 +73,10 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
                       c.controller + "\"");
     }
     c.realtimePriority = static_cast<int>(r.integer(*node, "realtime_priority", c.realtimePriority, "node."));
-    r.require(c.realtimePriority >= 0 && c.realtimePriority <= 99, node, "node.realtime_priority must be in [0, 99]");
+    r.require(c.realtimePriority >= 0 && c.realtimePriority <= 99, at(*node, "realtime_priority"),
+              "node.realtime_priority must be in [0, 99]");
     c.cpu = static_cast<int>(r.integer(*node, "cpu", c.cpu, "node."));
-    r.require(c.cpu >= -1 && c.cpu < 1024, node, "node.cpu must be -1 (any) or a CPU number");
+    r.require(c.cpu >= -1 && c.cpu < 1024, at(*node, "cpu"), "node.cpu must be -1 (any) or a CPU number");
     std::string site;
     const toml::node* siteNode = r.optionalString(*node, "site", site, "node.");
     r.require(siteNode != nullptr, node, "missing key 'node.site' (a scenario file with the site's obstacles)");
@@ -108,6 +115,11 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
                 const toml::table* qt = q->as_table();
                 r.require(qt != nullptr, q, std::string("'qos.") + n.key + "' must be a table");
                 n.topic->qos = readQos(r, *qt, std::string("qos.") + n.key + ".", n.topic->qos);
+                // A transient-local input would hand over old samples as fresh ones (staleness
+                // is judged by receipt time).
+                const bool input = n.topic == &c.cmdVelIn || n.topic == &c.odom || n.topic == &c.scan;
+                r.require(!input || n.topic->qos.durability == Durability::Volatile, at(*qt, "durability"),
+                          std::string("qos.") + n.key + ".durability must be \"volatile\" for an input");
             }
         }
     }
@@ -127,16 +139,20 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
         c.vMaxMps = r.number(*t, "v_max_mps", c.vMaxMps, "inputs.");
         c.vReverseMaxMps = r.number(*t, "v_reverse_max_mps", c.vReverseMaxMps, "inputs.");
         c.speedTimeConstantS = r.number(*t, "speed_time_constant_s", c.speedTimeConstantS, "inputs.");
-        for (const double timeout : {c.odomTimeoutS, c.cmdVelTimeoutS, c.scanTimeoutS}) {
-            r.require(timeout > 0.0 && timeout <= 10.0, t, "inputs timeouts must be in (0, 10] s");
+        const double period = 1.0 / c.rateHz;
+        // A timeout shorter than a period would call every input stale.
+        for (const auto& [key, value] : {std::pair<const char*, double>{"odom_timeout_s", c.odomTimeoutS},
+                                         std::pair<const char*, double>{"cmd_vel_timeout_s", c.cmdVelTimeoutS},
+                                         std::pair<const char*, double>{"scan_timeout_s", c.scanTimeoutS}}) {
+            r.require(value >= period && value <= 10.0, at(*t, key),
+                      std::string("inputs.") + key + " must be in [1 / node.rate_hz, 10] s");
         }
-        r.require(c.vMaxMps > 0.0 && c.vMaxMps <= 5.0, t, "inputs.v_max_mps must be in (0, 5]");
-        r.require(c.vReverseMaxMps >= 0.0 && c.vReverseMaxMps <= 5.0, t, "inputs.v_reverse_max_mps must be in [0, 5]");
-        r.require(c.speedTimeConstantS >= 0.0 && c.speedTimeConstantS <= 5.0, t,
+        r.require(c.vMaxMps > 0.0 && c.vMaxMps <= 5.0, at(*t, "v_max_mps"), "inputs.v_max_mps must be in (0, 5]");
+        r.require(c.vReverseMaxMps >= 0.0 && c.vReverseMaxMps <= 5.0, at(*t, "v_reverse_max_mps"),
+                  "inputs.v_reverse_max_mps must be in [0, 5]");
+        r.require(c.speedTimeConstantS >= 0.0 && c.speedTimeConstantS <= 5.0, at(*t, "speed_time_constant_s"),
                   "inputs.speed_time_constant_s must be in [0, 5]");
     }
-    r.require(c.odomTimeoutS * c.rateHz >= 1.0, &root,
-              "inputs.odom_timeout_s must be at least one period (1 / node.rate_hz)");
     if (const toml::table* t = r.table(root, "audio")) {
         r.allowOnly(*t, {"source", "device", "rate_hz", "channels", "detector", "risk"}, "audio.");
         std::string value;

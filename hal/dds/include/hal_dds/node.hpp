@@ -104,6 +104,7 @@ private:
     static void onScan(std::int32_t reader, void* arg);
     [[nodiscard]] bool createEntities(std::string& error);
     [[nodiscard]] bool openAudio(std::string& error);
+    void releaseEntities();
     void loopThread();
     void publisherThread();
     void noteTiming(std::uint64_t startUs, std::uint64_t deadlineUs, std::uint64_t endUs);
@@ -112,6 +113,8 @@ private:
     NodeConfig config_;
     earshot::app::LoopConfig loopConfig_;
     std::uint32_t periodUs_;
+    float vMax_;
+    float vReverseMax_;
     std::unique_ptr<Dds> dds_;
     std::unique_ptr<Audio> audio_;
     std::unique_ptr<OdomPort> odomPort_;
