@@ -37,8 +37,13 @@ if(TARGET earshot-node)
   earshot_node_cli_error(unknown_key "bad-key.toml:4: unknown key 'topics.odm'" ${_node} --config ${_data}/bad-key.toml)
   earshot_node_cli_error(bad_qos "bad-qos.toml:4: qos.cmd_vel.reliability must be \"reliable\" or \"best_effort\", not \"sometimes\""
                          ${_node} --config ${_data}/bad-qos.toml)
-  earshot_node_cli_error(missing_device "missing-device.toml: audio.device: ALSA device 'hw:97': "
-                         ${_node} --config ${_data}/missing-device.toml)
+  if(TARGET earshot_hal_host_alsa)
+    earshot_node_cli_error(missing_device "missing-device.toml: audio.device: ALSA device 'hw:97': "
+                           ${_node} --config ${_data}/missing-device.toml)
+  else()
+    earshot_node_cli_error(no_alsa "missing-device.toml: audio.source: \"alsa\" but this build has no ALSA"
+                           ${_node} --config ${_data}/missing-device.toml)
+  endif()
   earshot_node_cli_error(missing_config "^/nonexistent.toml: cannot open the node's config file"
                          ${_node} --config /nonexistent.toml)
   earshot_node_cli_error(bad_flag "^earshot-node: .*--bogus" ${_node} --config ${_data}/bad-key.toml --bogus)

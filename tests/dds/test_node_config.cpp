@@ -71,7 +71,7 @@ TEST_CASE("node config: a bad file is one line naming the file, the line and the
     CHECK(errorOf(kMinimal + "[topics]\nodm = \"odom\"\n").rfind(kPath + ":4: unknown key 'topics.odm'", 0) == 0);
     CHECK(errorOf(kMinimal + "[qos.odom]\nreliability = \"relable\"\n") ==
           kPath + ":4: qos.odom.reliability must be \"reliable\" or \"best_effort\", not \"relable\"");
-    CHECK(errorOf(kMinimal + "[qos.odom]\ndepth = 0\n") == kPath + ":3: qos.odom.depth must be in [1, 1000]");
+    CHECK(errorOf(kMinimal + "[qos.odom]\ndepth = 0\n") == kPath + ":4: qos.odom.depth must be in [1, 1000]");
     CHECK(errorOf(kMinimal + "controller = \"nominal\"\n").find("node.controller must be") != std::string::npos);
     CHECK(errorOf(kMinimal + "rate_hz = 0\n") == kPath + ":3: node.rate_hz must be in [1, 1000]");
     CHECK(errorOf(kMinimal + "[inputs]\ncmd_vel_timeout_s = 0.001\n") ==
@@ -85,6 +85,11 @@ TEST_CASE("node config: a bad file is one line naming the file, the line and the
     CHECK(errorOf(kMinimal + "[audio]\nsource = \"pulse\"\n").find("audio.source must be") != std::string::npos);
     CHECK(errorOf(kMinimal + "[inputs]\nodom_timeout_s = 0.001\n") ==
           kPath + ":4: inputs.odom_timeout_s must be in [1 / node.rate_hz, 10] s");
+    CHECK(errorOf(kMinimal + "rate_hz = 5\n") ==
+          kPath + ":3: inputs.odom_timeout_s must be in [1 / node.rate_hz, 10] s");
+    CHECK(errorOf(kMinimal + "[audio]\nrate_hz = 100\n") == kPath + ":4: audio.rate_hz must be in [8000, 48000]");
+    CHECK(errorOf(kMinimal + "[types]\ncmd_vel = \"Twist2\"\n") ==
+          kPath + ":4: types.cmd_vel must be \"Twist\" or \"TwistStamped\", not \"Twist2\"");
     CHECK(errorOf(kMinimal + "[extra]\n").rfind(kPath + ":3: unknown key 'extra'", 0) == 0);
     hal::dds::NodeConfig c;
     std::string error;

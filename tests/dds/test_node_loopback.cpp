@@ -422,6 +422,66 @@ TEST_CASE("earshot-node: a killed publisher process brakes the robot, counted, a
     node.stop();
 }
 
+TEST_CASE("earshot-node: TwistStamped in and out, as ros2_control's diff_drive_controller takes it") {
+    Fixture f;
+    const hal::dds::NodeConfig config =
+        nodeConfig(f.domain.domainId(), "[types]\ncmd_vel_in = \"TwistStamped\"\ncmd_vel = \"TwistStamped\"\n");
+    hal::dds::Node node(config);
+    std::string error;
+    REQUIRE_MESSAGE(node.start(error), error);
+    const std::string p = "rt/" + prefix();
+    const dds_entity_t pp = f.domain.participant();
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    const dds_entity_t odomTopic =
+        dds_create_topic(pp, &nav_msgs_msg_dds__Odometry__desc, (p + "odom").c_str(), nullptr, nullptr);
+    const dds_entity_t inTopic =
+        dds_create_topic(pp, &geometry_msgs_msg_dds__TwistStamped__desc, (p + "cmd_vel_in").c_str(), nullptr, nullptr);
+    const dds_entity_t outTopic =
+        dds_create_topic(pp, &geometry_msgs_msg_dds__TwistStamped__desc, (p + "cmd_vel").c_str(), nullptr, nullptr);
+    const dds_entity_t odomWriter = dds_create_writer(pp, odomTopic, qos, nullptr);
+    const dds_entity_t inWriter = dds_create_writer(pp, inTopic, qos, nullptr);
+    const dds_entity_t outReader = dds_create_reader(pp, outTopic, qos, nullptr);
+    dds_delete_qos(qos);
+    REQUIRE(odomWriter > 0);
+    REQUIRE(inWriter > 0);
+    REQUIRE(outReader > 0);
+    std::string odomFrame = "odom", base = "base_link";
+    bool got = false;
+    double v = 0;
+    std::string frame;
+    const double end = nowS() + 5.0;
+    while (nowS() < end && !(got && std::fabs(v - 0.55) < 1e-5)) {
+        nav_msgs_msg_dds__Odometry_ m{};
+        (void)hal::dds::fillHeader(0, odomFrame.data(), m.header);
+        m.child_frame_id = base.data();
+        m.pose.pose.position.x = -5.0;
+        m.pose.pose.orientation.w = 1.0;
+        m.twist.twist.linear.x = 0.5;
+        REQUIRE(dds_write(odomWriter, &m) == DDS_RETCODE_OK);
+        geometry_msgs_msg_dds__TwistStamped_ in{};
+        std::string inFrame = "base_link";
+        (void)hal::dds::fillHeader(0, inFrame.data(), in.header);
+        in.twist.linear.x = 0.8;
+        REQUIRE(dds_write(inWriter, &in) == DDS_RETCODE_OK);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        geometry_msgs_msg_dds__TwistStamped_ out{};
+        void* samples[1] = {&out};
+        dds_sample_info_t info{};
+        while (dds_take(outReader, samples, &info, 1, 1) > 0) {
+            if (!info.valid_data) continue;
+            got = true;
+            v = out.twist.linear.x;
+            frame = out.header.frame_id != nullptr ? out.header.frame_id : "";
+        }
+        dds_sample_free(&out, &geometry_msgs_msg_dds__TwistStamped__desc, DDS_FREE_CONTENTS);
+    }
+    node.stop();
+    REQUIRE(got);
+    CHECK(v == doctest::Approx(0.55).epsilon(1e-5));  // the filtered command, as with Twist
+    CHECK(frame == "base_link");
+}
+
 TEST_CASE("earshot-node: stops cleanly while inputs keep arriving, leaving the drive a stop") {
     Fixture f;
     const hal::dds::NodeConfig config = nodeConfig(f.domain.domainId());

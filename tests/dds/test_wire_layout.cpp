@@ -227,6 +227,7 @@ TEST_CASE("every generated descriptor carries the ROS 2 type name rmw_cyclonedds
         {&std_msgs_msg_dds__Float32__desc, tn::kFloat32, "std_msgs::msg::dds_::Float32_"},
         {&geometry_msgs_msg_dds__Vector3__desc, tn::kVector3, "geometry_msgs::msg::dds_::Vector3_"},
         {&geometry_msgs_msg_dds__Twist__desc, tn::kTwist, "geometry_msgs::msg::dds_::Twist_"},
+        {&geometry_msgs_msg_dds__TwistStamped__desc, tn::kTwistStamped, "geometry_msgs::msg::dds_::TwistStamped_"},
         {&geometry_msgs_msg_dds__Point__desc, tn::kPoint, "geometry_msgs::msg::dds_::Point_"},
         {&geometry_msgs_msg_dds__Quaternion__desc, tn::kQuaternion, "geometry_msgs::msg::dds_::Quaternion_"},
         {&geometry_msgs_msg_dds__Pose__desc, tn::kPose, "geometry_msgs::msg::dds_::Pose_"},
@@ -296,6 +297,35 @@ TEST_CASE("Twist: 4-byte CDR_LE header and six doubles, as the writer emits and 
         CHECK(back.angular.x == 0.125);
         CHECK(back.angular.y == -0.5);
         CHECK(back.angular.z == 1.0e-3);
+    }
+}
+
+TEST_CASE("TwistStamped: a Header (stamp, frame id, padded to 8) and the Twist's six doubles") {
+    dds_test::LoopbackDomain d;
+    REQUIRE(d.ok());
+    for (const char* frame : {"base_link", "b", ""}) {
+        CAPTURE(frame);
+        Wire w(d, geometry_msgs_msg_dds__TwistStamped__desc, "twist_stamped");
+        REQUIRE(w.ok());
+        geometry_msgs_msg_dds__TwistStamped_ t{};
+        std::string f = frame;
+        t.header.stamp = {1700000000, 123456789u};
+        t.header.frame_id = f.data();
+        t.twist.linear = {0.75, 0.0, 0.0};
+        t.twist.angular = {0.0, 0.0, -0.3};
+        CdrLe e;
+        encHeader(e, 1700000000, 123456789u, frame);
+        encVec3(e, 0.75, 0.0, 0.0);  // aligned to 8 after the string
+        encVec3(e, 0.0, 0.0, -0.3);
+        const Bytes got = w.writeAndCapture(&t);
+        CAPTURE(hex(got));
+        CHECK(got == e.bytes());
+        geometry_msgs_msg_dds__TwistStamped_ back{};
+        REQUIRE(w.parse(e.bytes(), &back));
+        CHECK(back.twist.linear.x == 0.75);
+        CHECK(back.twist.angular.z == -0.3);
+        CHECK(std::string(back.header.frame_id) == frame);
+        dds_sample_free(&back, &geometry_msgs_msg_dds__TwistStamped__desc, DDS_FREE_CONTENTS);
     }
 }
 

@@ -129,12 +129,14 @@ struct Node::Dds {
     // Listener scratch (each used by its own reader's listener only).
     nav_msgs_msg_dds__Odometry_ odom{};
     geometry_msgs_msg_dds__Twist_ twist{};
+    geometry_msgs_msg_dds__TwistStamped_ twistStamped{};
     sensor_msgs_msg_dds__LaserScan_ laser{};
 
     ~Dds() {
         if (participant > 0) (void)dds_delete(participant);  // stops the listeners first
         dds_sample_free(&odom, &nav_msgs_msg_dds__Odometry__desc, DDS_FREE_CONTENTS);
         dds_sample_free(&laser, &sensor_msgs_msg_dds__LaserScan__desc, DDS_FREE_CONTENTS);
+        dds_sample_free(&twistStamped, &geometry_msgs_msg_dds__TwistStamped__desc, DDS_FREE_CONTENTS);
     }
 };
 
@@ -176,14 +178,15 @@ void Node::onOdom(std::int32_t reader, void* arg) {
 void Node::onCommand(std::int32_t reader, void* arg) {
     Node& n = *static_cast<Node*>(arg);
     Dds& d = *n.dds_;
-    void* samples[1] = {&d.twist};
+    const bool stamped = n.config_.cmdVelInStamped;
+    void* samples[1] = {stamped ? static_cast<void*>(&d.twistStamped) : static_cast<void*>(&d.twist)};
     dds_sample_info_t info{};
     while (dds_take(reader, samples, &info, 1, 1) > 0) {
         if (!info.valid_data) continue;
         d.cmdReceived.fetch_add(1, std::memory_order_relaxed);
         VelocityCommand c;
         bool ignored = false;
-        if (!velocityCommandFromRos(d.twist, monotonicUs(), c, ignored)) {
+        if (!velocityCommandFromRos(stamped ? d.twistStamped.twist : d.twist, monotonicUs(), c, ignored)) {
             d.cmdRejected.fetch_add(1, std::memory_order_relaxed);
         }
         if (ignored) d.cmdIgnored.fetch_add(1, std::memory_order_relaxed);
@@ -310,13 +313,16 @@ bool Node::createEntities(std::string& error) {
         }
         return true;
     };
-    return writer(config_.cmdVel, &geometry_msgs_msg_dds__Twist__desc, "cmd_vel", d.cmdVelWriter) &&
+    const dds_topic_descriptor_t* twistType =
+        config_.cmdVelStamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc;
+    const dds_topic_descriptor_t* twistInType =
+        config_.cmdVelInStamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc;
+    return writer(config_.cmdVel, twistType, "cmd_vel", d.cmdVelWriter) &&
            writer(config_.risk, &std_msgs_msg_dds__Float32__desc, "risk", d.riskWriter) &&
            writer(config_.diagnostics, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, "diagnostics",
                   d.diagnosticsWriter) &&
            reader(config_.odom, &nav_msgs_msg_dds__Odometry__desc, "odom", &Node::onOdom, d.odomReader) &&
-           reader(config_.cmdVelIn, &geometry_msgs_msg_dds__Twist__desc, "cmd_vel_in", &Node::onCommand,
-                  d.cmdVelInReader) &&
+           reader(config_.cmdVelIn, twistInType, "cmd_vel_in", &Node::onCommand, d.cmdVelInReader) &&
            reader(config_.scan, &sensor_msgs_msg_dds__LaserScan__desc, "scan", &Node::onScan, d.scanReader);
 }
 
@@ -387,8 +393,8 @@ void Node::stop() {
     if (dds_) {
         // A drive without its own cmd_vel timeout keeps the last command: leave it a stop.
         if (dds_->cmdVelWriter > 0) {
-            geometry_msgs_msg_dds__Twist_ zero{};
-            if (dds_write(dds_->cmdVelWriter, &zero) == DDS_RETCODE_OK) {
+            const geometry_msgs_msg_dds__Twist_ zero{};
+            if (writeTwist(zero) == DDS_RETCODE_OK) {
                 dds_->published.fetch_add(1, std::memory_order_relaxed);
             }
         }
@@ -400,6 +406,14 @@ void Node::stop() {
         releaseEntities();
     }
     audio_.reset();
+}
+
+std::int32_t Node::writeTwist(const geometry_msgs_msg_dds__Twist_& twist) {
+    if (!config_.cmdVelStamped) return dds_write(dds_->cmdVelWriter, &twist);
+    geometry_msgs_msg_dds__TwistStamped_ stamped{};
+    (void)fillHeader(wallNs(), config_.baseFrame.c_str(), stamped.header);
+    stamped.twist = twist;
+    return dds_write(dds_->cmdVelWriter, &stamped);
 }
 
 void Node::releaseEntities() {
@@ -456,8 +470,9 @@ void Node::loopThread() {
         ++ticks;
         const std::uint64_t end = monotonicUs();  // the tick itself: the hand-over below wakes a thread
         noteTiming(start, deadline, end);
-        // Hand the command over; if the publisher is copying the last one, this one is skipped
-        // (the drive holds the last command for one more period).
+        // Hand the command over without waiting: if the publisher holds the outbox at this moment
+        // (copying the previous command), this tick's command is not published (counted); the
+        // drive holds the last one for one more period. An untaken command is simply replaced.
         {
             std::unique_lock<std::mutex> lock(outboxMutex_, std::try_to_lock);
             if (lock.owns_lock()) {
@@ -522,7 +537,7 @@ void Node::publisherThread() {
         const float v = std::clamp(out.command.velocityMps, -vReverseMax_, vMax_);
         twistFromCommand(v, out.command.omegaRadps, twist);
         if (d.cmdVelWriter > 0) {
-            if (dds_write(d.cmdVelWriter, &twist) < 0) {
+            if (writeTwist(twist) < 0) {
                 d.writeErrors.fetch_add(1, std::memory_order_relaxed);
             } else {
                 d.published.fetch_add(1, std::memory_order_relaxed);
@@ -536,31 +551,72 @@ void Node::publisherThread() {
             nextDiagnostics += diagnosticsPeriod;
             const NodeStatus s = status();
             const auto& f = s.faults;
+            const auto& c = s.counters;
             keys = {"ticks",
+                    "odom_received",
+                    "odom_rejected",
                     "odom_not_ready",
                     "odom_stale",
                     "odom_invalid",
                     "odom_implausible",
+                    "odom_error",
+                    "cmd_vel_received",
+                    "cmd_vel_rejected",
+                    "cmd_vel_ignored_components",
                     "cmd_vel_not_ready",
                     "cmd_vel_stale",
                     "cmd_vel_invalid",
                     "cmd_vel_clamped",
+                    "cmd_vel_error",
+                    "scans_received",
+                    "scans_malformed",
+                    "scan_stale",
                     "filter_infeasible",
                     "filter_invalid",
+                    "obstacles_dropped",
                     "risk",
+                    "risk_invalid",
                     "audio_faulted_ticks",
-                    "scan_stale",
+                    "audio_overruns",
+                    "audio_missing_samples",
+                    "commands_published",
+                    "publish_skipped",
+                    "write_errors",
                     "period_jitter_p99_us",
                     "exec_p99_us",
                     "overruns"};
-            values = {std::to_string(s.counters.ticks),       std::to_string(f.odometry.notReady),
-                      std::to_string(f.odometry.stale),       std::to_string(f.odometry.invalid),
-                      std::to_string(f.odometry.implausible), std::to_string(f.command.notReady),
-                      std::to_string(f.command.stale),        std::to_string(f.command.invalid),
-                      std::to_string(f.command.clamped),      std::to_string(f.filter.infeasible),
-                      std::to_string(f.filter.invalid),       std::to_string(s.risk),
-                      std::to_string(f.risk.audioFault),      s.scanStale ? "true" : "false",
-                      std::to_string(s.timing.jitterP99Us),   std::to_string(s.timing.execP99Us),
+            values = {std::to_string(c.ticks),
+                      std::to_string(c.odomReceived),
+                      std::to_string(c.odomRejected),
+                      std::to_string(f.odometry.notReady),
+                      std::to_string(f.odometry.stale),
+                      std::to_string(f.odometry.invalid),
+                      std::to_string(f.odometry.implausible),
+                      std::to_string(f.odometry.error),
+                      std::to_string(c.cmdReceived),
+                      std::to_string(c.cmdRejected),
+                      std::to_string(c.cmdIgnoredComponents),
+                      std::to_string(f.command.notReady),
+                      std::to_string(f.command.stale),
+                      std::to_string(f.command.invalid),
+                      std::to_string(f.command.clamped),
+                      std::to_string(f.command.error),
+                      std::to_string(c.scansReceived),
+                      std::to_string(c.scansMalformed),
+                      s.scanStale ? "true" : "false",
+                      std::to_string(f.filter.infeasible),
+                      std::to_string(f.filter.invalid),
+                      std::to_string(f.filter.obstaclesDropped),
+                      std::to_string(s.risk),
+                      std::to_string(f.risk.riskInvalid),
+                      std::to_string(f.risk.audioFault),
+                      std::to_string(s.audioOverruns),
+                      std::to_string(s.audioMissingSamples),
+                      std::to_string(c.commandsPublished),
+                      std::to_string(c.publishSkipped),
+                      std::to_string(c.writeErrors),
+                      std::to_string(s.timing.jitterP99Us),
+                      std::to_string(s.timing.execP99Us),
                       std::to_string(s.timing.overruns)};
             pairs.resize(keys.size());
             for (std::size_t i = 0; i < keys.size(); ++i) {

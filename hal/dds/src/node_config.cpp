@@ -30,7 +30,8 @@ TopicQos readQos(const TomlReader& r, const toml::table& t, const std::string& p
         qos.durability = value == "volatile" ? Durability::Volatile : Durability::TransientLocal;
     }
     qos.depth = static_cast<int>(r.integer(t, "depth", qos.depth, prefix));
-    r.require(qos.depth >= 1 && qos.depth <= 1000, &t, prefix + "depth must be in [1, 1000]");
+    r.require(qos.depth >= 1 && qos.depth <= 1000, t.get("depth") != nullptr ? t.get("depth") : &t,
+              prefix + "depth must be in [1, 1000]");
     return qos;
 }
 
@@ -53,7 +54,7 @@ const toml::node* at(const toml::table& t, std::string_view key) {
 }
 
 void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
-    r.allowOnly(root, {"node", "topics", "qos", "frames", "inputs", "audio"}, "");
+    r.allowOnly(root, {"node", "topics", "types", "qos", "frames", "inputs", "audio"}, "");
     const toml::table* node = r.table(root, "node");
     r.require(node != nullptr, &root, "missing table [node] (site, controller)");
     r.allowOnly(*node,
@@ -123,6 +124,19 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
             }
         }
     }
+    if (const toml::table* t = r.table(root, "types")) {
+        r.allowOnly(*t, {"cmd_vel_in", "cmd_vel"}, "types.");
+        for (const auto& [key, stamped] : {std::pair<const char*, bool*>{"cmd_vel_in", &c.cmdVelInStamped},
+                                           std::pair<const char*, bool*>{"cmd_vel", &c.cmdVelStamped}}) {
+            std::string value;
+            if (const toml::node* n = r.optionalString(*t, key, value, "types.")) {
+                r.require(
+                    value == "Twist" || value == "TwistStamped", n,
+                    std::string("types.") + key + " must be \"Twist\" or \"TwistStamped\", not \"" + value + "\"");
+                *stamped = value == "TwistStamped";
+            }
+        }
+    }
     if (const toml::table* t = r.table(root, "frames")) {
         r.allowOnly(*t, {"odom", "base"}, "frames.");
         (void)r.optionalString(*t, "odom", c.odomFrame, "frames.");
@@ -139,19 +153,22 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
         c.vMaxMps = r.number(*t, "v_max_mps", c.vMaxMps, "inputs.");
         c.vReverseMaxMps = r.number(*t, "v_reverse_max_mps", c.vReverseMaxMps, "inputs.");
         c.speedTimeConstantS = r.number(*t, "speed_time_constant_s", c.speedTimeConstantS, "inputs.");
-        const double period = 1.0 / c.rateHz;
-        // A timeout shorter than a period would call every input stale.
-        for (const auto& [key, value] : {std::pair<const char*, double>{"odom_timeout_s", c.odomTimeoutS},
-                                         std::pair<const char*, double>{"cmd_vel_timeout_s", c.cmdVelTimeoutS},
-                                         std::pair<const char*, double>{"scan_timeout_s", c.scanTimeoutS}}) {
-            r.require(value >= period && value <= 10.0, at(*t, key),
-                      std::string("inputs.") + key + " must be in [1 / node.rate_hz, 10] s");
-        }
         r.require(c.vMaxMps > 0.0 && c.vMaxMps <= 5.0, at(*t, "v_max_mps"), "inputs.v_max_mps must be in (0, 5]");
         r.require(c.vReverseMaxMps >= 0.0 && c.vReverseMaxMps <= 5.0, at(*t, "v_reverse_max_mps"),
                   "inputs.v_reverse_max_mps must be in [0, 5]");
         r.require(c.speedTimeConstantS >= 0.0 && c.speedTimeConstantS <= 5.0, at(*t, "speed_time_constant_s"),
                   "inputs.speed_time_constant_s must be in [0, 5]");
+    }
+    {
+        // Checked with or without an [inputs] table: a rate_hz alone can make a default too short.
+        const double period = 1.0 / c.rateHz;
+        const toml::table* t = r.table(root, "inputs");
+        for (const auto& [key, value] : {std::pair<const char*, double>{"odom_timeout_s", c.odomTimeoutS},
+                                         std::pair<const char*, double>{"cmd_vel_timeout_s", c.cmdVelTimeoutS},
+                                         std::pair<const char*, double>{"scan_timeout_s", c.scanTimeoutS}}) {
+            r.require(value >= period && value <= 10.0, t != nullptr ? at(*t, key) : at(*node, "rate_hz"),
+                      std::string("inputs.") + key + " must be in [1 / node.rate_hz, 10] s");
+        }
     }
     if (const toml::table* t = r.table(root, "audio")) {
         r.allowOnly(*t, {"source", "device", "rate_hz", "channels", "detector", "risk"}, "audio.");
@@ -162,18 +179,20 @@ void parseInto(const toml::table& root, const TomlReader& r, NodeConfig& c) {
             c.audio.source = value == "alsa" ? AudioInput::Alsa : AudioInput::None;
         }
         (void)r.optionalString(*t, "device", c.audio.device, "audio.");
-        r.require(!c.audio.device.empty(), t, "audio.device must not be empty");
+        r.require(!c.audio.device.empty(), at(*t, "device"), "audio.device must not be empty");
         c.audio.rateHz = static_cast<int>(r.integer(*t, "rate_hz", c.audio.rateHz, "audio."));
-        r.require(c.audio.rateHz >= 8000 && c.audio.rateHz <= 48000, t, "audio.rate_hz must be in [8000, 48000]");
+        r.require(c.audio.rateHz >= 8000 && c.audio.rateHz <= 48000, at(*t, "rate_hz"),
+                  "audio.rate_hz must be in [8000, 48000]");
         c.audio.channels = static_cast<int>(r.integer(*t, "channels", c.audio.channels, "audio."));
-        r.require(c.audio.channels >= 1 && c.audio.channels <= 8, t, "audio.channels must be in [1, 8]");
+        r.require(c.audio.channels >= 1 && c.audio.channels <= 8, at(*t, "channels"),
+                  "audio.channels must be in [1, 8]");
         if (const toml::node* n = r.optionalString(*t, "detector", value, "audio.")) {
             r.require(value == "robust" || value == "paper", n,
                       "audio.detector must be \"robust\" or \"paper\", not \"" + value + "\"");
             c.audio.detector = value == "paper" ? DetectorChoice::Paper : DetectorChoice::Robust;
         }
         const double risk = r.number(*t, "risk", 0.0, "audio.");
-        r.require(risk >= 0.0 && risk <= 1.0, t, "audio.risk must be in [0, 1]");
+        r.require(risk >= 0.0 && risk <= 1.0, at(*t, "risk"), "audio.risk must be in [0, 1]");
         c.audio.fixedRisk = static_cast<float>(risk);
     }
 }

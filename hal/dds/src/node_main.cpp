@@ -3,6 +3,7 @@
 // planner's cmd_vel and the drive, over DDS with ROS 2 wire types (docs/robot.md). Runs until
 // SIGINT or SIGTERM (or for S seconds), then prints one line of loop statistics.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -22,27 +23,36 @@ void onSignal(int) { g_stop = true; }
 std::string statsJson(const hal::dds::NodeStatus& s, double rateHz) {
     const auto& t = s.timing;
     const auto& f = s.faults;
-    char buf[1400];
-    std::snprintf(
-        buf, sizeof buf,
-        "{\n  \"rate_hz\": %.3f,\n  \"ticks\": %llu,\n  \"period_mean_us\": %.1f,\n"
-        "  \"jitter_p50_us\": %u,\n  \"jitter_p99_us\": %u,\n  \"jitter_max_us\": %u,\n"
-        "  \"lateness_p99_us\": %u,\n  \"lateness_max_us\": %u,\n"
-        "  \"exec_p50_us\": %u,\n  \"exec_p99_us\": %u,\n  \"exec_max_us\": %u,\n  \"overruns\": %llu,\n"
-        "  \"odom_received\": %llu,\n  \"odom_rejected\": %llu,\n  \"cmd_received\": %llu,\n"
-        "  \"cmd_rejected\": %llu,\n  \"commands_published\": %llu,\n  \"publish_skipped\": %llu,\n"
-        "  \"odom_faults\": %u,\n  \"cmd_faults\": %u\n}\n",
-        rateHz, static_cast<unsigned long long>(s.counters.ticks), t.periodMeanUs, t.jitterP50Us, t.jitterP99Us,
-        t.jitterMaxUs, t.latenessP99Us, t.latenessMaxUs, t.execP50Us, t.execP99Us, t.execMaxUs,
-        static_cast<unsigned long long>(t.overruns), static_cast<unsigned long long>(s.counters.odomReceived),
-        static_cast<unsigned long long>(s.counters.odomRejected),
-        static_cast<unsigned long long>(s.counters.cmdReceived),
-        static_cast<unsigned long long>(s.counters.cmdRejected),
-        static_cast<unsigned long long>(s.counters.commandsPublished),
-        static_cast<unsigned long long>(s.counters.publishSkipped),
-        f.odometry.notReady + f.odometry.stale + f.odometry.invalid + f.odometry.error + f.odometry.implausible,
-        f.command.notReady + f.command.stale + f.command.invalid + f.command.error);
-    return buf;
+    const auto& c = s.counters;
+    nlohmann::ordered_json j;
+    j["rate_hz"] = rateHz;
+    j["ticks"] = c.ticks;
+    j["period_mean_us"] = t.periodMeanUs;
+    j["jitter_p50_us"] = t.jitterP50Us;
+    j["jitter_p99_us"] = t.jitterP99Us;
+    j["jitter_max_us"] = t.jitterMaxUs;
+    j["lateness_p99_us"] = t.latenessP99Us;
+    j["lateness_max_us"] = t.latenessMaxUs;
+    j["exec_p50_us"] = t.execP50Us;
+    j["exec_p99_us"] = t.execP99Us;
+    j["exec_max_us"] = t.execMaxUs;
+    j["overruns"] = t.overruns;
+    j["odom_received"] = c.odomReceived;
+    j["odom_rejected"] = c.odomRejected;
+    j["cmd_received"] = c.cmdReceived;
+    j["cmd_rejected"] = c.cmdRejected;
+    j["cmd_ignored_components"] = c.cmdIgnoredComponents;
+    j["scans_received"] = c.scansReceived;
+    j["scans_malformed"] = c.scansMalformed;
+    j["commands_published"] = c.commandsPublished;
+    j["publish_skipped"] = c.publishSkipped;
+    j["write_errors"] = c.writeErrors;
+    j["odom_faults"] =
+        f.odometry.notReady + f.odometry.stale + f.odometry.invalid + f.odometry.error + f.odometry.implausible;
+    j["cmd_faults"] = f.command.notReady + f.command.stale + f.command.invalid + f.command.error;
+    j["audio_overruns"] = s.audioOverruns;
+    j["audio_missing_samples"] = s.audioMissingSamples;
+    return j.dump(2) + "\n";
 }
 
 }  // namespace

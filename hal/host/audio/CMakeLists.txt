@@ -7,7 +7,7 @@ target_link_libraries(earshot_hal_host_audio PUBLIC earshot_hal_api earshot_core
 
 # Live microphone input through ALSA (libasound2-dev), where alsa-lib is found: a library of its
 # own, so the file input and the installed package do not depend on it. Its users see
-# EARSHOT_HAVE_ALSA=1; without alsa-lib the target does not exist and the rest builds as before.
+# EARSHOT_HAVE_ALSA=1; without alsa-lib the target does not exist.
 pkg_check_modules(ALSA IMPORTED_TARGET GLOBAL alsa)  # GLOBAL: the tests use alsa-lib directly too
 if(ALSA_FOUND)
   add_library(earshot_hal_host_alsa STATIC src/alsa_capture.cpp)

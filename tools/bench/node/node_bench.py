@@ -3,12 +3,17 @@
 """Benchmark of earshot-node: start-up time and loop period jitter at 50 Hz while a peer
 publishes odom and cmd_vel_in at 50 Hz, over DDS on the loopback interface.
 
-    tools/bench/node/node_bench.py --bin build/host-release/bin [--seconds 20] [--runs 3]
+    tools/bench/node/node_bench.py --bin build/host-release/bin [--seconds 20] [--runs 3] [--load N]
 
-Starts `earshot-node --config examples/node.toml` and `earshot_fake_robot` (a planner that
-drives straight ahead, blind to obstacles, and a robot that follows the filtered cmd_vel), and
-prints the figures. It never fails on timing: it prints what it measured. Every process is
-stopped and every file it wrote is removed before it exits.
+Starts `earshot-node --config examples/node.toml` (for the run's seconds plus 2, so that it sees
+the peer's whole run) and, once it reports running, `earshot_fake_robot` (a planner that drives
+straight ahead, blind to obstacles, and a robot that follows the filtered cmd_vel) for the run's
+seconds, and prints the figures. Start-up is from starting the node's process to its "running"
+line: config and site read, DDS participant, topics, readers and writers created, threads
+started. --load N runs N CPU-bound processes beside them for the whole run. The example config
+asks for SCHED_FIFO, which needs root (or CAP_SYS_NICE / an rtprio limit); without it the node
+says so and runs at normal priority. It never fails on timing: it prints what it measured.
+Every process is stopped and every file it wrote is removed before it exits.
 """
 import argparse
 import json
@@ -62,24 +67,35 @@ def main() -> int:
     ap.add_argument("--bin", type=Path, default=ROOT / "build/host-release/bin")
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--load", type=int, default=0, help="CPU-bound processes to run beside the node")
     args = ap.parse_args()
     for exe in ("earshot-node", "earshot_fake_robot"):
         if not (args.bin / exe).exists():
             print(f"node_bench: {args.bin / exe}: not built (build the host-release preset)", file=sys.stderr)
             return 2
     domain = 100 + os.getpid() % 100
-    print(f"earshot-node at 50 Hz, a peer publishing odom and cmd_vel_in at 50 Hz, {args.seconds:.0f} s per run")
+    print(f"earshot-node at 50 Hz, a peer publishing odom and cmd_vel_in at 50 Hz, {args.seconds:.0f} s per run, "
+          f"{args.load} CPU-bound processes beside them")
     print("| run | start-up [s] | ticks | period mean [us] | jitter p50 / p99 / max [us] | exec p99 [us] |"
           " overruns | commands out |")
     print("|---|---|---|---|---|---|---|---|")
-    with tempfile.TemporaryDirectory(prefix="earshot-node-bench-") as tmp:
-        for run in range(1, args.runs + 1):
-            r = one_run(args.bin, args.seconds, domain, Path(tmp))
-            print(f"| {run} | {r['startup_s']:.3f} | {r['ticks']} | {r['period_mean_us']:.1f} | "
-                  f"{r['jitter_p50_us']} / {r['jitter_p99_us']} / {r['jitter_max_us']} | {r['exec_p99_us']} | "
-                  f"{r['overruns']} | {r['commands_published']} |")
-            print(f"|   | {r['robot']} |||||||")
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(args.load)]
+    try:
+        with tempfile.TemporaryDirectory(prefix="earshot-node-bench-") as tmp:
+            for run in range(1, args.runs + 1):
+                report(run, one_run(args.bin, args.seconds, domain, Path(tmp)))
+    finally:
+        for h in hogs:
+            h.kill()
+            h.wait()
     return 0
+
+
+def report(run: int, r: dict) -> None:
+    print(f"| {run} | {r['startup_s']:.3f} | {r['ticks']} | {r['period_mean_us']:.1f} | "
+          f"{r['jitter_p50_us']} / {r['jitter_p99_us']} / {r['jitter_max_us']} | {r['exec_p99_us']} | "
+          f"{r['overruns']} | {r['commands_published']} |")
+    print(f"|   | {r['robot']} |||||||")
 
 
 if __name__ == "__main__":

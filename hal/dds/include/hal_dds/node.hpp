@@ -18,6 +18,7 @@
 #include "earshot/app/control_loop.hpp"
 #include "hal_dds/latest.hpp"
 #include "hal_dds/node_config.hpp"
+#include "hal_dds/ros_types.hpp"
 #include "hal_host/clocks.hpp"
 
 namespace hal::dds {
@@ -33,7 +34,7 @@ struct NodeCounters {
     std::uint64_t scansReceived = 0;
     std::uint64_t scansMalformed = 0;
     std::uint64_t commandsPublished = 0;
-    std::uint64_t publishSkipped = 0;  ///< ticks whose command the publisher had not yet taken
+    std::uint64_t publishSkipped = 0;  ///< ticks whose command was not published: the publisher held the outbox
     std::uint64_t writeErrors = 0;
 };
 
@@ -105,6 +106,8 @@ private:
     [[nodiscard]] bool createEntities(std::string& error);
     [[nodiscard]] bool openAudio(std::string& error);
     void releaseEntities();
+    /// cmd_vel as configured (Twist, or TwistStamped stamped now in the base frame).
+    std::int32_t writeTwist(const geometry_msgs_msg_dds__Twist_& twist);
     void loopThread();
     void publisherThread();
     void noteTiming(std::uint64_t startUs, std::uint64_t deadlineUs, std::uint64_t endUs);

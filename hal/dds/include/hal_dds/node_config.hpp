@@ -51,6 +51,8 @@ struct NodeConfig {
     TopicConfig cmdVel{"cmd_vel", {Reliability::Reliable, Durability::Volatile, 1}};
     TopicConfig risk{"earshot/risk", {Reliability::Reliable, Durability::Volatile, 1}};
     TopicConfig diagnostics{"diagnostics", {Reliability::Reliable, Durability::Volatile, 10}};
+    bool cmdVelInStamped = false;  ///< [types] cmd_vel_in = "TwistStamped" (else Twist)
+    bool cmdVelStamped = false;    ///< [types] cmd_vel = "TwistStamped" (else Twist)
     double diagnosticsRateHz = 1.0;
     std::string odomFrame = "odom";       ///< Odometry header.frame_id expected ("" : any)
     std::string baseFrame = "base_link";  ///< Odometry child_frame_id expected ("" : any)

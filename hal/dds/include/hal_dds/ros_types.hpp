@@ -16,6 +16,7 @@
 #include "geometry_msgs/msg/PoseWithCovariance.h"
 #include "geometry_msgs/msg/Quaternion.h"
 #include "geometry_msgs/msg/Twist.h"
+#include "geometry_msgs/msg/TwistStamped.h"
 #include "geometry_msgs/msg/TwistWithCovariance.h"
 #include "geometry_msgs/msg/Vector3.h"
 #include "nav_msgs/msg/Odometry.h"
@@ -37,6 +38,7 @@ inline constexpr std::string_view kHeader = "std_msgs::msg::dds_::Header_";
 inline constexpr std::string_view kFloat32 = "std_msgs::msg::dds_::Float32_";
 inline constexpr std::string_view kVector3 = "geometry_msgs::msg::dds_::Vector3_";
 inline constexpr std::string_view kTwist = "geometry_msgs::msg::dds_::Twist_";
+inline constexpr std::string_view kTwistStamped = "geometry_msgs::msg::dds_::TwistStamped_";
 inline constexpr std::string_view kPoint = "geometry_msgs::msg::dds_::Point_";
 inline constexpr std::string_view kQuaternion = "geometry_msgs::msg::dds_::Quaternion_";
 inline constexpr std::string_view kPose = "geometry_msgs::msg::dds_::Pose_";
