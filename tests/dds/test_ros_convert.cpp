@@ -199,7 +199,7 @@ TEST_CASE("cmd_vel: v and omega taken, bounds and non-finite values rejected, dr
     CHECK(out.timestampUs == 42u);
     CHECK_FALSE(ignored);
 
-    REQUIRE(velocityCommandFromRos(twist(-50.0, 50.0), 43, out));  // the bounds are allowed
+    REQUIRE(velocityCommandFromRos(twist(-50.0, 50.0), 43, out, ignored));  // the bounds are allowed
     CHECK(out.vMps == -50.0f);
 
     for (const auto& [vx, wz] :

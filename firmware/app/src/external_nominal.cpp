@@ -2,6 +2,7 @@
 #include "earshot/app/external_nominal.hpp"
 
 #include "earshot/app/elapsed.hpp"
+#include "earshot/app/port_status.hpp"
 #include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
 #include "earshot/safety/braking.hpp"
@@ -12,13 +13,8 @@ ExternalNominal::ExternalNominal(const ExternalCommandLimits& limits, float aMax
     : limits_(limits), aMax_(aMax), omegaMax_(omegaMax), dtS_(dtS) {}
 
 bool ExternalNominal::usableCommand(hal::Status status, const hal::VelocityCommand& command, std::uint64_t nowUs) {
-    switch (status) {
-        case hal::Status::Ok:
-        case hal::Status::Overrun: break;
-        case hal::Status::Stale: math::saturatingAdd(faults_.stale); return false;
-        case hal::Status::Invalid: math::saturatingAdd(faults_.invalid); return false;
-        case hal::Status::NotReady: math::saturatingAdd(faults_.notReady); return false;
-        case hal::Status::Error: math::saturatingAdd(faults_.error); return false;
+    if (!readReturnedData(status, faults_)) {
+        return false;
     }
     if (!command.valid || !math::isFinite(command.vMps) || !math::isFinite(command.omegaRadps)) {
         math::saturatingAdd(faults_.invalid);

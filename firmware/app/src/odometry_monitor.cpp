@@ -4,19 +4,15 @@
 #include <cmath>
 
 #include "earshot/app/elapsed.hpp"
+#include "earshot/app/port_status.hpp"
 #include "earshot/math/saturate.hpp"
 #include "earshot/math/scalar.hpp"
 
 namespace earshot::app {
 
 bool OdometryMonitor::checkSample(hal::Status status, const hal::OdomSample& odom, std::uint64_t nowUs) {
-    switch (status) {
-        case hal::Status::Ok:
-        case hal::Status::Overrun: break;
-        case hal::Status::Stale: math::saturatingAdd(faults_.stale); return false;
-        case hal::Status::Invalid: math::saturatingAdd(faults_.invalid); return false;
-        case hal::Status::NotReady: math::saturatingAdd(faults_.notReady); return false;
-        case hal::Status::Error: math::saturatingAdd(faults_.error); return false;
+    if (!readReturnedData(status, faults_)) {
+        return false;
     }
     if (!odom.valid || !math::isFinite(odom.state)) {
         math::saturatingAdd(faults_.invalid);

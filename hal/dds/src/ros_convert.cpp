@@ -74,12 +74,6 @@ bool velocityCommandFromRos(const geometry_msgs_msg_dds__Twist_& m, std::uint64_
     return true;
 }
 
-bool velocityCommandFromRos(const geometry_msgs_msg_dds__Twist_& m, std::uint64_t receivedUs,
-                            hal::VelocityCommand& out) {
-    bool ignored = false;
-    return velocityCommandFromRos(m, receivedUs, out, ignored);
-}
-
 void twistFromCommand(float vMps, float omegaRadps, geometry_msgs_msg_dds__Twist_& out) {
     out = geometry_msgs_msg_dds__Twist_{};
     out.linear.x = static_cast<double>(vMps);

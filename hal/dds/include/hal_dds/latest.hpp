@@ -32,13 +32,6 @@ public:
         return cachedVersion_ != 0;
     }
 
-    /// Blocking read for threads that may wait (the publisher, status readers).
-    [[nodiscard]] std::uint64_t get(T& out) const {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        out = value_;
-        return version_;
-    }
-
 private:
     mutable std::mutex mutex_;
     T value_{};

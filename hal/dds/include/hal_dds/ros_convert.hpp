@@ -51,9 +51,6 @@ inline constexpr double kMinHeadingProjection = 0.5;
 /// refuse such commands.
 [[nodiscard]] bool velocityCommandFromRos(const geometry_msgs_msg_dds__Twist_& m, std::uint64_t receivedUs,
                                           hal::VelocityCommand& out, bool& ignoredNonZero);
-/// As above, without the report of ignored components.
-[[nodiscard]] bool velocityCommandFromRos(const geometry_msgs_msg_dds__Twist_& m, std::uint64_t receivedUs,
-                                          hal::VelocityCommand& out);
 
 /// A unicycle command as a Twist: linear.x = vMps, angular.z = omegaRadps, all else zero.
 void twistFromCommand(float vMps, float omegaRadps, geometry_msgs_msg_dds__Twist_& out);
