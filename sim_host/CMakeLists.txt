@@ -11,7 +11,7 @@ target_include_directories(earshot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(earshot_sim PUBLIC earshot_core CLI11::CLI11 tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json
                       PRIVATE earshot_warnings)
-foreach(lib earshot_app earshot_hal_host earshot_hal_host_audio earshot_hal_host_alsa)
+foreach(lib earshot_app earshot_hal_host earshot_hal_host_audio earshot_hal_host_alsa earshot_hal_host_mujoco)
   if(TARGET ${lib})
     target_link_libraries(earshot_sim PUBLIC ${lib})
   endif()

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "sim/loop_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sim {
@@ -33,8 +34,10 @@ earshot::safety::FilterParams filterParams(const Scenario& scenario, earshot::sa
     return p;
 }
 
-earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
-                                    const ControllerSpec& controller) {
+namespace {
+
+earshot::app::LoopConfig idealLoopConfig(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
+                                         const ControllerSpec& controller) {
     namespace safety = earshot::safety;
     earshot::app::LoopConfig config;
     config.period = controlPeriod(sc);
@@ -77,6 +80,74 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
         config.planRoutes = false;
         config.resolveDeadlocks = false;
     }
+    return config;
+}
+
+}  // namespace
+
+bool robustApplies(const Scenario& sc, const ControllerSpec& controller) {
+    return controller.beyondPaper && controller.mode != earshot::safety::BarrierMode::Nominal && sc.robust.enabled &&
+           (sc.plant == PlantModel::Mujoco || sc.imperfections.any());
+}
+
+earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc) {
+    const ImperfectionSpec& im = sc.imperfections;
+    const RobustSpec& rb = sc.robust;
+    // A fixed-gain estimate x += K (z - x) of white noise has standard deviation sigma sqrt(K / (2 - K)).
+    const double k = rb.estimatorGain;
+    const double averaged = std::sqrt(k / (2.0 - k));
+    earshot::safety::UncertaintyBounds b;
+    // 3.5 sigma of a 2-D error of independent axes is exceeded with probability exp(-3.5^2 / 2) ~ 0.2 %.
+    b.positionErrorM = static_cast<float>(rb.positionErrorM >= 0.0 ? rb.positionErrorM
+                                                                   : 3.5 * im.positionSigmaM.hi * averaged);
+    b.headingErrorRad = static_cast<float>(rb.headingErrorRad >= 0.0 ? rb.headingErrorRad
+                                                                     : 3.0 * im.headingSigmaRad.hi * averaged);
+    b.speedErrorMps = static_cast<float>(rb.speedErrorMps >= 0.0 ? rb.speedErrorMps
+                                                                 : 3.0 * im.speedSigmaMps.hi * averaged);
+    b.latencyS = 0.0f;  // the estimate predicts over the sample's age
+    b.lagS = static_cast<float>(rb.lagS >= 0.0 ? rb.lagS : im.lagS.hi);
+    b.drive = sc.plant == PlantModel::Mujoco ? earshot::safety::DriveResponse::Velocity
+                                             : earshot::safety::DriveResponse::Acceleration;
+    return b;
+}
+
+earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& sc, const ControllerSpec& controller) {
+    if (!robustApplies(sc, controller)) {
+        return {};
+    }
+    const float vMax = static_cast<float>(std::max(sc.controller.vDesMps, std::fabs(sc.startVMps)));
+    return earshot::safety::robustMargin(uncertaintyBounds(sc), vMax, 0.0f, static_cast<float>(sc.controller.aMax),
+                                         static_cast<float>(sc.controller.omegaMax), controlPeriod(sc).seconds());
+}
+
+earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
+                                    const ControllerSpec& controller) {
+    earshot::app::LoopConfig config = idealLoopConfig(sc, obstacles, controller);
+    if (!sc.imperfections.any() && sc.plant == PlantModel::Unicycle) {
+        return config;
+    }
+    // Late and noisy odometry is not a fault: allow the latency in the age check and the noise
+    // in the plausibility check (8 standard deviations of a difference of two samples).
+    const double latencyUs = std::ceil(sc.imperfections.latencyS.hi * 1e6);
+    config.odometry.maxAgeUs = 2 * config.period.us() + static_cast<std::uint32_t>(latencyUs);
+    config.odometry.posMarginM += static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.positionSigmaM.hi);
+    config.odometry.velMarginMps += static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.speedSigmaMps.hi);
+    config.odometry.headingMarginRad +=
+        static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.headingSigmaRad.hi);
+    if (!robustApplies(sc, controller)) {
+        return config;
+    }
+    const earshot::safety::UncertaintyBounds bounds = uncertaintyBounds(sc);
+    config.estimator.enabled = true;
+    config.estimator.drive = bounds.drive;
+    // The prediction's model takes the middle of the lag range; the margin covers the rest.
+    config.estimator.lagS = static_cast<float>(0.5 * (sc.imperfections.lagS.lo + sc.imperfections.lagS.hi));
+    config.estimator.setpointLeadS = bounds.lagS + config.period.seconds();
+    const auto gain = static_cast<float>(sc.robust.estimatorGain);
+    config.estimator.positionGain = gain;
+    config.estimator.headingGain = gain;
+    config.estimator.speedGain = gain;
+    earshot::app::growRobot(config, robustMarginOf(sc, controller).total);
     return config;
 }
 

@@ -2,6 +2,7 @@
 #include "sim/monte_carlo.hpp"
 
 #include <cstdio>
+#include <stdexcept>
 
 #include "hal_host/csv_telemetry.hpp"
 #include "sim/controllers.hpp"
@@ -29,7 +30,15 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
     std::vector<TrialMetrics> slots(mine.size() * nc);
 
     const auto runOne = [&](std::size_t j, std::string& jobError) {
-        const int t = mine[j];
+        try {
+            return runTrials(j, jobError);
+        } catch (const std::exception& e) {  // a plant that cannot be built (a bad MJCF file)
+            jobError = e.what();
+            return false;
+        }
+    };
+    const auto runTrialsUnused = 0;
+    (void)runTrialsUnused;
         const std::uint64_t seed = trialSeed(options.seed, static_cast<std::uint64_t>(t));
         const std::vector<ObstacleSpec> obstacles = perturbObstacles(scenario, seed);
         for (std::size_t c = 0; c < nc; ++c) {
@@ -38,7 +47,7 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
             if (options.traceDir.empty()) {
                 hal::Telemetry* telemetry =
                     options.telemetryFor ? options.telemetryFor(t, options.controllers[c]) : nullptr;
-                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, telemetry);
+                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, telemetry, seed);
             } else {
                 char name[128];
                 std::snprintf(name, sizeof name, "/trace_%s_t%04d.csv", std::string(spec.name).c_str(), t);
@@ -48,7 +57,7 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
                     jobError = path + ": cannot create trace file";
                     return false;
                 }
-                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, &csv);
+                m = runTrial(scenario, obstacles, spec, risk.zAtTick, risk.faultedAtTick, &csv, seed);
                 if (!csv.finish()) {
                     jobError = path + ": write failed";
                     return false;
@@ -59,6 +68,14 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
             slots[j * nc + c] = m;
         }
         return true;
+    };
+    const auto runOne = [&](std::size_t j, std::string& jobError) {
+        try {
+            return runTrials(j, jobError);
+        } catch (const std::exception& e) {  // a plant that cannot be built (a bad MJCF file)
+            jobError = e.what();
+            return false;
+        }
     };
     if (!runIndexed(mine.size(), options.jobs, runOne, error)) {
         return false;

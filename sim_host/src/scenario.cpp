@@ -14,6 +14,7 @@
 
 #include <toml++/toml.h>
 
+#include "sim/rng.hpp"
 #include "sim/toml_reader.hpp"
 
 namespace sim {
@@ -25,7 +26,7 @@ using Reader = TomlReader;
 void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     r.allowOnly(root,
                 {"name", "description", "arena", "walls", "obstacles", "start", "route", "controller", "perturbation",
-                 "audio", "metrics", "plant", "nominal"},
+                 "audio", "metrics", "plant", "nominal", "imperfections", "robust"},
                 "");
     (void)r.optionalString(root, "name", s.name, "");
     (void)r.optionalString(root, "description", s.description, "");
@@ -188,13 +189,111 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         }
     }
     if (const auto* t = r.table(root, "plant")) {
-        r.allowOnly(*t, {"integrator"}, "plant.");
+        r.allowOnly(*t,
+                    {"integrator", "model", "mjcf", "wheel_base_m", "wheel_radius_m", "mass_kg", "robot_radius_m",
+                     "actuator_gain", "max_torque_nm", "friction", "timestep_s"},
+                    "plant.");
         std::string integrator;
         if (const toml::node* n = r.optionalString(*t, "integrator", integrator, "plant.")) {
             r.require(integrator == "exact" || integrator == "semi-implicit-euler", n,
                       "plant.integrator must be \"exact\" or \"semi-implicit-euler\", not \"" + integrator + "\"");
             s.integrator = integrator == "exact" ? PlantIntegrator::Exact : PlantIntegrator::SemiImplicitEuler;
         }
+        std::string model;
+        if (const toml::node* n = r.optionalString(*t, "model", model, "plant.")) {
+            r.require(model == "unicycle" || model == "mujoco", n,
+                      "plant.model must be \"unicycle\" or \"mujoco\", not \"" + model + "\"");
+            s.plant = model == "mujoco" ? PlantModel::Mujoco : PlantModel::Unicycle;
+        }
+        auto& m = s.mujoco;
+        if (const toml::node* n = r.optionalString(*t, "mjcf", m.mjcf, "plant.")) {
+            std::filesystem::path p(m.mjcf);
+            if (p.is_relative()) {
+                p = std::filesystem::path(r.path()).parent_path() / p;
+            }
+            m.mjcf = p.string();
+            r.require(std::filesystem::is_regular_file(p), n, "plant.mjcf: no such file: " + m.mjcf);
+        }
+        m.wheelBaseM = r.number(*t, "wheel_base_m", m.wheelBaseM, "plant.");
+        m.wheelRadiusM = r.number(*t, "wheel_radius_m", m.wheelRadiusM, "plant.");
+        m.massKg = r.number(*t, "mass_kg", m.massKg, "plant.");
+        m.robotRadiusM = r.number(*t, "robot_radius_m", m.robotRadiusM, "plant.");
+        m.actuatorGain = r.number(*t, "actuator_gain", m.actuatorGain, "plant.");
+        m.maxTorqueNm = r.number(*t, "max_torque_nm", m.maxTorqueNm, "plant.");
+        m.friction = r.number(*t, "friction", m.friction, "plant.");
+        m.timestepS = r.number(*t, "timestep_s", m.timestepS, "plant.");
+        r.require(m.wheelBaseM > 0.05 && m.wheelBaseM <= 2.0, t, "plant.wheel_base_m must be in (0.05, 2]");
+        r.require(m.wheelRadiusM > 0.01 && m.wheelRadiusM <= 0.5, t, "plant.wheel_radius_m must be in (0.01, 0.5]");
+        r.require(m.massKg >= 1.0 && m.massKg <= 500.0, t, "plant.mass_kg must be in [1, 500]");
+        r.require(m.robotRadiusM > 0.0 && m.robotRadiusM <= 1.0, t, "plant.robot_radius_m must be in (0, 1]");
+        r.require(m.actuatorGain > 0.0 && m.maxTorqueNm > 0.0, t,
+                  "plant.actuator_gain and plant.max_torque_nm must be > 0");
+        r.require(m.friction > 0.0 && m.friction <= 5.0, t, "plant.friction must be in (0, 5]");
+        r.require(m.timestepS >= 1e-4 && m.timestepS <= 0.01, t, "plant.timestep_s must be in [0.0001, 0.01]");
+    }
+    if (const auto* t = r.table(root, "imperfections")) {
+        r.allowOnly(*t,
+                    {"odom_position_sigma_m", "odom_heading_sigma_rad", "odom_speed_sigma_mps", "odom_latency_s",
+                     "odom_dropout_probability", "odom_dropout_mean_s", "actuator_lag_s", "accel_limit_mps2",
+                     "yaw_accel_limit_radps2", "deadband_mps", "deadband_radps"},
+                    "imperfections.");
+        auto& im = s.imperfections;
+        // A number, or [lo, hi] drawn per trial.
+        const auto drawn = [&](std::string_view key, double maxValue) {
+            Drawn d;
+            const std::string name = "imperfections." + std::string(key);
+            if (const toml::node* n = t->get(key)) {
+                if (n->as_array() != nullptr) {
+                    const Point p = r.point(*n, name);
+                    d = {p.x, p.y};
+                } else {
+                    const double v = r.number(*n, name);
+                    d = {v, v};
+                }
+                r.require(d.lo >= 0.0 && d.hi >= d.lo && d.hi <= maxValue, n,
+                          name + " must be a number or a range [lo, hi] with 0 <= lo <= hi <= " +
+                              std::to_string(maxValue));
+            }
+            return d;
+        };
+        im.positionSigmaM = drawn("odom_position_sigma_m", 0.5);
+        im.headingSigmaRad = drawn("odom_heading_sigma_rad", 0.5);
+        im.speedSigmaMps = drawn("odom_speed_sigma_mps", 1.0);
+        im.latencyS = drawn("odom_latency_s", 0.5);
+        im.dropoutProbability = drawn("odom_dropout_probability", 0.5);
+        im.lagS = drawn("actuator_lag_s", 1.0);
+        im.dropoutMeanS = r.number(*t, "odom_dropout_mean_s", im.dropoutMeanS, "imperfections.");
+        im.accelLimitMps2 = r.number(*t, "accel_limit_mps2", im.accelLimitMps2, "imperfections.");
+        im.yawAccelLimitRadps2 = r.number(*t, "yaw_accel_limit_radps2", im.yawAccelLimitRadps2, "imperfections.");
+        im.deadbandMps = r.number(*t, "deadband_mps", im.deadbandMps, "imperfections.");
+        im.deadbandRadps = r.number(*t, "deadband_radps", im.deadbandRadps, "imperfections.");
+        r.require(im.dropoutMeanS > 0.0 && im.dropoutMeanS <= 10.0, t,
+                  "imperfections.odom_dropout_mean_s must be in (0, 10]");
+        r.require(im.accelLimitMps2 >= 0.0 && im.yawAccelLimitRadps2 >= 0.0, t,
+                  "imperfections rate limits must be >= 0 (0: none)");
+        r.require(im.deadbandMps >= 0.0 && im.deadbandMps <= 0.5 && im.deadbandRadps >= 0.0 &&
+                      im.deadbandRadps <= 0.5,
+                  t, "imperfections dead-bands must be in [0, 0.5]");
+        r.require(s.plant == PlantModel::Mujoco ||
+                      (im.lagS.hi == 0.0 && im.accelLimitMps2 == 0.0 && im.yawAccelLimitRadps2 == 0.0 &&
+                       im.deadbandMps == 0.0 && im.deadbandRadps == 0.0),
+                  t, "drive imperfections (actuator_lag_s, rate limits, dead-bands) need [plant] model = \"mujoco\"");
+    }
+    if (const auto* t = r.table(root, "robust")) {
+        r.allowOnly(*t,
+                    {"enabled", "position_error_m", "heading_error_rad", "speed_error_mps", "lag_s",
+                     "estimator_gain"},
+                    "robust.");
+        auto& rb = s.robust;
+        rb.enabled = r.boolean(*t, "enabled", rb.enabled, "robust.");
+        rb.positionErrorM = r.number(*t, "position_error_m", rb.positionErrorM, "robust.");
+        rb.headingErrorRad = r.number(*t, "heading_error_rad", rb.headingErrorRad, "robust.");
+        rb.speedErrorMps = r.number(*t, "speed_error_mps", rb.speedErrorMps, "robust.");
+        rb.lagS = r.number(*t, "lag_s", rb.lagS, "robust.");
+        rb.estimatorGain = r.number(*t, "estimator_gain", rb.estimatorGain, "robust.");
+        r.require(rb.positionErrorM <= 1.0 && rb.headingErrorRad <= 1.0 && rb.speedErrorMps <= 2.0 && rb.lagS <= 1.0,
+                  t, "robust bounds must be <= 1 m, 1 rad, 2 m/s, 1 s (< 0: from the imperfections)");
+        r.require(rb.estimatorGain > 0.0 && rb.estimatorGain <= 1.0, t, "robust.estimator_gain must be in (0, 1]");
     }
     if (const auto* t = r.table(root, "nominal")) {
         r.allowOnly(
@@ -251,9 +350,43 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         r.require(m.deadlockTimeS > 0.0 && m.deadlockSpeedMps >= 0.0, t,
                   "metrics deadlock thresholds must be positive");
     }
+    if (s.plant == PlantModel::Mujoco) {
+        // Obstacle radii are configuration-space radii: the robot's footprint must fit inside.
+        for (const ObstacleSpec& o : s.obstacles) {
+            r.require(o.radiusM > s.mujoco.robotRadiusM + 0.01, nullptr,
+                      "[plant] model = \"mujoco\": every obstacle radius_m must exceed plant.robot_radius_m + 0.01 "
+                      "(radii include the robot's size)");
+        }
+    }
 }
 
 }  // namespace
+
+bool ImperfectionSpec::any() const {
+    return positionSigmaM.hi > 0.0 || headingSigmaRad.hi > 0.0 || speedSigmaMps.hi > 0.0 || latencyS.hi > 0.0 ||
+           dropoutProbability.hi > 0.0 || lagS.hi > 0.0 || accelLimitMps2 > 0.0 || yawAccelLimitRadps2 > 0.0 ||
+           deadbandMps > 0.0 || deadbandRadps > 0.0;
+}
+
+TrialImperfections drawImperfections(const ImperfectionSpec& spec, std::uint64_t seed) {
+    // Its own stream: the imperfections never change the obstacles a seed draws.
+    Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
+    const auto draw = [&](const Drawn& d) { return d.fixed() ? d.lo : rng.uniform(d.lo, d.hi); };
+    TrialImperfections t;
+    t.positionSigmaM = draw(spec.positionSigmaM);
+    t.headingSigmaRad = draw(spec.headingSigmaRad);
+    t.speedSigmaMps = draw(spec.speedSigmaMps);
+    t.latencyS = draw(spec.latencyS);
+    t.dropoutProbability = draw(spec.dropoutProbability);
+    t.lagS = draw(spec.lagS);
+    t.dropoutMeanS = spec.dropoutMeanS;
+    t.accelLimitMps2 = spec.accelLimitMps2;
+    t.yawAccelLimitRadps2 = spec.yawAccelLimitRadps2;
+    t.deadbandMps = spec.deadbandMps;
+    t.deadbandRadps = spec.deadbandRadps;
+    t.seed = rng.next();
+    return t;
+}
 
 bool parseScenario(const std::string& text, const std::string& path, Scenario& out, std::string& error) {
     Reader reader(path);

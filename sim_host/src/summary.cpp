@@ -47,6 +47,9 @@ ControllerSummary summarise(const std::vector<TrialMetrics>& trials) {
         s.qpInfeasibleSteps += t.qpInfeasibleSteps;
         s.invalidInputSteps += t.invalidInputSteps;
         s.wallContacts += t.wallContacts;
+        s.contacts += t.contacts;
+        s.trialsWithContact += t.contacts > 0 ? 1 : 0;
+        s.contactDepthMaxM = std::max(s.contactDepthMaxM, t.contactDepthMaxM);
         s.trialsWithViolation += t.violationTimeS > 0.0 ? 1 : 0;
         s.unreachable += t.unreachable ? 1 : 0;
         if (t.success) {
@@ -182,6 +185,9 @@ std::string toJson(const StudyResult& r) {
         j["qp_infeasible_steps"] = s.qpInfeasibleSteps;
         j["invalid_input_steps"] = s.invalidInputSteps;
         j["wall_contacts"] = s.wallContacts;
+        j["contacts"] = s.contacts;
+        j["trials_with_contact"] = s.trialsWithContact;
+        j["contact_depth_max_m"] = number(s.contactDepthMaxM);
         j["unreachable"] = s.unreachable;
         Json& per = j["per_trial"] = Json::array();
         for (const TrialMetrics& t : c.trials) {
@@ -205,6 +211,11 @@ std::string toJson(const StudyResult& r) {
                                {"invalid_input_steps", t.invalidInputSteps},
                                {"wall_contacts", t.wallContacts},
                                {"command_lost_ticks", t.commandLostTicks},
+                               {"contacts", t.contacts},
+                               {"contact_depth_max_m", number(t.contactDepthMaxM)},
+                               {"contact_time_s", number(t.contactTimeS)},
+                               {"robust_margin_m", number(t.robustMarginM)},
+                               {"odometry_lost_ticks", t.odometryLostTicks},
                                {"ticks", t.ticks}});
         }
     }
@@ -288,6 +299,19 @@ bool readTrial(const Json& item, TrialMetrics& t, std::string& error) {
     t.ticks = static_cast<std::uint32_t>(ticks);
     t.waypointsSkipped = static_cast<int>(skipped);
     // Optional: 0 when absent (a record of a trial without an external command source).
+    if (const auto c = item.find("contacts"); c != item.end() && c->is_number_unsigned()) {
+        t.contacts = c->get<std::uint32_t>();
+    }
+    if (const auto c = item.find("odometry_lost_ticks"); c != item.end() && c->is_number_unsigned()) {
+        t.odometryLostTicks = c->get<std::uint32_t>();
+    }
+    for (const auto& [key, field] : {std::pair<const char*, double*>{"contact_depth_max_m", &t.contactDepthMaxM},
+                                     {"contact_time_s", &t.contactTimeS},
+                                     {"robust_margin_m", &t.robustMarginM}}) {
+        if (const auto c = item.find(key); c != item.end() && c->is_number()) {
+            *field = c->get<double>();
+        }
+    }
     if (const auto lost = item.find("command_lost_ticks"); lost != item.end() && lost->is_number_unsigned()) {
         t.commandLostTicks = lost->get<std::uint32_t>();
     }

@@ -3,14 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include "earshot/app/control_loop.hpp"
 #include "hal/telemetry.hpp"
 #include "hal_host/clocks.hpp"
+#include "hal_host/imperfect_odometry.hpp"
 #include "hal_host/pursuit_planner.hpp"
 #include "hal_host/simulated_plant.hpp"
+#ifdef EARSHOT_HAVE_MUJOCO
+#include "hal_host/mujoco_plant.hpp"
+#endif
 #include "sim/controllers.hpp"
 #include "sim/loop_config.hpp"
 #include "sim/rng.hpp"
@@ -57,6 +63,117 @@ double negativeTime(double d0, double d1, double h) {
     return h * neg / (std::fabs(d0) + std::fabs(d1));
 }
 
+using PlantObserver = std::function<void(double, const hal::host::PlantState&, double)>;
+
+/// The plant of one trial behind the loop's ports: the exact unicycle or the MuJoCo robot.
+class TrialPlant {
+public:
+    virtual ~TrialPlant() = default;
+    virtual hal::OdometrySource& odometry() = 0;
+    virtual hal::ActuatorSink& actuator() = 0;
+    virtual void advance(double durationS, const PlantObserver& observer) = 0;
+    [[nodiscard]] virtual const hal::host::PlantState& state() const = 0;
+    [[nodiscard]] virtual double pathLengthM() const = 0;
+    virtual void reportContacts(TrialMetrics& /*m*/) const {}
+};
+
+class UnicyclePlant final : public TrialPlant {
+public:
+    UnicyclePlant(const Scenario& sc, const hal::host::PlantState& start, const hal::host::SimClock& clock)
+        : plant_(start, clock, sc.metrics.substeps,
+                 sc.integrator == PlantIntegrator::Exact ? hal::host::Integrator::Exact
+                                                         : hal::host::Integrator::SemiImplicitEuler) {}
+    hal::OdometrySource& odometry() override { return plant_; }
+    hal::ActuatorSink& actuator() override { return plant_; }
+    void advance(double durationS, const PlantObserver& observer) override { plant_.advance(durationS, observer); }
+    [[nodiscard]] const hal::host::PlantState& state() const override { return plant_.state(); }
+    [[nodiscard]] double pathLengthM() const override { return plant_.pathLengthM(); }
+
+private:
+    hal::host::SimulatedPlant plant_;
+};
+
+#ifdef EARSHOT_HAVE_MUJOCO
+class PhysicsPlant final : public TrialPlant {
+public:
+    explicit PhysicsPlant(std::unique_ptr<hal::host::MujocoPlant> plant) : plant_(std::move(plant)) {}
+    hal::OdometrySource& odometry() override { return *plant_; }
+    hal::ActuatorSink& actuator() override { return *plant_; }
+    void advance(double durationS, const PlantObserver& observer) override { plant_->advance(durationS, observer); }
+    [[nodiscard]] const hal::host::PlantState& state() const override { return plant_->state(); }
+    [[nodiscard]] double pathLengthM() const override { return plant_->pathLengthM(); }
+    void reportContacts(TrialMetrics& m) const override {
+        const hal::host::ContactStats& c = plant_->contacts();
+        m.contacts = c.obstacleContacts + c.wallContacts;
+        m.contactDepthMaxM = c.maxDepthM;
+        m.contactTimeS = c.contactTimeS;
+    }
+
+private:
+    std::unique_ptr<hal::host::MujocoPlant> plant_;
+};
+#endif
+
+std::unique_ptr<TrialPlant> makePlant(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
+                                      const TrialImperfections& imperfections, const hal::host::PlantState& start,
+                                      const hal::host::SimClock& clock) {
+    if (sc.plant == PlantModel::Unicycle) {
+        return std::make_unique<UnicyclePlant>(sc, start, clock);
+    }
+#ifdef EARSHOT_HAVE_MUJOCO
+    hal::host::MujocoRobotParams robot;
+    robot.geometry.wheelBaseM = sc.mujoco.wheelBaseM;
+    robot.geometry.wheelRadiusM = sc.mujoco.wheelRadiusM;
+    robot.massKg = sc.mujoco.massKg;
+    robot.robotRadiusM = sc.mujoco.robotRadiusM;
+    robot.actuatorGain = sc.mujoco.actuatorGain;
+    robot.maxTorqueNm = sc.mujoco.maxTorqueNm;
+    robot.friction = sc.mujoco.friction;
+    robot.timestepS = sc.mujoco.timestepS;
+    robot.mjcfPath = sc.mujoco.mjcf;
+    hal::host::DriveImperfections drive;
+    drive.lagS = imperfections.lagS;
+    drive.accelLimitMps2 = imperfections.accelLimitMps2;
+    drive.yawAccelLimitRadps2 = imperfections.yawAccelLimitRadps2;
+    drive.deadbandMps = imperfections.deadbandMps;
+    drive.deadbandRadps = imperfections.deadbandRadps;
+    std::vector<hal::host::MujocoObstacle> cylinders;
+    for (const ObstacleSpec& o : obstacles) {
+        cylinders.push_back({o.center.x, o.center.y, o.radiusM});
+    }
+    // A wall's clearance is the robot's radius plus the wall's half thickness.
+    const double halfThickness = std::max(0.01, sc.controller.wallClearanceM - sc.mujoco.robotRadiusM);
+    std::vector<hal::host::MujocoWall> boxes;
+    for (const Wall& w : sc.walls) {
+        boxes.push_back({w.from.x, w.from.y, w.to.x, w.to.y, halfThickness});
+    }
+    std::string error;
+    auto plant = hal::host::MujocoPlant::create(robot, drive, start, cylinders, boxes, clock, sc.metrics.substeps, error);
+    if (!plant) {
+        throw std::runtime_error(sc.path + ": [plant] model = \"mujoco\": " + error);
+    }
+    return std::make_unique<PhysicsPlant>(std::move(plant));
+#else
+    (void)obstacles;
+    (void)imperfections;
+    (void)start;
+    (void)clock;
+    throw std::runtime_error(sc.path + ": [plant] model = \"mujoco\" needs MuJoCo (libmujoco-dev): this build has none");
+#endif
+}
+
+hal::host::OdometryImperfections odometryImperfections(const TrialImperfections& t) {
+    hal::host::OdometryImperfections o;
+    o.positionSigmaM = t.positionSigmaM;
+    o.headingSigmaRad = t.headingSigmaRad;
+    o.speedSigmaMps = t.speedSigmaMps;
+    o.latencyS = t.latencyS;
+    o.dropoutProbability = t.dropoutProbability;
+    o.dropoutMeanS = t.dropoutMeanS;
+    o.seed = t.seed;
+    return o;
+}
+
 }  // namespace
 
 std::uint32_t periodUs(const Scenario& scenario) { return controlPeriod(scenario).us(); }
@@ -84,7 +201,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
 
 TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles, const ControllerSpec& controller,
                       const std::vector<float>& z, const std::vector<std::uint8_t>& audioFaulted,
-                      hal::Telemetry* telemetry) {
+                      hal::Telemetry* telemetry, std::uint64_t seed) {
     namespace app = earshot::app;
     const app::LoopConfig config = loopConfig(sc, obstacles, controller);
 
@@ -95,9 +212,16 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     start.y = sc.startY;
     start.v = sc.startVMps;
     start.theta = sc.startThetaRad;
-    hal::host::SimulatedPlant plant(start, clock, sc.metrics.substeps,
-                                    sc.integrator == PlantIntegrator::Exact ? hal::host::Integrator::Exact
-                                                                            : hal::host::Integrator::SemiImplicitEuler);
+    const TrialImperfections imperfections = drawImperfections(sc.imperfections, seed);
+    const std::unique_ptr<TrialPlant> plantPtr = makePlant(sc, obstacles, imperfections, start, clock);
+    TrialPlant& plant = *plantPtr;
+    // The loop reads odometry through the imperfections (or straight from the plant).
+    hal::host::ImperfectOdometry sensed(odometryImperfections(imperfections), clock);
+    const bool imperfect = !sensed.perfect();
+    if (imperfect) {
+        sensed.record(clock.nowUs(), start);
+    }
+    hal::OdometrySource& odometry = imperfect ? static_cast<hal::OdometrySource&>(sensed) : plant.odometry();
     // [nominal] source = "external": a planner blind to obstacles gives the nominal command.
     std::unique_ptr<hal::host::PursuitPlanner> planner;
     if (sc.nominal.external) {
@@ -111,7 +235,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         pp.outagesS = sc.nominal.outagesS;
         planner = std::make_unique<hal::host::PursuitPlanner>(std::move(pp), plant.state(), clock);
     }
-    app::ControlLoop loop(config, clock, wall, plant, plant, telemetry, planner.get());
+    app::ControlLoop loop(config, clock, wall, odometry, plant.actuator(), telemetry, planner.get());
 
     TrialMetrics m;
     const double inf = std::numeric_limits<double>::infinity();
@@ -207,7 +331,11 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         const double zRate = static_cast<double>(loop.enforcedRiskRate());
         zNow = zStart;
         const double h = dtS / sc.metrics.substeps;
+        const std::uint64_t tickStartUs = clock.nowUs();
         plant.advance(dtS, [&](double tS, const hal::host::PlantState& s, double /*travelled*/) {
+            if (imperfect) {
+                sensed.record(tickStartUs + static_cast<std::uint64_t>(std::llround(tS * 1e6)), s);
+            }
             zNow = zStart + zRate * tS;
             if (!obstacles.empty()) {
                 double phys = 0.0;
@@ -248,6 +376,10 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     if (planner) {
         m.waypointsReached = static_cast<int>(planner->waypointIndex());
     }
+    plant.reportContacts(m);
+    m.robustMarginM = robustMarginOf(sc, controller).total;
+    const earshot::app::OdometryFaults& of = loop.faults().odometry;
+    m.odometryLostTicks = of.notReady + of.invalid + of.stale + of.error + of.implausible + of.holdTicks;
     m.execMaxUs = loop.stats().execution.maxUs();
     m.execMeanUs = static_cast<double>(loop.stats().execution.meanUs());
     if (obstacles.empty()) {

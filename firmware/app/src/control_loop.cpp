@@ -23,7 +23,8 @@ ControlLoop::ControlLoop(const LoopConfig& config, const hal::Clock& clock, cons
       external_(config.external, config.filter.nominal.aMax, config.filter.nominal.omegaMax, dtS_),
       route_(config_.planRoutes, config_.route, config_.period, config_.obstacles.data(), config_.obstacles.size(),
              config_.walls.data(), config_.walls.size()),
-      filterStage_(config_) {
+      filterStage_(config_),
+      estimator_(config_.estimator) {
     (void)tracker_.load(config_.waypoints.data(), config_.waypoints.size(), config_.reachToleranceM);
     if (!config_.waypoints.empty()) {
         alignGoal_ = config_.waypoints[config_.waypoints.size() - 1];
@@ -59,11 +60,15 @@ inline void ControlLoop::brake(float speedMps) {
     outputs_.uNom = outputs_.u;
 }
 
-inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom) {
+inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps) {
     command_ = actuatorCommand(outputs_, startUs);
+    if (estimator_.integratesSpeed()) {
+        command_.velocityMps = estimator_.speedCommand(speedMps, outputs_.u.x(), dtS_, config_.filter.nominal.aMax);
+    }
     if (actuator_.write(command_) != hal::Status::Ok) {
         math::saturatingAdd(actuatorErrors_);
     }
+    estimator_.noteCommand(command_, startUs);
     if (telemetry_ != nullptr) {
         hal::TelemetryRecord record;
         record.timeUs = startUs;
@@ -89,6 +94,14 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     const hal::Status odomStatus = odometrySource_.read(odom);
     const OdometryVerdict verdict = odometry_.check(odomStatus, odom, startUs);
 
+    // The state the filter works on: the sample as it is, or the latency-compensated estimate.
+    UnicycleState state = odom.state;
+    if (verdict.usable) {
+        state = estimator_.update(odom, startUs);
+    } else {
+        estimator_.reset();
+    }
+
     // 2. Risk: a faulted audio path or an invalid z means the hazard is assumed present.
     risk_ = enforceableRisk(risk, riskFaults_);
 
@@ -96,6 +109,7 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     TickOutcome outcome = TickOutcome::Filtered;
     if (!verdict.usable) {
         const float v = odometry_.brakingSpeed(odom, verdict);
+        state.v = v;
         brake(v);
         odometry_.followBraking(v, outputs_.u.x(), dtS_);
         outcome = TickOutcome::Braked;
@@ -105,20 +119,20 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
         hal::VelocityCommand command{};
         const hal::Status commandStatus =
             commandSource_ != nullptr ? commandSource_->read(command) : hal::Status::NotReady;
-        const ExternalNominalCommand nominal = external_.update(commandStatus, command, odom.state.v, startUs);
-        filterStage_.runExternal(odom.state, alignGoal_, nominal.uNom, risk_, outputs_);
+        const ExternalNominalCommand nominal = external_.update(commandStatus, command, state.v, startUs);
+        filterStage_.runExternal(state, alignGoal_, nominal.uNom, risk_, outputs_);
         outcome = nominal.usable ? TickOutcome::Filtered : TickOutcome::CommandLost;
-    } else if (tracker_.update(odom.state.position())) {
-        brake(odom.state.v);
+    } else if (tracker_.update(state.position())) {
+        brake(state.v);
         outcome = route_.skipped() > 0 ? TickOutcome::Unreachable : TickOutcome::GoalReached;
     } else {
-        const RouteTarget target = route_.update(odom.state, tracker_, filterStage_.resolver().escaping());
+        const RouteTarget target = route_.update(state, tracker_, filterStage_.resolver().escaping());
         int filterWork = 0;
         if (target.unreachable) {
-            brake(odom.state.v);
+            brake(state.v);
             outcome = TickOutcome::Unreachable;
         } else {
-            filterStage_.run(odom.state, tracker_.current(), target.point, target.stop, target.hold, risk_, outputs_);
+            filterStage_.run(state, tracker_.current(), target.point, target.stop, target.hold, risk_, outputs_);
             filterWork = filterStage_.lastWork();
         }
         // Route planning in what the filter left of the tick (its result serves the next ticks).
@@ -126,7 +140,7 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     }
 
     // 6. Actuator and telemetry.
-    actuateAndPublish(startUs, odom);
+    actuateAndPublish(startUs, odom, state.v);
 
     const std::uint32_t execUs = elapsedUs(execStartUs, execClock_.nowUs());
     stats_.execution.add(execUs);

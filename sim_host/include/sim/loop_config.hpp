@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "earshot/app/loop_config.hpp"
+#include "earshot/safety/robust_margin.hpp"
 #include "earshot/timing/control_period.hpp"
 #include "sim/controllers.hpp"
 #include "sim/scenario.hpp"
@@ -21,7 +22,21 @@ namespace sim {
 /// not), and the controller's options (the beyond-paper ones add walls, the governor, the
 /// resolver and the relaxation chain). Obstacles beyond app::kMaxWorldObstacles and walls
 /// beyond safety::kMaxWalls are left out (the scenario parser rejects such files).
+/// With [imperfections] the odometry checks allow their latency and noise, and the "-plus"
+/// controllers (with [robust] enabled, on an imperfect robot or the MuJoCo plant) add the
+/// latency-compensating estimate and grow the robot by the robust margin.
 [[nodiscard]] earshot::app::LoopConfig loopConfig(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                                   const ControllerSpec& controller);
+
+/// The bounds the robust margin is computed from: [robust]'s, or where it gives none, from the
+/// imperfection ranges' upper ends (3 standard deviations of the estimate's noise, the lag).
+[[nodiscard]] earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& scenario);
+
+/// The robust margin of this controller on this scenario (zero when it does not apply).
+[[nodiscard]] earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& scenario,
+                                                                const ControllerSpec& controller);
+
+/// Whether the robust margin and estimate apply to this controller on this scenario.
+[[nodiscard]] bool robustApplies(const Scenario& scenario, const ControllerSpec& controller);
 
 }  // namespace sim

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // A simulation scenario, read from TOML (docs/scenarios.md gives every key, its unit and default).
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -69,6 +70,72 @@ struct MetricParams {
 
 enum class PlantIntegrator { Exact, SemiImplicitEuler };
 
+enum class PlantModel { Unicycle, Mujoco };
+
+/// [plant] model = "mujoco": a differential-drive robot in MuJoCo (docs/plant.md).
+struct MujocoSpec {
+    std::string mjcf;  ///< the robot's MJCF file (resolved against the scenario); empty: built in
+    double wheelBaseM = 0.44;
+    double wheelRadiusM = 0.08;
+    double massKg = 30.0;
+    double robotRadiusM = 0.05;  ///< collision footprint about the axle midpoint (radii are C-space)
+    double actuatorGain = 20.0;  ///< velocity actuator kv [N m s/rad]
+    double maxTorqueNm = 12.0;
+    double friction = 0.9;
+    double timestepS = 0.002;
+};
+
+/// A value that is either fixed or drawn per trial, uniformly from [lo, hi].
+struct Drawn {
+    double lo = 0.0;
+    double hi = 0.0;
+    [[nodiscard]] bool fixed() const { return lo == hi; }
+};
+
+/// [imperfections]: what the robot's sensing and drive get wrong (host HAL), each value fixed
+/// or drawn per trial from the trial's seed.
+struct ImperfectionSpec {
+    Drawn positionSigmaM;
+    Drawn headingSigmaRad;
+    Drawn speedSigmaMps;
+    Drawn latencyS;
+    Drawn dropoutProbability;
+    double dropoutMeanS = 0.05;
+    Drawn lagS;  ///< first-order drive lag (speed and yaw rate)
+    double accelLimitMps2 = 0.0;  ///< drive rate limits (0: none)
+    double yawAccelLimitRadps2 = 0.0;
+    double deadbandMps = 0.0;
+    double deadbandRadps = 0.0;
+    [[nodiscard]] bool any() const;
+};
+
+/// The imperfections of one trial (every Drawn resolved).
+struct TrialImperfections {
+    double positionSigmaM = 0.0;
+    double headingSigmaRad = 0.0;
+    double speedSigmaMps = 0.0;
+    double latencyS = 0.0;
+    double dropoutProbability = 0.0;
+    double dropoutMeanS = 0.05;
+    double lagS = 0.0;
+    double accelLimitMps2 = 0.0;
+    double yawAccelLimitRadps2 = 0.0;
+    double deadbandMps = 0.0;
+    double deadbandRadps = 0.0;
+    std::uint64_t seed = 1;  ///< of the odometry noise
+};
+
+/// [robust]: the "-plus" controllers' robust margin and state estimate (docs/math.md, "Robust
+/// margin"). Bounds < 0 are derived from the trial's imperfections.
+struct RobustSpec {
+    bool enabled = true;  ///< applies when the trial has imperfections or the MuJoCo plant
+    double positionErrorM = -1.0;
+    double headingErrorRad = -1.0;
+    double speedErrorMps = -1.0;
+    double lagS = -1.0;
+    double estimatorGain = 0.5;  ///< weight of a new measurement in the estimate
+};
+
 /// [nominal]: where the loop's nominal command comes from. External: a scripted planner (the
 /// host's PursuitPlanner) publishes (v, omega) straight at each waypoint in turn, blind to
 /// obstacles, and the loop filters it (app::NominalSource::External).
@@ -109,8 +176,15 @@ struct Scenario {
     AudioSpec audio;
     MetricParams metrics;
     PlantIntegrator integrator = PlantIntegrator::Exact;  ///< [plant] integrator
+    PlantModel plant = PlantModel::Unicycle;               ///< [plant] model
+    MujocoSpec mujoco;
+    ImperfectionSpec imperfections;
+    RobustSpec robust;
     NominalSpec nominal;
 };
+
+/// The trial's imperfections: ranges drawn from `seed` (independently of the obstacle draw).
+[[nodiscard]] TrialImperfections drawImperfections(const ImperfectionSpec& spec, std::uint64_t seed);
 
 /// Reads and validates a scenario. On failure returns false and sets `error` to one line
 /// "FILE:LINE: what is wrong" (LINE omitted when the file itself cannot be read).

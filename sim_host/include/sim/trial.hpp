@@ -37,6 +37,13 @@ struct TrialMetrics {
     std::uint32_t qpInfeasibleSteps = 0;
     std::uint32_t invalidInputSteps = 0;
     std::uint32_t wallContacts = 0;  ///< times the robot came into contact with a wall
+    /// [plant] model = "mujoco": physical contacts MuJoCo reported between the robot and an
+    /// obstacle or wall (new contacts), the deepest penetration and the time in contact.
+    std::uint32_t contacts = 0;
+    double contactDepthMaxM = 0.0;
+    double contactTimeS = 0.0;
+    double robustMarginM = 0.0;  ///< the margin the robot was grown by (docs/math.md, "Robust margin")
+    std::uint32_t odometryLostTicks = 0;  ///< ticks braked for unusable odometry (drop-outs included)
     std::uint32_t ticks = 0;
     std::uint32_t audioFaultTicks = 0;  ///< ticks the loop enforced z = 1 for a faulted audio path
     /// [nominal] source = "external": ticks braked for a missing or stale planner command.
@@ -53,10 +60,11 @@ struct ControllerSpec;
 
 /// Runs one trial. z[k] is the risk at tick k (size > ticks); audioFaulted[k] != 0 says the
 /// audio path is faulted at tick k (RiskTimeline::faultedAtTick; empty: never), which the loop
-/// enforces as z = 1. telemetry may be null.
+/// enforces as z = 1. telemetry may be null. `seed` draws the trial's [imperfections].
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
                                     const ControllerSpec& controller, const std::vector<float>& z,
-                                    const std::vector<std::uint8_t>& audioFaulted, hal::Telemetry* telemetry);
+                                    const std::vector<std::uint8_t>& audioFaulted, hal::Telemetry* telemetry,
+                                    std::uint64_t seed = 0);
 
 /// The paper's controller with this barrier mode (no beyond-paper options).
 [[nodiscard]] TrialMetrics runTrial(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,

@@ -13,6 +13,7 @@
 #include "earshot/app/loop_stats.hpp"
 #include "earshot/app/odometry_monitor.hpp"
 #include "earshot/app/risk_sample.hpp"
+#include "earshot/app/state_estimator.hpp"
 #include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/safety/filter_outputs.hpp"
 #include "hal/actuator_sink.hpp"
@@ -81,7 +82,8 @@ public:
 private:
     void noteTickStart(std::uint64_t startUs);
     void brake(float speedMps);
-    void actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom);
+    /// speedMps: the speed the tick's command starts from (the estimate, or the braking speed).
+    void actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps);
 
     LoopConfig config_;
     float dtS_;
@@ -97,6 +99,7 @@ private:
     control::WaypointTracker tracker_{};
     RouteStage route_;
     FilterStage filterStage_;
+    StateEstimator estimator_;
     safety::FilterOutputs outputs_{};
     hal::ActuatorCommand command_{};
     LoopStats stats_{};

@@ -6,6 +6,7 @@
 #include "earshot/app/external_nominal.hpp"
 #include "earshot/app/odometry_monitor.hpp"
 #include "earshot/app/route_stage.hpp"
+#include "earshot/app/state_estimator.hpp"
 #include "earshot/container/vector.hpp"
 #include "earshot/control/waypoint_tracker.hpp"
 #include "earshot/math/types.hpp"
@@ -52,6 +53,13 @@ struct LoopConfig {
     /// ellipses align to the last waypoint (the origin if there is none).
     NominalSource nominal = NominalSource::Tracker;
     ExternalCommandLimits external{};
+    /// Latency compensation and noise averaging of the odometry (off: the sample as it is).
+    EstimatorConfig estimator{};
 };
+
+/// Makes the robot `marginM` larger for every stage that keeps clear of obstacles and walls
+/// (filter, guards, route planning): each obstacle radius and wall clearance grows by it. The
+/// composition root calls it once with safety::robustMargin(...).total.
+void growRobot(LoopConfig& config, float marginM);
 
 }  // namespace earshot::app

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The robust margin: how much further from every obstacle and wall the filter must keep its
+// state estimate so that the true robot keeps the physical clearance, given bounds on what the
+// estimate and the drive can get wrong. Derivation: docs/math.md, "Robust margin".
+#include <cstdint>
+
+namespace earshot::safety {
+
+/// How the drive turns the filter's command into motion.
+enum class DriveResponse : std::uint8_t {
+    Acceleration,  ///< the drive applies a (and omega) over the tick: the filter's own model
+    Velocity,      ///< the drive tracks the speed command v + a dt (and omega) through a first-order lag
+};
+
+/// Bounds on the error of the state the filter is given and on the drive's deviation from the
+/// model. All >= 0; all zero gives a zero margin.
+struct UncertaintyBounds {
+    float positionErrorM = 0.0f;  ///< |p_hat - p| of the (latency-compensated) estimate
+    float headingErrorRad = 0.0f;
+    float speedErrorMps = 0.0f;
+    /// Odometry latency the estimate is not compensated for (0 when the loop predicts over the
+    /// sample's age; the bound of the latency otherwise).
+    float latencyS = 0.0f;
+    float lagS = 0.0f;  ///< first-order time constant of the drive's speed and yaw-rate response
+    DriveResponse drive = DriveResponse::Acceleration;
+};
+
+/// What the margin is made of (each term >= 0; margin = their sum).
+struct RobustMarginTerms {
+    float estimate = 0.0f;    ///< position error, plus speed and heading error over the horizon
+    float lagAlong = 0.0f;   ///< along the path: tau * speed span (Velocity: max(tau, dt / 2) * span)
+    float lagAcross = 0.0f;  ///< heading lag over the horizon: 2 tau omega_max v_max H
+    float speedStep = 0.0f;  ///< Velocity drives, within a tick: a_max dt^2 / 8
+    float total = 0.0f;
+};
+
+/// The margin for a robot whose speed stays within [-vReverseMps, vMaxMps] and whose inputs are
+/// bounded by aMax, omegaMax, at control period dtS. Non-finite or negative bounds are treated
+/// as zero (the composition root validates its configuration).
+[[nodiscard]] RobustMarginTerms robustMargin(const UncertaintyBounds& bounds, float vMaxMps, float vReverseMps,
+                                             float aMax, float omegaMax, float dtS);
+
+}  // namespace earshot::safety
