@@ -29,16 +29,8 @@ bool runStudy(const Scenario& scenario, const RiskTimeline& risk, const StudyOpt
     const std::size_t nc = options.controllers.size();
     std::vector<TrialMetrics> slots(mine.size() * nc);
 
-    const auto runOne = [&](std::size_t j, std::string& jobError) {
-        try {
-            return runTrials(j, jobError);
-        } catch (const std::exception& e) {  // a plant that cannot be built (a bad MJCF file)
-            jobError = e.what();
-            return false;
-        }
-    };
-    const auto runTrialsUnused = 0;
-    (void)runTrialsUnused;
+    const auto runTrials = [&](std::size_t j, std::string& jobError) {
+        const int t = mine[j];
         const std::uint64_t seed = trialSeed(options.seed, static_cast<std::uint64_t>(t));
         const std::vector<ObstacleSpec> obstacles = perturbObstacles(scenario, seed);
         for (std::size_t c = 0; c < nc; ++c) {

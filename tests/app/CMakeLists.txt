@@ -2,6 +2,7 @@
 # firmware/app: the control loop over the fakes of its ports (tests/fakes), its fault handling
 # (docs/reliability.md), goal handling, statistics and the in-loop audio risk stage.
 earshot_add_doctest(NAME app SOURCES test_control_loop.cpp test_loop_faults.cpp test_external_nominal.cpp
+                    test_state_estimator.cpp
                     LIBS earshot_app earshot_core earshot_test_fakes)
 # The stages of a tick one by one (odometry monitor, risk sample, filter stage, tick output),
 # built with the firmware language subset like the code under test.

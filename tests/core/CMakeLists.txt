@@ -10,7 +10,7 @@ earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_d
                     EMBEDDED)
 set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_relaxation.cpp safety/test_recovery.cpp
     safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp
-    safety/test_physical_fallback.cpp safety/test_row_culling.cpp)
+    safety/test_physical_fallback.cpp safety/test_row_culling.cpp safety/test_robust_margin.cpp)
 earshot_add_doctest(NAME core_safety SOURCES ${_safety} safety/test_noalloc.cpp LIBS earshot_core EMBEDDED)
 # Route planning (tangents, the planning map, the planner) and the scheduled nominal law, against
 # double-precision oracles.

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+// The latency-compensating estimate against a double-precision reference: prediction under the
+// recorded commands (acceleration and lagging velocity drives), noise averaging at the rate a
+// fixed-gain observer gives, and the integrated speed set-point.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "earshot/app/state_estimator.hpp"
+
+namespace app = earshot::app;
+namespace safety = earshot::safety;
+using earshot::UnicycleState;
+
+namespace {
+
+struct RefState {
+    double x = 0, y = 0, v = 0, theta = 0, omega = 0;
+};
+
+/// Fine-step double-precision integration of one held command (1 us steps, midpoint).
+void referenceStep(RefState& s, const hal::ActuatorCommand& c, double durationS, bool velocityDrive, double lagS) {
+    const int n = static_cast<int>(std::llround(durationS * 1e6));
+    const double h = durationS / n;
+    const double follow = lagS > 0.0 ? 1.0 - std::exp(-h / lagS) : 1.0;
+    for (int i = 0; i < n; ++i) {
+        double v1 = 0, w1 = 0;
+        if (velocityDrive) {
+            v1 = s.v + follow * (c.velocityMps - s.v);
+            w1 = s.omega + follow * (c.omegaRadps - s.omega);
+        } else {
+            v1 = s.v + c.accelMps2 * h;
+            w1 = c.omegaRadps;
+        }
+        const double th1 = s.theta + 0.5 * (s.omega + w1) * h;
+        s.x += 0.5 * (s.v + v1) * std::cos(0.5 * (s.theta + th1)) * h;
+        s.y += 0.5 * (s.v + v1) * std::sin(0.5 * (s.theta + th1)) * h;
+        s.theta = th1;
+        s.v = v1;
+        s.omega = w1;
+    }
+}
+
+hal::OdomSample sampleOf(const RefState& s, std::uint64_t tUs) {
+    hal::OdomSample o;
+    o.state = UnicycleState{static_cast<float>(s.x), static_cast<float>(s.y), static_cast<float>(s.v),
+                            static_cast<float>(std::remainder(s.theta, 2.0 * M_PI))};
+    o.timestampUs = tUs;
+    o.valid = true;
+    return o;
+}
+
+double angleError(double a, double b) { return std::fabs(std::remainder(a - b, 2.0 * M_PI)); }
+
+void checkPrediction(bool velocityDrive, double lagS) {
+    std::mt19937_64 rng(velocityDrive ? 11 : 12);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    app::EstimatorConfig cfg;
+    cfg.enabled = true;
+    cfg.drive = velocityDrive ? safety::DriveResponse::Velocity : safety::DriveResponse::Acceleration;
+    cfg.lagS = static_cast<float>(lagS);
+    for (int trial = 0; trial < 50; ++trial) {
+        app::StateEstimator est(cfg);
+        RefState truth;
+        truth.v = 0.5 + 0.3 * u(rng);
+        truth.theta = M_PI * u(rng);
+        const std::uint64_t periodUs = 100000;
+        const std::uint64_t latencyUs = 10000 + static_cast<std::uint64_t>(20000 * (1.0 + u(rng)));
+        // Three ticks of commands; the sample is measured latencyUs before the last tick.
+        RefState atSample;
+        std::uint64_t sampleUs = 0;
+        for (int k = 0; k < 3; ++k) {
+            hal::ActuatorCommand c;
+            c.accelMps2 = static_cast<float>(2.0 * u(rng));
+            c.omegaRadps = static_cast<float>(u(rng));
+            c.velocityMps = static_cast<float>(truth.v + 0.2 * u(rng));
+            est.noteCommand(c, k * periodUs);
+            const std::uint64_t end = (k + 1) * periodUs;
+            if (k == 2) {
+                referenceStep(truth, c, (periodUs - latencyUs) * 1e-6, velocityDrive, lagS);
+                atSample = truth;
+                sampleUs = end - latencyUs;
+                referenceStep(truth, c, latencyUs * 1e-6, velocityDrive, lagS);
+            } else {
+                referenceStep(truth, c, periodUs * 1e-6, velocityDrive, lagS);
+            }
+        }
+        hal::OdomSample sample = sampleOf(atSample, sampleUs);
+        float omega = static_cast<float>(atSample.omega);
+        const UnicycleState p = est.predict(sample.state, omega, sampleUs, 3 * periodUs);
+        const double error = std::hypot(p.x - truth.x, p.y - truth.y);
+        CHECK(error < 2e-4);
+        CHECK(std::fabs(p.v - truth.v) < 1e-4);
+        CHECK(angleError(p.theta, truth.theta) < 1e-4);
+        // The stale sample alone is off by about v * latency: the prediction is what removes it.
+        CHECK(error < 0.1 * std::hypot(atSample.x - truth.x, atSample.y - truth.y));
+    }
+}
+
+}  // namespace
+
+TEST_CASE("state estimator: off passes the sample through") {
+    app::StateEstimator est(app::EstimatorConfig{});
+    hal::OdomSample s;
+    s.state = UnicycleState{1.0f, 2.0f, 0.3f, 0.5f};
+    s.timestampUs = 10;
+    hal::ActuatorCommand c;
+    c.accelMps2 = 1.0f;
+    est.noteCommand(c, 0);
+    const UnicycleState out = est.update(s, 100000);
+    CHECK(out.x == 1.0f);
+    CHECK(out.y == 2.0f);
+    CHECK(out.v == 0.3f);
+    CHECK(out.theta == 0.5f);
+    CHECK(est.speedCommand(0.3f, 1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
+}
+
+TEST_CASE("state estimator: prediction over the latency matches the reference (acceleration drive)") {
+    checkPrediction(false, 0.0);
+}
+
+TEST_CASE("state estimator: prediction over the latency matches the reference (lagging velocity drive)") {
+    checkPrediction(true, 0.08);
+    checkPrediction(true, 0.0);
+}
+
+TEST_CASE("state estimator: a fixed gain averages white noise to sigma sqrt(K / (2 - K))") {
+    const float gain = 0.5f;
+    app::EstimatorConfig cfg;
+    cfg.enabled = true;
+    cfg.positionGain = gain;
+    cfg.headingGain = gain;
+    cfg.speedGain = gain;
+    app::StateEstimator est(cfg);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    const double sigmaP = 0.02, sigmaV = 0.05, sigmaTh = 0.02;
+    // A robot standing still: the estimate's error is the averaged noise.
+    double sx = 0, sv = 0, sth = 0;
+    int n = 0;
+    for (int k = 0; k < 20000; ++k) {
+        hal::ActuatorCommand c{};
+        est.noteCommand(c, static_cast<std::uint64_t>(k) * 100000u);
+        hal::OdomSample s;
+        s.state = UnicycleState{static_cast<float>(sigmaP * noise(rng)), static_cast<float>(sigmaP * noise(rng)),
+                                static_cast<float>(sigmaV * noise(rng)), static_cast<float>(sigmaTh * noise(rng))};
+        s.timestampUs = static_cast<std::uint64_t>(k + 1) * 100000u;
+        s.valid = true;
+        const UnicycleState e = est.update(s, s.timestampUs);
+        if (k > 100) {
+            sx += e.x * e.x;
+            sth += e.theta * e.theta;
+            ++n;
+        }
+        (void)sv;
+    }
+    const double expected = std::sqrt(gain / (2.0 - gain));
+    CHECK(std::sqrt(sx / n) / sigmaP == doctest::Approx(expected).epsilon(0.05));
+    CHECK(std::sqrt(sth / n) / sigmaTh == doctest::Approx(expected).epsilon(0.05));
+}
+
+TEST_CASE("state estimator: the velocity set-point integrates a and stays near the estimate") {
+    app::EstimatorConfig cfg;
+    cfg.enabled = true;
+    cfg.drive = safety::DriveResponse::Velocity;
+    cfg.lagS = 0.1f;
+    cfg.setpointLeadS = 0.2f;
+    app::StateEstimator est(cfg);
+    // The measured speed lags (0.5 stays): the set-point still falls a dt per tick.
+    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
+    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.3f));
+    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.2f));
+    // ... but never more than aMax * setpointLeadS = 0.5 from the estimate (no wind-up).
+    for (int k = 0; k < 10; ++k) {
+        (void)est.speedCommand(0.5f, -2.5f, 0.1f, 2.5f);
+    }
+    CHECK(est.speedCommand(0.5f, -2.5f, 0.1f, 2.5f) == doctest::Approx(0.0f));
+    CHECK(est.speedCommand(0.5f, std::nanf(""), 0.1f, 2.5f) == doctest::Approx(0.0f));  // NaN: the lower bound
+}
