@@ -132,6 +132,11 @@ py::dict trialArrays(const std::vector<sim::TrialMetrics>& trials) {
     d["ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.ticks; });
     d["audio_fault_ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.audioFaultTicks; });
     d["command_lost_ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.commandLostTicks; });
+    d["contacts"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.contacts; });
+    d["contact_depth_max_m"] = perTrial<double>(trials, [](const M& t) { return t.contactDepthMaxM; });
+    d["contact_time_s"] = perTrial<double>(trials, [](const M& t) { return t.contactTimeS; });
+    d["robust_margin_m"] = perTrial<double>(trials, [](const M& t) { return t.robustMarginM; });
+    d["odometry_lost_ticks"] = perTrial<std::uint32_t>(trials, [](const M& t) { return t.odometryLostTicks; });
     return d;
 }
 
