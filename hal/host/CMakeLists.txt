@@ -14,3 +14,7 @@ if(EARSHOT_HAL_HOST_SOURCES)
   target_link_libraries(earshot_hal_host PUBLIC earshot_hal_api earshot_core
                         PRIVATE $<BUILD_INTERFACE:earshot_warnings>)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mujoco/CMakeLists.txt)
+  add_subdirectory(mujoco)  # after earshot_hal_host, which it links
+endif()

@@ -1,8 +1,12 @@
 # SPDX-License-Identifier: MIT
-# hal/host: the simulated plant, the host audio input and the ALSA capture.
+# hal/host: the simulated plant, the host audio input, the ALSA capture and the MuJoCo plant.
 earshot_add_doctest(NAME hal_host SOURCES host/test_simulated_plant.cpp LIBS earshot_hal_host)
 if(TARGET earshot_hal_host_audio)
   earshot_add_doctest(NAME audio_input SOURCES host/audio/test_audio_input.cpp LIBS earshot_hal_host_audio)
+endif()
+if(TARGET earshot_hal_host_mujoco)
+  earshot_add_doctest(NAME hal_host_mujoco SOURCES host/mujoco/test_diff_drive.cpp host/mujoco/test_mujoco_plant.cpp
+                      LIBS earshot_hal_host_mujoco)
 endif()
 # Live capture through ALSA, with no sound card: alsa-lib's file plugin and a test ioplug module
 # (a real-time capture device) defined in a configuration the test writes (ALSA_CONFIG_PATH).

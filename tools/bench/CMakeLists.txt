@@ -19,7 +19,7 @@ function(earshot_add_bench name)
   set_tests_properties(${test} PROPERTIES LABELS "bench")
 endfunction()
 
-foreach(dir qp audio sim loop)
+foreach(dir qp audio sim loop plant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
