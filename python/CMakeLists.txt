@@ -33,7 +33,8 @@ message(STATUS "earshot Python module: pybind11 ${pybind11_VERSION}, ${Python3_E
 # The static libraries the module links are compiled position independent. That changes how code
 # and data are addressed, not any float operation (IEEE, -ffp-contract=off): earshot-sim's JSON,
 # tables and traces and earshot-sweep's JSON are byte-identical with and without it.
-foreach(lib earshot_core earshot_app earshot_hal_host earshot_hal_host_audio earshot_sim earshot_sweep)
+foreach(lib earshot_core earshot_app earshot_hal_host earshot_hal_host_audio earshot_hal_host_alsa earshot_hal_host_mujoco
+            earshot_sim earshot_sweep)
   if(TARGET ${lib})
     set_property(TARGET ${lib} PROPERTY POSITION_INDEPENDENT_CODE ON)
   endif()

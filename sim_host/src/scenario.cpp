@@ -191,7 +191,7 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     if (const auto* t = r.table(root, "plant")) {
         r.allowOnly(*t,
                     {"integrator", "model", "mjcf", "wheel_base_m", "wheel_radius_m", "mass_kg", "robot_radius_m",
-                     "actuator_gain", "max_torque_nm", "friction", "timestep_s"},
+                     "actuator_gain", "max_torque_nm", "friction", "motor_inertia_kgm2", "timestep_s"},
                     "plant.");
         std::string integrator;
         if (const toml::node* n = r.optionalString(*t, "integrator", integrator, "plant.")) {
@@ -222,6 +222,9 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
         m.maxTorqueNm = r.number(*t, "max_torque_nm", m.maxTorqueNm, "plant.");
         m.friction = r.number(*t, "friction", m.friction, "plant.");
         m.timestepS = r.number(*t, "timestep_s", m.timestepS, "plant.");
+        m.motorInertiaKgm2 = r.number(*t, "motor_inertia_kgm2", m.motorInertiaKgm2, "plant.");
+        r.require(m.motorInertiaKgm2 >= 0.0 && m.motorInertiaKgm2 <= 10.0, t,
+                  "plant.motor_inertia_kgm2 must be in [0, 10]");
         r.require(m.wheelBaseM > 0.05 && m.wheelBaseM <= 2.0, t, "plant.wheel_base_m must be in (0.05, 2]");
         r.require(m.wheelRadiusM > 0.01 && m.wheelRadiusM <= 0.5, t, "plant.wheel_radius_m must be in (0.01, 0.5]");
         r.require(m.massKg >= 1.0 && m.massKg <= 500.0, t, "plant.mass_kg must be in [1, 500]");

@@ -130,6 +130,7 @@ std::unique_ptr<TrialPlant> makePlant(const Scenario& sc, const std::vector<Obst
     robot.maxTorqueNm = sc.mujoco.maxTorqueNm;
     robot.friction = sc.mujoco.friction;
     robot.timestepS = sc.mujoco.timestepS;
+    robot.motorInertiaKgm2 = sc.mujoco.motorInertiaKgm2;
     robot.mjcfPath = sc.mujoco.mjcf;
     hal::host::DriveImperfections drive;
     drive.lagS = imperfections.lagS;

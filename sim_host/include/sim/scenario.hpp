@@ -82,7 +82,8 @@ struct MujocoSpec {
     double actuatorGain = 20.0;  ///< velocity actuator kv [N m s/rad]
     double maxTorqueNm = 12.0;
     double friction = 0.9;
-    double timestepS = 0.002;
+    double motorInertiaKgm2 = 0.04;  ///< geared-motor rotor inertia at the wheel (armature)
+    double timestepS = 0.0025;
 };
 
 /// A value that is either fixed or drawn per trial, uniformly from [lo, hi].
