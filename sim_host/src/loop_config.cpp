@@ -83,6 +83,16 @@ earshot::app::LoopConfig idealLoopConfig(const Scenario& sc, const std::vector<O
     return config;
 }
 
+TrialImperfections upperEnds(const ImperfectionSpec& spec) {
+    TrialImperfections t;
+    t.positionSigmaM = spec.positionSigmaM.hi;
+    t.headingSigmaRad = spec.headingSigmaRad.hi;
+    t.speedSigmaMps = spec.speedSigmaMps.hi;
+    t.latencyS = spec.latencyS.hi;
+    t.lagS = spec.lagS.hi;
+    return t;
+}
+
 }  // namespace
 
 bool robustApplies(const Scenario& sc, const ControllerSpec& controller) {
@@ -90,8 +100,8 @@ bool robustApplies(const Scenario& sc, const ControllerSpec& controller) {
            (sc.plant == PlantModel::Mujoco || sc.imperfections.any());
 }
 
-earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc) {
-    const ImperfectionSpec& im = sc.imperfections;
+earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc, const TrialImperfections* trial) {
+    const TrialImperfections im = trial != nullptr ? *trial : upperEnds(sc.imperfections);
     const RobustSpec& rb = sc.robust;
     // A fixed-gain estimate x += K (z - x) of white noise has standard deviation sigma sqrt(K / (2 - K)).
     const double k = rb.estimatorGain;
@@ -99,29 +109,30 @@ earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc) {
     earshot::safety::UncertaintyBounds b;
     // 3.5 sigma of a 2-D error of independent axes is exceeded with probability exp(-3.5^2 / 2) ~ 0.2 %.
     b.positionErrorM = static_cast<float>(rb.positionErrorM >= 0.0 ? rb.positionErrorM
-                                                                   : 3.5 * im.positionSigmaM.hi * averaged);
+                                                                   : 3.5 * im.positionSigmaM * averaged);
     b.headingErrorRad = static_cast<float>(rb.headingErrorRad >= 0.0 ? rb.headingErrorRad
-                                                                     : 3.0 * im.headingSigmaRad.hi * averaged);
+                                                                     : 3.0 * im.headingSigmaRad * averaged);
     b.speedErrorMps = static_cast<float>(rb.speedErrorMps >= 0.0 ? rb.speedErrorMps
-                                                                 : 3.0 * im.speedSigmaMps.hi * averaged);
+                                                                 : 3.0 * im.speedSigmaMps * averaged);
     b.latencyS = 0.0f;  // the estimate predicts over the sample's age
-    b.lagS = static_cast<float>(rb.lagS >= 0.0 ? rb.lagS : im.lagS.hi);
+    b.lagS = static_cast<float>(rb.lagS >= 0.0 ? rb.lagS : im.lagS);
     b.drive = sc.plant == PlantModel::Mujoco ? earshot::safety::DriveResponse::Velocity
                                              : earshot::safety::DriveResponse::Acceleration;
     return b;
 }
 
-earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& sc, const ControllerSpec& controller) {
+earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& sc, const ControllerSpec& controller,
+                                                  const TrialImperfections* trial) {
     if (!robustApplies(sc, controller)) {
         return {};
     }
     const float vMax = static_cast<float>(std::max(sc.controller.vDesMps, std::fabs(sc.startVMps)));
-    return earshot::safety::robustMargin(uncertaintyBounds(sc), vMax, 0.0f, static_cast<float>(sc.controller.aMax),
+    return earshot::safety::robustMargin(uncertaintyBounds(sc, trial), vMax, 0.0f, static_cast<float>(sc.controller.aMax),
                                          static_cast<float>(sc.controller.omegaMax), controlPeriod(sc).seconds());
 }
 
 earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<ObstacleSpec>& obstacles,
-                                    const ControllerSpec& controller) {
+                                    const ControllerSpec& controller, const TrialImperfections* trial) {
     earshot::app::LoopConfig config = idealLoopConfig(sc, obstacles, controller);
     if (!sc.imperfections.any() && sc.plant == PlantModel::Unicycle) {
         return config;
@@ -137,17 +148,16 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     if (!robustApplies(sc, controller)) {
         return config;
     }
-    const earshot::safety::UncertaintyBounds bounds = uncertaintyBounds(sc);
+    const earshot::safety::UncertaintyBounds bounds = uncertaintyBounds(sc, trial);
     config.estimator.enabled = true;
     config.estimator.drive = bounds.drive;
-    // The prediction's model takes the middle of the lag range; the margin covers the rest.
-    config.estimator.lagS = static_cast<float>(0.5 * (sc.imperfections.lagS.lo + sc.imperfections.lagS.hi));
+    config.estimator.lagS = bounds.lagS;
     config.estimator.setpointLeadS = bounds.lagS + config.period.seconds();
     const auto gain = static_cast<float>(sc.robust.estimatorGain);
     config.estimator.positionGain = gain;
     config.estimator.headingGain = gain;
     config.estimator.speedGain = gain;
-    earshot::app::growRobot(config, robustMarginOf(sc, controller).total);
+    earshot::app::growRobot(config, robustMarginOf(sc, controller, trial).total);
     return config;
 }
 

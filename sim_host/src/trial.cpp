@@ -204,7 +204,8 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
                       const std::vector<float>& z, const std::vector<std::uint8_t>& audioFaulted,
                       hal::Telemetry* telemetry, std::uint64_t seed) {
     namespace app = earshot::app;
-    const app::LoopConfig config = loopConfig(sc, obstacles, controller);
+    const TrialImperfections imperfections = drawImperfections(sc.imperfections, seed);
+    const app::LoopConfig config = loopConfig(sc, obstacles, controller, &imperfections);
 
     hal::host::SimClock clock;
     hal::host::WallClock wall;
@@ -213,7 +214,6 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     start.y = sc.startY;
     start.v = sc.startVMps;
     start.theta = sc.startThetaRad;
-    const TrialImperfections imperfections = drawImperfections(sc.imperfections, seed);
     const std::unique_ptr<TrialPlant> plantPtr = makePlant(sc, obstacles, imperfections, start, clock);
     TrialPlant& plant = *plantPtr;
     // The loop reads odometry through the imperfections (or straight from the plant).
@@ -378,7 +378,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         m.waypointsReached = static_cast<int>(planner->waypointIndex());
     }
     plant.reportContacts(m);
-    m.robustMarginM = robustMarginOf(sc, controller).total;
+    m.robustMarginM = robustMarginOf(sc, controller, &imperfections).total;
     const earshot::app::OdometryFaults& of = loop.faults().odometry;
     m.odometryLostTicks = of.notReady + of.invalid + of.stale + of.error + of.implausible + of.holdTicks;
     m.execMaxUs = loop.stats().execution.maxUs();

@@ -14,6 +14,7 @@
 #include "sim/command_line.hpp"
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"
+#include "sim/loop_config.hpp"
 #include "sim/parallel.hpp"
 #include "sim/rng.hpp"
 #include "sim/trial.hpp"
@@ -233,6 +234,34 @@ Site makeSite(const SiteOptions& options, std::uint64_t seed) {
         from = s.waypoints[k];
     }
     s.timeLimitS = std::min(3600.0, std::ceil(std::max(60.0, 3.0 * lengthM / c.vDesMps + 20.0)));
+    // The robot (after every draw, so the site's geometry does not depend on it).
+    s.plant = options.plant;
+    const auto finishRobot = [&] {
+        const sim::TrialImperfections drawn = sim::drawImperfections(s.imperfections, seed);
+        const auto plus = static_cast<std::size_t>(sim::findController("circular-plus"));
+        site.robustMarginM = sim::robustMarginOf(s, sim::kControllers[plus], &drawn).total;
+        if (!site.oracle.solvable || site.robustMarginM <= 0.0) {
+            site.solvableWithMargin = site.oracle.solvable;
+            return;
+        }
+        sim::Scenario grown = s;
+        for (auto& o : grown.obstacles) o.radiusM += site.robustMarginM;
+        grown.controller.wallClearanceM += site.robustMarginM;
+        site.solvableWithMargin =
+            sim::GridOracle(sim::gridWorldOf(grown, options.clearanceM, options.cellM)).solve(start, s.waypoints).solvable;
+    };
+    s.robust.enabled = options.robust;
+    if (options.imperfect) {
+        auto& im = s.imperfections;
+        im.positionSigmaM = {0.0, 0.02};
+        im.headingSigmaRad = {0.0, M_PI / 180.0};
+        im.speedSigmaMps = {0.0, 0.05};
+        im.latencyS = {0.0, 0.05};
+        if (options.plant == sim::PlantModel::Mujoco) {
+            im.lagS = {0.0, 0.15};  // a drive lag needs the MuJoCo robot's drive model
+        }
+    }
+    finishRobot();
 
     // Audio risk: alternating OFF/ON phases of exponential length (the inflation switches), as
     // makeField draws them; static risk is all 0 or all 1.
@@ -300,6 +329,24 @@ std::string siteToml(const Site& site, std::uint64_t seed) {
     if (!timeline.empty()) {
         out += "[audio]\ntimeline = [" + timeline + "]\nrender = \"ideal\"\n";
     }
+    if (s.plant == sim::PlantModel::Mujoco) {
+        out += "[plant]\nmodel = \"mujoco\"\n";
+    }
+    if (s.imperfections.any()) {
+        // Ranges: earshot-sim draws them per trial, from the trial's seed.
+        const auto& im = s.imperfections;
+        appendf(out,
+                "[imperfections]\nodom_position_sigma_m = [%.17g, %.17g]\nodom_heading_sigma_rad = [%.17g, %.17g]\n"
+                "odom_speed_sigma_mps = [%.17g, %.17g]\nodom_latency_s = [%.17g, %.17g]\n",
+                im.positionSigmaM.lo, im.positionSigmaM.hi, im.headingSigmaRad.lo, im.headingSigmaRad.hi,
+                im.speedSigmaMps.lo, im.speedSigmaMps.hi, im.latencyS.lo, im.latencyS.hi);
+        if (s.plant == sim::PlantModel::Mujoco) {
+            appendf(out, "actuator_lag_s = [%.17g, %.17g]\n", im.lagS.lo, im.lagS.hi);
+        }
+    }
+    if (!s.robust.enabled) {
+        out += "[robust]\nenabled = false\n";
+    }
     return out;
 }
 
@@ -323,6 +370,7 @@ struct SiteInfo {
     SiteRisk risk = SiteRisk::Off;
     bool solvable = false;
     bool borderline = false;
+    bool solvableWithMargin = false;
     double oracleLengthM = 0.0;
     double brakingM = 0.0;  ///< v0^2 / a_max
     int waypoints = 0;
@@ -374,13 +422,14 @@ SitesReport runSites(const SitesOptions& options) {
                     site.risk,
                     site.oracle.solvable,
                     site.borderline,
+                    site.solvableWithMargin,
                     site.oracle.totalLengthM,
                     s.startVMps * s.startVMps / s.controller.aMax,
                     static_cast<int>(s.waypoints.size()),
                     site.interiorWalls};
         for (std::size_t c = 0; c < nc; ++c) {
             const auto& spec = sim::kControllers[static_cast<std::size_t>(options.controllers[c])];
-            slots[t * nc + c] = sim::runTrial(s, s.obstacles, spec, site.zAtTick, {}, nullptr);
+            slots[t * nc + c] = sim::runTrial(s, s.obstacles, spec, site.zAtTick, {}, nullptr, seed);
         }
         progress.siteDone();
     });
@@ -391,6 +440,7 @@ SitesReport runSites(const SitesOptions& options) {
     std::vector<std::vector<double>> times(nc);
     std::vector<std::vector<FailedSite>> failures(nc);
     std::vector<std::vector<ViolatingSite>> violations(nc);
+    std::vector<std::vector<double>> margins(nc);
     for (std::size_t t = 0; t < count; ++t) {  // site order: independent of the thread count
         const SiteInfo& site = infos[t];
         const bool staticRisk = site.risk != SiteRisk::Switching;
@@ -417,6 +467,14 @@ SitesReport runSites(const SitesOptions& options) {
                     m.unreachable ? 1 : 0);
             }
             ++a.sites;
+            a.contactSites += m.contacts > 0 ? 1 : 0;
+            a.contacts += m.contacts;
+            if (m.contactDepthMaxM > a.contactDepthMaxM) {
+                a.contactDepthMaxM = m.contactDepthMaxM;
+                a.contactDepthSeed = site.seed;
+            }
+            margins[c].push_back(m.robustMarginM);
+            a.robustMarginMaxM = std::max(a.robustMarginMaxM, m.robustMarginM);
             const bool violating = m.violationTimeS > 0.0;
             (staticRisk ? a.violatingStatic : a.violatingSwitching) += violating ? 1 : 0;
             if (violating) {
@@ -429,6 +487,11 @@ SitesReport runSites(const SitesOptions& options) {
             if (site.solvable) {
                 ++a.solvable;
                 a.solvableWalled += site.interiorWalls > 0 ? 1 : 0;
+                const auto& spec = sim::kControllers[static_cast<std::size_t>(a.controller)];
+                const bool marginApplies = spec.beyondPaper && spec.mode != earshot::safety::BarrierMode::Nominal;
+                const bool forRobot = !marginApplies || site.solvableWithMargin;
+                a.solvableWithMargin += forRobot ? 1 : 0;
+                a.successesWithMargin += forRobot && m.success ? 1 : 0;
                 if (m.success) {
                     ++a.successes;
                     a.successesWalled += site.interiorWalls > 0 ? 1 : 0;
@@ -458,6 +521,7 @@ SitesReport runSites(const SitesOptions& options) {
         a.pathRatioMedian = quantile(ratios[c], 0.5);
         a.pathRatioP90 = quantile(ratios[c], 0.9);
         a.timeToGoalMedianS = quantile(times[c], 0.5);
+        a.robustMarginMedianM = quantile(margins[c], 0.5);
         auto& f = failures[c];
         std::stable_sort(f.begin(), f.end(), [](const FailedSite& x, const FailedSite& y) {
             return x.finalGoalDistanceM > y.finalGoalDistanceM;
@@ -485,6 +549,9 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
     doc["sites"] = r.sites;
     doc["seed"] = o.seed;
     doc["oracle"] = Json{{"cell_m", o.site.cellM}, {"clearance_m", o.site.clearanceM}};
+    doc["plant"] = o.site.plant == sim::PlantModel::Mujoco ? "mujoco" : "unicycle";
+    doc["imperfect"] = o.site.imperfect;
+    doc["robust"] = o.site.robust;
     doc["solvable"] = r.solvable;
     doc["unsolvable"] = r.sites - r.solvable - r.borderline;
     doc["borderline"] = r.borderline;
@@ -514,6 +581,8 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
                  {"solvable", a.solvable},
                  {"successes", a.successes},
                  {"solvable_with_interior_walls", a.solvableWalled},
+                 {"solvable_with_margin", a.solvableWithMargin},
+                 {"successes_with_margin", a.successesWithMargin},
                  {"successes_with_interior_walls", a.successesWalled},
                  {"path_ratio_median", sim::json::rounded(a.pathRatioMedian, 9)},
                  {"path_ratio_p90", sim::json::rounded(a.pathRatioP90, 9)},
@@ -527,6 +596,12 @@ std::string sitesJson(const SitesOptions& o, const SitesReport& r) {
                                           {"unreachable_within_30s", a.unsolvableUnreachable30},
                                           {"unreachable_later", a.unsolvableUnreachableLater},
                                           {"time_limit", a.unsolvableTimeLimit}}},
+                 {"contact_sites", a.contactSites},
+                 {"contacts", a.contacts},
+                 {"contact_depth_max_m", sim::json::rounded(a.contactDepthMaxM, 9)},
+                 {"contact_depth_seed", a.contactDepthSeed},
+                 {"robust_margin_median_m", sim::json::rounded(a.robustMarginMedianM, 9)},
+                 {"robust_margin_max_m", sim::json::rounded(a.robustMarginMaxM, 9)},
                  {"worst_failures", failed},
                  {"worst_violations", violating}});
     }
@@ -542,7 +617,7 @@ double pct(long n, long d) { return d > 0 ? 100.0 * static_cast<double>(n) / sta
 bool breaksGate(const SiteControllerTotals& a) {
     const auto& spec = sim::kControllers[static_cast<std::size_t>(a.controller)];
     const bool barrier = spec.mode != earshot::safety::BarrierMode::Nominal;
-    return (barrier && a.violatingStatic > 0) || (spec.beyondPaper && a.violatingSwitching > 0);
+    return (barrier && a.violatingStatic > 0) || (spec.beyondPaper && (a.violatingSwitching > 0 || a.contacts > 0));
 }
 
 }  // namespace
@@ -579,10 +654,17 @@ int sitesMain(int argc, char** argv) {
     auto* dump = app.add_option("--dump-toml", dumpSeed,
                                 "print the site of this seed as a scenario TOML (for earshot-sim run) and exit");
     app.add_flag("!--no-progress", options.progress, "no progress lines on stderr");
+    std::string plant = "unicycle";
+    app.add_option("--plant", plant, "the robot: unicycle (exact, ideal) or mujoco (differential drive in MuJoCo)")
+        ->check(CLI::IsMember({"unicycle", "mujoco"}));
+    app.add_flag("--imperfect", options.site.imperfect,
+                 "draw odometry noise (<= 2 cm, 1 deg, 0.05 m/s), latency (0-50 ms) and drive lag (0-150 ms) per site");
+    app.add_flag("!--no-robust", options.site.robust, "without the -plus controllers' robust margin and estimate");
     app.add_option("--json", jsonPath, "also write the totals as JSON (temp file, then rename)");
     if (const auto exit = sim::parseCommandLine(app, argc, argv)) {
         return *exit;
     }
+    options.site.plant = plant == "mujoco" ? sim::PlantModel::Mujoco : sim::PlantModel::Unicycle;
     options.site.risk = risk == "off"         ? SiteOptions::Risk::Off
                         : risk == "on"        ? SiteOptions::Risk::On
                         : risk == "switching" ? SiteOptions::Risk::Switching
@@ -623,6 +705,16 @@ int sitesMain(int argc, char** argv) {
                     pct(a.successes - a.successesWalled, a.solvable - a.solvableWalled), a.pathRatioMedian,
                     a.pathRatioP90, a.timeToGoalMedianS, a.violatingStatic, a.violatingSwitching, a.minSignedDistanceM);
         unsafe = unsafe || breaksGate(a);
+    }
+    if (options.site.plant == sim::PlantModel::Mujoco || options.site.imperfect) {
+        std::printf("%-16s %13s %9s %15s %17s %15s %17s %17s\n", "controller", "contact_sites", "contacts",
+                    "max_depth_m", "margin_median_m", "margin_max_m", "solvable_w_margin", "success%_w_margin");
+        for (const auto& a : r.controllers) {
+            std::printf("%-16s %13ld %9ld %15.6f %17.4f %15.4f %17ld %17.2f\n",
+                        std::string(sim::kControllers[static_cast<std::size_t>(a.controller)].name).c_str(),
+                        a.contactSites, a.contacts, a.contactDepthMaxM, a.robustMarginMedianM, a.robustMarginMaxM,
+                        a.solvableWithMargin, pct(a.successesWithMargin, a.solvableWithMargin));
+        }
     }
     std::printf("unsolvable sites ended as:\n%-16s %11s %9s %14s %14s %11s\n", "controller", "violation", "reached",
                 "unreach<=30s", "unreach_later", "time_limit");

@@ -23,6 +23,11 @@ struct SiteOptions {
     double clearanceM = 0.05;     ///< the oracle's planning clearance
     double cellM = 0.05;          ///< the oracle's cell size
     double meanRiskPhaseS = 4.0;  ///< switching risk: mean length of the ON / OFF phases
+    sim::PlantModel plant = sim::PlantModel::Unicycle;  ///< the robot: exact unicycle or MuJoCo
+    /// Imperfect robot: odometry noise up to 2 cm / 1 deg / 0.05 m/s, latency 0-50 ms and drive
+    /// lag 0-150 ms, drawn per site ([imperfections] ranges).
+    bool imperfect = false;
+    bool robust = true;  ///< the -plus controllers' robust margin and estimate ([robust] enabled)
 };
 
 /// One random site as an in-memory scenario (audio none: the risk comes as z per tick).
@@ -35,6 +40,10 @@ struct Site {
     /// grid cannot decide (its error is a cell). Counted apart, in neither class.
     bool borderline = false;
     int interiorWalls = 0;
+    /// The -plus controllers' robust margin on this site (0 for an ideal robot), and whether
+    /// the site is solvable for a robot grown by it (the oracle at the same clearance).
+    double robustMarginM = 0.0;
+    bool solvableWithMargin = false;
 };
 
 /// Deterministic in (options, seed). Start and waypoints are outside r + d_base + 0.1 m of every
@@ -70,6 +79,8 @@ struct SiteControllerTotals {
     long successes = 0;       ///< solvable sites reached
     long solvableWalled = 0;  ///< of those solvable, the sites with interior walls
     long successesWalled = 0;
+    long solvableWithMargin = 0;  ///< solvable sites that stay solvable for the robot grown by its margin
+    long successesWithMargin = 0;
     double pathRatioMedian = 0.0;  ///< (path - v0^2 / a_max) / oracle length, successful solvable sites
     double pathRatioP90 = 0.0;
     double timeToGoalMedianS = 0.0;
@@ -83,6 +94,13 @@ struct SiteControllerTotals {
     long unsolvableUnreachable30 = 0;  ///< declared unreachable within 30 s
     long unsolvableUnreachableLater = 0;
     long unsolvableTimeLimit = 0;                ///< ran to the time limit, never declared unreachable
+    // Physical contacts (MuJoCo plant), over all sites.
+    long contactSites = 0;
+    long contacts = 0;
+    double contactDepthMaxM = 0.0;
+    std::uint64_t contactDepthSeed = 0;
+    double robustMarginMedianM = 0.0;
+    double robustMarginMaxM = 0.0;
     std::vector<FailedSite> worstFailures;       ///< largest final goal distance first
     std::vector<ViolatingSite> worstViolations;  ///< static-risk sites, then switching; deepest first in each
 };

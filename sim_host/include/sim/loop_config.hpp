@@ -24,17 +24,23 @@ namespace sim {
 /// beyond safety::kMaxWalls are left out (the scenario parser rejects such files).
 /// With [imperfections] the odometry checks allow their latency and noise, and the "-plus"
 /// controllers (with [robust] enabled, on an imperfect robot or the MuJoCo plant) add the
-/// latency-compensating estimate and grow the robot by the robust margin.
+/// latency-compensating estimate and grow the robot by the robust margin. `trial`: the trial's
+/// drawn imperfections, which the robot is configured with (its calibrated lag, its sensors'
+/// noise); null: the ranges' upper ends.
 [[nodiscard]] earshot::app::LoopConfig loopConfig(const Scenario& scenario, const std::vector<ObstacleSpec>& obstacles,
-                                                  const ControllerSpec& controller);
+                                                  const ControllerSpec& controller,
+                                                  const TrialImperfections* trial = nullptr);
 
 /// The bounds the robust margin is computed from: [robust]'s, or where it gives none, from the
-/// imperfection ranges' upper ends (3 standard deviations of the estimate's noise, the lag).
-[[nodiscard]] earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& scenario);
+/// trial's imperfections (null: the ranges' upper ends): 3 standard deviations of the
+/// estimate's noise (3.5 for the 2-D position), the drive lag.
+[[nodiscard]] earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& scenario,
+                                                                   const TrialImperfections* trial);
 
 /// The robust margin of this controller on this scenario (zero when it does not apply).
 [[nodiscard]] earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& scenario,
-                                                                const ControllerSpec& controller);
+                                                                const ControllerSpec& controller,
+                                                                const TrialImperfections* trial);
 
 /// Whether the robust margin and estimate apply to this controller on this scenario.
 [[nodiscard]] bool robustApplies(const Scenario& scenario, const ControllerSpec& controller);

@@ -111,23 +111,62 @@ Case drawCase(std::mt19937_64& rng) {
 
 }  // namespace
 
-TEST_CASE("robust margin: a lagging velocity drive stays within the along-path and heading terms") {
+TEST_CASE("robust margin: braking with a lagging velocity drive stops within the along-path terms") {
+    // The filter plans to brake at a_max from v0 (the model stops after v0^2 / (2 a_max)); the
+    // drive gets the integrated set-point v0 - (k + 1) a_max dt at tick k and follows it with
+    // the lag tau, from v0 (any earlier lag state has the drive slower or equal).
     std::mt19937_64 rng(20261225);
-    double worstAlongRatio = 0.0;
-    double worstHeadingRatio = 0.0;
-    for (int n = 0; n < 400; ++n) {
+    double worstRatio = 0.0;
+    double worstWithoutLag = 0.0;
+    for (int n = 0; n < 2000; ++n) {
         const Case c = drawCase(rng);
-        const Deviation d = simulate(c, rng, 60, n % 2 == 0);
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        const double v0 = c.vMax * (0.2 + 0.8 * u01(rng));
+        const double modelStop = v0 * v0 / (2.0 * c.aMax);
+        const int fine = 400;
+        const double h = c.dt / fine;
+        const double follow = c.tau > 0.0 ? 1.0 - std::exp(-h / c.tau) : 1.0;
+        double va = v0, sa = 0.0, setpoint = v0;
+        for (int k = 0; k < 100000 && (setpoint > 0.0 || va > 1e-9); ++k) {
+            setpoint = std::max(0.0, setpoint - c.aMax * c.dt);
+            for (int i = 0; i < fine; ++i) {
+                const double va1 = va + follow * (setpoint - va);
+                sa += setpoint * h + (va - setpoint) * c.tau * follow;
+                va = va1;
+            }
+        }
         const safety::RobustMarginTerms t = termsOf(c);
-        const double along = static_cast<double>(t.lagAlong) + static_cast<double>(t.speedStep);
-        CHECK(d.along <= along * (1.0 + 1e-6) + 1e-9);
-        CHECK(d.heading <= 2.0 * c.tau * c.omegaMax * (1.0 + 1e-6) + 1e-9);
-        worstAlongRatio = std::max(worstAlongRatio, d.along / along);
-        if (c.tau > 0.0) worstHeadingRatio = std::max(worstHeadingRatio, d.heading / (2.0 * c.tau * c.omegaMax));
+        const double overrun = sa - modelStop;
+        CHECK(overrun <= static_cast<double>(t.lagAlong + t.speedStep) * (1.0 + 1e-6) + 1e-9);
+        worstRatio = std::max(worstRatio, overrun / static_cast<double>(t.lagAlong + t.speedStep));
+        if (t.speedStep > 0.0f) worstWithoutLag = std::max(worstWithoutLag, overrun / static_cast<double>(t.speedStep));
     }
-    // The bounds are not loose everywhere: some case comes close to each.
-    CHECK(worstAlongRatio > 0.6);
-    CHECK(worstHeadingRatio > 0.45);  // from rest the deviation is at most tau omega_max: half the bound
+    CHECK(worstRatio > 0.6);       // the bound is close on some case
+    CHECK(worstWithoutLag > 1.0);  // without the lag term it fails
+}
+
+TEST_CASE("robust margin: within one horizon the heading trails by at most 2 omega_max min(s, tau)") {
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    double worst = 0.0;
+    for (int n = 0; n < 2000; ++n) {
+        const Case c = drawCase(rng);
+        const double w0 = (2.0 * u01(rng) - 1.0) * c.omegaMax;  // the drive's yaw rate now
+        const double w = u01(rng) < 0.5 ? -c.omegaMax : c.omegaMax;  // the new command
+        const int fine = 400;
+        const double h = c.dt / fine;
+        const double follow = c.tau > 0.0 ? 1.0 - std::exp(-h / c.tau) : 1.0;
+        double wa = w0, dev = 0.0;
+        for (int i = 1; i <= fine; ++i) {
+            dev += (w - wa) * c.tau * follow;  // exact integral of w - wa over the step
+            wa += follow * (w - wa);
+            const double s = i * h;
+            const double bound = 2.0 * c.omegaMax * std::min(s, c.tau);
+            CHECK(std::fabs(dev) <= bound * (1.0 + 1e-6) + 1e-12);
+            if (bound > 0.0) worst = std::max(worst, std::fabs(dev) / bound);
+        }
+    }
+    CHECK(worst > 0.6);
 }
 
 TEST_CASE("robust margin: within one horizon the drive's position stays inside the margin") {
@@ -138,6 +177,7 @@ TEST_CASE("robust margin: within one horizon the drive's position stays inside t
         const Deviation d = simulate(c, rng, 40, n % 2 == 1);
         const double total = static_cast<double>(termsOf(c).total);
         CHECK(d.position <= total * (1.0 + 1e-6) + 1e-9);
+        CHECK(d.heading >= 0.0);
         worstRatio = std::max(worstRatio, d.position / total);
     }
     CHECK(worstRatio > 0.05);
@@ -152,17 +192,18 @@ TEST_CASE("robust margin: terms from the bounds") {
     b.latencyS = 0.05f;
     b.lagS = 0.1f;
     const safety::RobustMarginTerms a = safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f);
-    const double horizon = 0.1 + 0.05;
+    const double horizon = 0.1 + 0.05;  // dt + latency, longer than the lag 0.1
     CHECK(a.estimate == doctest::Approx(0.02 + horizon * (0.05 + 0.5 * 0.01)).epsilon(1e-6));
     CHECK(a.lagAlong == doctest::Approx(0.1 * 0.5).epsilon(1e-6));
-    CHECK(a.lagAcross == doctest::Approx(2.0 * 0.1 * 1.0 * 0.5 * horizon).epsilon(1e-6));
+    CHECK(a.lagAcross == doctest::Approx(2.0 * 1.0 * 0.5 * (0.1 * horizon - 0.5 * 0.1 * 0.1)).epsilon(1e-6));
     CHECK(a.speedStep == 0.0f);
     CHECK(a.total == doctest::Approx(a.estimate + a.lagAlong + a.lagAcross + a.speedStep).epsilon(1e-6));
     b.drive = safety::DriveResponse::Velocity;
-    b.lagS = 0.01f;  // below dt / 2: the set-point's lead dominates
+    b.lagS = 0.2f;  // longer than the horizon
     const safety::RobustMarginTerms v = safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f);
-    CHECK(v.lagAlong == doctest::Approx(0.05 * 0.5).epsilon(1e-6));
-    CHECK(v.speedStep == doctest::Approx(2.5 * 0.01 / 8.0).epsilon(1e-6));
+    CHECK(v.lagAlong == doctest::Approx(0.2 * 0.5).epsilon(1e-6));
+    CHECK(v.lagAcross == doctest::Approx(2.0 * 1.0 * 0.5 * 0.5 * horizon * horizon).epsilon(1e-6));
+    CHECK(v.speedStep == doctest::Approx(2.5 * 0.01 / 2.0).epsilon(1e-6));
     // Non-finite or negative bounds count as zero.
     b = {};
     b.positionErrorM = std::nanf("");

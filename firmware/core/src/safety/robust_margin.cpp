@@ -25,15 +25,16 @@ RobustMarginTerms robustMargin(const UncertaintyBounds& bounds, float vMaxMps, f
     const float horizon = dt + latency;
     RobustMarginTerms t;
     t.estimate = ep + horizon * (ev + vMax * eTheta);
-    t.lagAcross = 2.0f * tau * nonNegative(omegaMax) * vMax * horizon;
-    if (bounds.drive == DriveResponse::Velocity) {
-        // The lag trails the commanded speed steps by tau, the steps lead the model's ramp by
-        // dt / 2: each shifts the path by at most its time times the speed change.
-        t.lagAlong = (tau > 0.5f * dt ? tau : 0.5f * dt) * span;
-        t.speedStep = 0.125f * nonNegative(aMax) * dt * dt;  // within a tick
-    } else {
-        t.lagAlong = tau * span;
-    }
+    // A first-order lag is state the filter does not see: the drive realises the planned
+    // acceleration tau late, so it stops up to tau * (speed change) further than planned.
+    t.lagAlong = tau * span;
+    // Within a horizon the yaw rate reaches its command tau late: the heading trails the model
+    // by at most 2 omega_max min(s, tau) at time s, the path by v_max times its integral.
+    const float lateMeanS = horizon <= tau ? 0.5f * horizon * horizon : tau * horizon - 0.5f * tau * tau;
+    t.lagAcross = 2.0f * nonNegative(omegaMax) * vMax * lateMeanS;
+    // A velocity drive takes v + a dt at the start of the tick instead of ramping: up to
+    // a_max dt^2 / 2 ahead of the model by the tick's end (the next tick measures it).
+    t.speedStep = bounds.drive == DriveResponse::Velocity ? 0.5f * nonNegative(aMax) * dt * dt : 0.0f;
     t.total = t.estimate + t.lagAlong + t.lagAcross + t.speedStep;
     return t;
 }

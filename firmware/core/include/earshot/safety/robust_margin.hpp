@@ -29,9 +29,9 @@ struct UncertaintyBounds {
 /// What the margin is made of (each term >= 0; margin = their sum).
 struct RobustMarginTerms {
     float estimate = 0.0f;    ///< position error, plus speed and heading error over the horizon
-    float lagAlong = 0.0f;   ///< along the path: tau * speed span (Velocity: max(tau, dt / 2) * span)
-    float lagAcross = 0.0f;  ///< heading lag over the horizon: 2 tau omega_max v_max H
-    float speedStep = 0.0f;  ///< Velocity drives, within a tick: a_max dt^2 / 8
+    float lagAlong = 0.0f;   ///< the lag's late braking: tau * speed span
+    float lagAcross = 0.0f;  ///< heading lag over the horizon H: 2 omega_max v_max int_0^H min(s, tau) ds
+    float speedStep = 0.0f;  ///< Velocity drives: the speed step leads the ramp by a_max dt^2 / 2
     float total = 0.0f;
 };
 
