@@ -60,6 +60,11 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/swe
 # The grid oracle against hand-worked geometry, and the sites sweep (earshot-sweep sites).
 earshot_add_doctest(NAME grid_oracle SOURCES test_grid_oracle.cpp LIBS earshot_sim)
 earshot_add_doctest(NAME sweep_sites SOURCES test_sites_sweep.cpp LIBS earshot_sweep)
+# The MuJoCo robot with imperfect sensing and drive in the loop, and what the robust margin buys.
+if(TARGET earshot_hal_host_mujoco)
+  earshot_add_doctest(NAME sil_plant SOURCES test_plant_in_loop.cpp LIBS earshot_sweep)
+  target_compile_definitions(sil_plant PRIVATE EARSHOT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
+endif()
 # The firmware route planner against the grid oracle, and routes in the loop (unreachable, skip).
 earshot_add_doctest(NAME route_oracle SOURCES test_route_planner_oracle.cpp LIBS earshot_sim)
 earshot_add_doctest(NAME sil_route SOURCES test_route_in_loop.cpp LIBS earshot_sim)
