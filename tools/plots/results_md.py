@@ -114,6 +114,30 @@ def beyond_summary(s1_1k, s2_1k):
             "nominal path, over 1000 trials of each scenario. Measured: " + "; ".join(parts) + ".\n")
 
 
+def plant_table(runs):
+    """The same study on the ideal plant and on the MuJoCo robot: runs = [(source, json)]."""
+    out = ["| Method | Plant | Path Length [m] | Completion Time [s] | Success Rate | Min Signed Distance, all [m] (min) | "
+           "Trials Inside a Physical Radius | Trials with Contact | Contacts | Deepest Contact [mm] | Robust Margin, median [m] |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name in NAMES + PLUS:
+        for src, data in runs:
+            c = data["controllers"].get(name) if data else None
+            if not c:
+                continue
+            a = c["min_signed_distance_all_m"]
+            contact = c.get("trials_with_contact", 0)
+            count = c.get("contacts", 0)
+            depth = 1000.0 * (c.get("contact_depth_max_m") or 0.0)
+            mujoco = "contacts" in c and "mujoco" in data.get("scenario", "")
+            contacts = (f"{contact} | {count} | {depth:.1f}" if mujoco else "- | - | -")
+            margins = sorted(t.get("robust_margin_m") or 0.0 for t in c["per_trial"])
+            margin = margins[len(margins) // 2] if margins else 0.0
+            out.append(f"| {c['label']} | {src} | {pm(c['path_length_m'], 3)} | {pm(c['completion_time_s'], 2)} | "
+                       f"{rate(c)} | {pm(a, 3)} ({a['min']:.3g}) | {c['trials_with_violation']} | {contacts} | "
+                       f"{margin:.3f} |")
+    return "\n".join(out)
+
+
 def pct(c):
     return 100.0 * c["success"] / c["trials"]
 
@@ -456,6 +480,22 @@ def main():
             if os.path.exists(os.path.join(os.path.dirname(out_path), png)):
                 md.append(f"{title}, the same trial with the beyond-paper controllers (`docs/{png}`, also `.svg`):"
                           f"\n\n![{title} beyond the paper]({png})\n")
+    m1, m2 = load(work, "s1-mujoco-n1000.json"), load(work, "s2-mujoco-n1000.json")
+    n1, n2 = load(work, "s1-mujoco-no-margin-n1000.json"), load(work, "s2-mujoco-no-margin-n1000.json")
+    if m1 and m2:
+        md.append("## On the MuJoCo robot with imperfect sensing and drive\n")
+        md.append("`sim_host/scenarios/paper-s1-mujoco.toml` and `paper-s2-mujoco.toml`: the same scenarios, layouts "
+                  "and seeds on a 30 kg differential-drive robot simulated by MuJoCo (docs/plant.md), with odometry "
+                  "noise up to 2 cm / 1 deg / 0.05 m/s, odometry latency 0-50 ms and a drive lag of 0-150 ms drawn "
+                  "per trial. The -plus controllers grow the robot by the robust margin their bounds give and "
+                  "compensate the latency (docs/math.md, \"Robust margin\"); **no margin** is the same with "
+                  "`[robust] enabled = false`. Contacts are what MuJoCo reports between the robot's footprint and "
+                  "an obstacle or wall (obstacle radii are configuration-space radii, so a contact is the robot's "
+                  "centre reaching a physical radius).\n")
+        md.append("### Scenario 1\n")
+        md.append(plant_table([("ideal", s1_1k), ("MuJoCo", m1), ("MuJoCo, no margin", n1)]) + "\n")
+        md.append("### Scenario 2 (paper detector)\n")
+        md.append(plant_table([("ideal", s2_1k), ("MuJoCo", m2), ("MuJoCo, no margin", n2)]) + "\n")
     md.append("## Figures\n")
     for prefix, title in (("s1", "Scenario 1"), ("s2", "Scenario 2")):
         for kind, what in (("trajectories", "trajectories at three time stamps"), ("h1", "h1 over time"),
