@@ -90,6 +90,8 @@ TrialImperfections upperEnds(const ImperfectionSpec& spec) {
     t.speedSigmaMps = spec.speedSigmaMps.hi;
     t.latencyS = spec.latencyS.hi;
     t.lagS = spec.lagS.hi;
+    t.deadbandMps = spec.deadbandMps;
+    t.deadbandRadps = spec.deadbandRadps;
     return t;
 }
 
@@ -108,13 +110,16 @@ earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc, const T
     const double averaged = std::sqrt(k / (2.0 - k));
     earshot::safety::UncertaintyBounds b;
     // 3.5 sigma of a 2-D error of independent axes is exceeded with probability exp(-3.5^2 / 2) ~ 0.2 %.
-    b.positionErrorM = static_cast<float>(rb.positionErrorM >= 0.0 ? rb.positionErrorM
-                                                                   : 3.5 * im.positionSigmaM * averaged);
-    b.headingErrorRad = static_cast<float>(rb.headingErrorRad >= 0.0 ? rb.headingErrorRad
-                                                                     : 3.0 * im.headingSigmaRad * averaged);
-    b.speedErrorMps = static_cast<float>(rb.speedErrorMps >= 0.0 ? rb.speedErrorMps
-                                                                 : 3.0 * im.speedSigmaMps * averaged);
-    b.latencyS = 0.0f;  // the estimate predicts over the sample's age
+    b.positionErrorM =
+        static_cast<float>(rb.positionErrorM >= 0.0 ? rb.positionErrorM : 3.5 * im.positionSigmaM * averaged);
+    b.headingErrorRad =
+        static_cast<float>(rb.headingErrorRad >= 0.0 ? rb.headingErrorRad : 3.0 * im.headingSigmaRad * averaged);
+    b.speedErrorMps =
+        static_cast<float>(rb.speedErrorMps >= 0.0 ? rb.speedErrorMps : 3.0 * im.speedSigmaMps * averaged);
+    // The estimate predicts over the sample's age, but its speed and heading errors act over it.
+    b.latencyS = static_cast<float>(im.latencyS);
+    b.deadbandMps = static_cast<float>(im.deadbandMps);
+    b.deadbandRadps = static_cast<float>(im.deadbandRadps);
     b.lagS = static_cast<float>(rb.lagS >= 0.0 ? rb.lagS : im.lagS);
     b.drive = sc.plant == PlantModel::Mujoco ? earshot::safety::DriveResponse::Velocity
                                              : earshot::safety::DriveResponse::Acceleration;
@@ -123,11 +128,12 @@ earshot::safety::UncertaintyBounds uncertaintyBounds(const Scenario& sc, const T
 
 earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& sc, const ControllerSpec& controller,
                                                   const TrialImperfections* trial) {
-    if (!robustApplies(sc, controller)) {
+    if (!robustApplies(sc, controller) || !sc.robust.margin) {
         return {};
     }
     const float vMax = static_cast<float>(std::max(sc.controller.vDesMps, std::fabs(sc.startVMps)));
-    return earshot::safety::robustMargin(uncertaintyBounds(sc, trial), vMax, 0.0f, static_cast<float>(sc.controller.aMax),
+    return earshot::safety::robustMargin(uncertaintyBounds(sc, trial), vMax, 0.0f,
+                                         static_cast<float>(sc.controller.aMax),
                                          static_cast<float>(sc.controller.omegaMax), controlPeriod(sc).seconds());
 }
 
@@ -143,8 +149,7 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     config.odometry.maxAgeUs = 2 * config.period.us() + static_cast<std::uint32_t>(latencyUs);
     config.odometry.posMarginM += static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.positionSigmaM.hi);
     config.odometry.velMarginMps += static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.speedSigmaMps.hi);
-    config.odometry.headingMarginRad +=
-        static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.headingSigmaRad.hi);
+    config.odometry.headingMarginRad += static_cast<float>(8.0 * std::sqrt(2.0) * sc.imperfections.headingSigmaRad.hi);
     if (!robustApplies(sc, controller)) {
         return config;
     }

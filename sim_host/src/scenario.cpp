@@ -253,9 +253,9 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
                     const double v = r.number(*n, name);
                     d = {v, v};
                 }
-                r.require(d.lo >= 0.0 && d.hi >= d.lo && d.hi <= maxValue, n,
-                          name + " must be a number or a range [lo, hi] with 0 <= lo <= hi <= " +
-                              std::to_string(maxValue));
+                r.require(
+                    d.lo >= 0.0 && d.hi >= d.lo && d.hi <= maxValue, n,
+                    name + " must be a number or a range [lo, hi] with 0 <= lo <= hi <= " + std::to_string(maxValue));
             }
             return d;
         };
@@ -274,8 +274,7 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
                   "imperfections.odom_dropout_mean_s must be in (0, 10]");
         r.require(im.accelLimitMps2 >= 0.0 && im.yawAccelLimitRadps2 >= 0.0, t,
                   "imperfections rate limits must be >= 0 (0: none)");
-        r.require(im.deadbandMps >= 0.0 && im.deadbandMps <= 0.5 && im.deadbandRadps >= 0.0 &&
-                      im.deadbandRadps <= 0.5,
+        r.require(im.deadbandMps >= 0.0 && im.deadbandMps <= 0.5 && im.deadbandRadps >= 0.0 && im.deadbandRadps <= 0.5,
                   t, "imperfections dead-bands must be in [0, 0.5]");
         r.require(s.plant == PlantModel::Mujoco ||
                       (im.lagS.hi == 0.0 && im.accelLimitMps2 == 0.0 && im.yawAccelLimitRadps2 == 0.0 &&
@@ -284,18 +283,19 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
     }
     if (const auto* t = r.table(root, "robust")) {
         r.allowOnly(*t,
-                    {"enabled", "position_error_m", "heading_error_rad", "speed_error_mps", "lag_s",
+                    {"enabled", "margin", "position_error_m", "heading_error_rad", "speed_error_mps", "lag_s",
                      "estimator_gain"},
                     "robust.");
         auto& rb = s.robust;
         rb.enabled = r.boolean(*t, "enabled", rb.enabled, "robust.");
+        rb.margin = r.boolean(*t, "margin", rb.margin, "robust.");
         rb.positionErrorM = r.number(*t, "position_error_m", rb.positionErrorM, "robust.");
         rb.headingErrorRad = r.number(*t, "heading_error_rad", rb.headingErrorRad, "robust.");
         rb.speedErrorMps = r.number(*t, "speed_error_mps", rb.speedErrorMps, "robust.");
         rb.lagS = r.number(*t, "lag_s", rb.lagS, "robust.");
         rb.estimatorGain = r.number(*t, "estimator_gain", rb.estimatorGain, "robust.");
-        r.require(rb.positionErrorM <= 1.0 && rb.headingErrorRad <= 1.0 && rb.speedErrorMps <= 2.0 && rb.lagS <= 1.0,
-                  t, "robust bounds must be <= 1 m, 1 rad, 2 m/s, 1 s (< 0: from the imperfections)");
+        r.require(rb.positionErrorM <= 1.0 && rb.headingErrorRad <= 1.0 && rb.speedErrorMps <= 2.0 && rb.lagS <= 1.0, t,
+                  "robust bounds must be <= 1 m, 1 rad, 2 m/s, 1 s (< 0: from the imperfections)");
         r.require(rb.estimatorGain > 0.0 && rb.estimatorGain <= 1.0, t, "robust.estimator_gain must be in (0, 1]");
     }
     if (const auto* t = r.table(root, "nominal")) {
@@ -354,12 +354,29 @@ void parseInto(const toml::table& root, const Reader& r, Scenario& s) {
                   "metrics deadlock thresholds must be positive");
     }
     if (s.plant == PlantModel::Mujoco) {
-        // Obstacle radii are configuration-space radii: the robot's footprint must fit inside.
-        for (const ObstacleSpec& o : s.obstacles) {
-            r.require(o.radiusM > s.mujoco.robotRadiusM + 0.01, nullptr,
-                      "[plant] model = \"mujoco\": every obstacle radius_m must exceed plant.robot_radius_m + 0.01 "
-                      "(radii include the robot's size)");
+        // Radii and the wall clearance are configuration-space sizes: the robot's footprint must
+        // fit inside them.
+        for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+            r.require(s.obstacles[i].radiusM > s.mujoco.robotRadiusM + 0.01, root.get("obstacles"),
+                      "[plant] model = \"mujoco\": obstacles[" + std::to_string(i) +
+                          "].radius_m must exceed plant.robot_radius_m + 0.01 (radii include the robot's size)");
         }
+        r.require(s.controller.wallClearanceM >= s.mujoco.robotRadiusM + 0.01, root.get("plant"),
+                  "[plant] model = \"mujoco\": controller.wall_clearance_m must be at least plant.robot_radius_m + "
+                  "0.01 (it is the robot's radius plus the wall's half thickness)");
+    }
+    if (const toml::node* n = root.get("imperfections")) {
+        const ImperfectionSpec& im = s.imperfections;
+        // The estimate predicts over the latency with the commands it keeps (8 ticks).
+        r.require(im.latencyS.hi <= 7.0 * s.controller.dtS + 1e-12, n,
+                  "imperfections.odom_latency_s must be at most 7 control periods (controller.dt_s)");
+        r.require(im.accelLimitMps2 == 0.0 || im.accelLimitMps2 >= s.controller.aMax, n,
+                  "imperfections.accel_limit_mps2 below controller.a_max_mps2: the drive could not brake as "
+                  "planned (the robust margin does not cover it)");
+        r.require(im.yawAccelLimitRadps2 == 0.0 || im.yawAccelLimitRadps2 * s.controller.dtS >= s.controller.omegaMax,
+                  n,
+                  "imperfections.yaw_accel_limit_radps2 must reach controller.omega_max_radps within one "
+                  "period (the robust margin does not cover a slower turn)");
     }
 }
 
@@ -373,7 +390,8 @@ bool ImperfectionSpec::any() const {
 
 TrialImperfections drawImperfections(const ImperfectionSpec& spec, std::uint64_t seed) {
     // Its own stream: the imperfections never change the obstacles a seed draws.
-    Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
+    std::uint64_t mixed = seed ^ 0x5eed1337c0ffee00ULL;
+    Rng rng(splitMix64(mixed));
     const auto draw = [&](const Drawn& d) { return d.fixed() ? d.lo : rng.uniform(d.lo, d.hi); };
     TrialImperfections t;
     t.positionSigmaM = draw(spec.positionSigmaM);

@@ -149,7 +149,8 @@ std::unique_ptr<TrialPlant> makePlant(const Scenario& sc, const std::vector<Obst
         boxes.push_back({w.from.x, w.from.y, w.to.x, w.to.y, halfThickness});
     }
     std::string error;
-    auto plant = hal::host::MujocoPlant::create(robot, drive, start, cylinders, boxes, clock, sc.metrics.substeps, error);
+    auto plant =
+        hal::host::MujocoPlant::create(robot, drive, start, cylinders, boxes, clock, sc.metrics.substeps, error);
     if (!plant) {
         throw std::runtime_error(sc.path + ": [plant] model = \"mujoco\": " + error);
     }
@@ -159,7 +160,8 @@ std::unique_ptr<TrialPlant> makePlant(const Scenario& sc, const std::vector<Obst
     (void)imperfections;
     (void)start;
     (void)clock;
-    throw std::runtime_error(sc.path + ": [plant] model = \"mujoco\" needs MuJoCo (libmujoco-dev): this build has none");
+    throw std::runtime_error(sc.path +
+                             ": [plant] model = \"mujoco\" needs MuJoCo (libmujoco-dev): this build has none");
 #endif
 }
 
@@ -204,11 +206,12 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
                       const std::vector<float>& z, const std::vector<std::uint8_t>& audioFaulted,
                       hal::Telemetry* telemetry, std::uint64_t seed) {
     namespace app = earshot::app;
-    const TrialImperfections imperfections = drawImperfections(sc.imperfections, seed);
-    const app::LoopConfig config = loopConfig(sc, obstacles, controller, &imperfections);
 
-    hal::host::SimClock clock;
+    const TrialImperfections imperfections = drawImperfections(sc.imperfections, seed);
+    // With odometry latency the clock starts at it, so the first tick has a sample that old.
+    hal::host::SimClock clock(static_cast<std::uint64_t>(std::ceil(imperfections.latencyS * 1e6)));
     hal::host::WallClock wall;
+    const app::LoopConfig config = loopConfig(sc, obstacles, controller, &imperfections);
     hal::host::PlantState start;
     start.x = sc.startX;
     start.y = sc.startY;
@@ -220,7 +223,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
     hal::host::ImperfectOdometry sensed(odometryImperfections(imperfections), clock);
     const bool imperfect = !sensed.perfect();
     if (imperfect) {
-        sensed.record(clock.nowUs(), start);
+        sensed.record(0, start);  // the start state, one latency before the first tick
     }
     hal::OdometrySource& odometry = imperfect ? static_cast<hal::OdometrySource&>(sensed) : plant.odometry();
     // [nominal] source = "external": a planner blind to obstacles gives the nominal command.

@@ -4,10 +4,12 @@
 // fixed-gain observer gives, and the integrated speed set-point.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "earshot/app/state_estimator.hpp"
+#include "earshot/math/scalar.hpp"
 
 namespace app = earshot::app;
 namespace safety = earshot::safety;
@@ -65,34 +67,40 @@ void checkPrediction(bool velocityDrive, double lagS) {
         RefState truth;
         truth.v = 0.5 + 0.3 * u(rng);
         truth.theta = M_PI * u(rng);
-        const std::uint64_t periodUs = 100000;
-        const std::uint64_t latencyUs = 10000 + static_cast<std::uint64_t>(20000 * (1.0 + u(rng)));
-        // Three ticks of commands; the sample is measured latencyUs before the last tick.
+        const std::uint64_t periodUs = 50000;
+        // 12 ticks of commands (the ring of 8 wraps); the sample is up to 2.5 periods old, so
+        // the prediction crosses up to three command changes.
+        const int ticks = 12;
+        const std::uint64_t nowUs = ticks * periodUs;
+        const std::uint64_t latencyUs = 10000 + static_cast<std::uint64_t>(57500 * (1.0 + u(rng)));
+        const std::uint64_t sampleUs = nowUs - latencyUs;
         RefState atSample;
-        std::uint64_t sampleUs = 0;
-        for (int k = 0; k < 3; ++k) {
+        bool sampled = false;
+        for (int k = 0; k < ticks; ++k) {
             hal::ActuatorCommand c;
             c.accelMps2 = static_cast<float>(2.0 * u(rng));
             c.omegaRadps = static_cast<float>(u(rng));
             c.velocityMps = static_cast<float>(truth.v + 0.2 * u(rng));
-            est.noteCommand(c, k * periodUs);
-            const std::uint64_t end = (k + 1) * periodUs;
-            if (k == 2) {
-                referenceStep(truth, c, (periodUs - latencyUs) * 1e-6, velocityDrive, lagS);
+            const std::uint64_t begin = k * periodUs;
+            const std::uint64_t end = begin + periodUs;
+            est.noteCommand(c, begin);
+            if (!sampled && sampleUs >= begin && sampleUs < end) {
+                referenceStep(truth, c, (sampleUs - begin) * 1e-6, velocityDrive, lagS);
                 atSample = truth;
-                sampleUs = end - latencyUs;
-                referenceStep(truth, c, latencyUs * 1e-6, velocityDrive, lagS);
+                sampled = true;
+                referenceStep(truth, c, (end - sampleUs) * 1e-6, velocityDrive, lagS);
             } else {
                 referenceStep(truth, c, periodUs * 1e-6, velocityDrive, lagS);
             }
         }
+        REQUIRE(sampled);
         hal::OdomSample sample = sampleOf(atSample, sampleUs);
         float omega = static_cast<float>(atSample.omega);
-        const UnicycleState p = est.predict(sample.state, omega, sampleUs, 3 * periodUs);
+        const UnicycleState p = est.predict(sample.state, omega, sampleUs, nowUs);
         const double error = std::hypot(p.x - truth.x, p.y - truth.y);
-        CHECK(error < 2e-4);
-        CHECK(std::fabs(p.v - truth.v) < 1e-4);
-        CHECK(angleError(p.theta, truth.theta) < 1e-4);
+        CHECK(error < 3e-4);
+        CHECK(std::fabs(p.v - truth.v) < 2e-4);
+        CHECK(angleError(p.theta, truth.theta) < 2e-4);
         // The stale sample alone is off by about v * latency: the prediction is what removes it.
         CHECK(error < 0.1 * std::hypot(atSample.x - truth.x, atSample.y - truth.y));
     }
@@ -150,14 +158,15 @@ TEST_CASE("state estimator: a fixed gain averages white noise to sigma sqrt(K / 
         const UnicycleState e = est.update(s, s.timestampUs);
         if (k > 100) {
             sx += e.x * e.x;
+            sv += e.v * e.v;
             sth += e.theta * e.theta;
             ++n;
         }
-        (void)sv;
     }
     const double expected = std::sqrt(gain / (2.0 - gain));
     CHECK(std::sqrt(sx / n) / sigmaP == doctest::Approx(expected).epsilon(0.05));
     CHECK(std::sqrt(sth / n) / sigmaTh == doctest::Approx(expected).epsilon(0.05));
+    CHECK(std::sqrt(sv / n) / sigmaV == doctest::Approx(expected).epsilon(0.05));
 }
 
 TEST_CASE("state estimator: the velocity set-point integrates a and stays near the estimate") {
@@ -177,4 +186,43 @@ TEST_CASE("state estimator: the velocity set-point integrates a and stays near t
     }
     CHECK(est.speedCommand(0.5f, -2.5f, 0.1f, 2.5f) == doctest::Approx(0.0f));
     CHECK(est.speedCommand(0.5f, std::nanf(""), 0.1f, 2.5f) == doctest::Approx(0.0f));  // NaN: the lower bound
+}
+
+TEST_CASE("state estimator: the set-point never reverses where v + a dt does not, and restarts on braking") {
+    app::EstimatorConfig cfg;
+    cfg.enabled = true;
+    cfg.drive = safety::DriveResponse::Velocity;
+    cfg.lagS = 0.1f;
+    cfg.setpointLeadS = 0.2f;
+    app::StateEstimator est(cfg);
+    (void)est.speedCommand(0.15f, -1.0f, 0.1f, 1.0f);  // 0.05
+    // The drive lags (still 0.15 m/s): the integrated set-point would go to -0.05; v + a dt = 0.05.
+    CHECK(est.speedCommand(0.15f, -1.0f, 0.1f, 1.0f) == 0.0f);
+    // A braking tick restarts the set-point from its command; the next tick integrates from it.
+    est.restartSetpoint(0.0f);
+    CHECK(est.speedCommand(0.3f, 0.5f, 0.1f, 1.0f) == doctest::Approx(0.1f));  // 0.05, but within the lead of 0.3
+    // A zero lead is the plain command.
+    cfg.setpointLeadS = 0.0f;
+    app::StateEstimator plain(cfg);
+    CHECK(plain.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
+    CHECK(plain.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
+}
+
+TEST_CASE("math::expNeg against the double-precision exponential") {
+    double worstAbs = 0.0, worstRel = 0.0;
+    for (int i = 0; i <= 100000; ++i) {
+        const float x = 88.0f * static_cast<float>(i) * static_cast<float>(i) / 1e10f;
+        const double ref = std::exp(-static_cast<double>(x));
+        const double got = earshot::math::expNeg(x);
+        worstAbs = std::max(worstAbs, std::fabs(got - ref));
+        if (x <= 5.0f) worstRel = std::max(worstRel, std::fabs(got - ref) / ref);
+        CHECK(got >= 0.0);
+        CHECK(got <= 1.0);
+    }
+    CHECK(worstAbs < 1e-6);
+    CHECK(worstRel < 2e-5);
+    CHECK(earshot::math::expNeg(0.0f) == 1.0f);
+    CHECK(earshot::math::expNeg(-1.0f) == 1.0f);
+    CHECK(earshot::math::expNeg(std::nanf("")) == 1.0f);
+    CHECK(earshot::math::expNeg(100.0f) == 0.0f);
 }

@@ -19,12 +19,14 @@ const sim::ControllerSpec& controller(const char* name) {
     return sim::kControllers[static_cast<std::size_t>(sim::findController(name))];
 }
 
-sim::TrialMetrics runSite(std::uint64_t seed, bool robust, const char* name) {
+/// robust: the estimate and the margin; margin false keeps the estimate and drops the margin.
+sim::TrialMetrics runSite(std::uint64_t seed, bool robust, bool margin, const char* name) {
     sweep::SiteOptions options;
     options.plant = sim::PlantModel::Mujoco;
     options.imperfect = true;
     options.robust = robust;
-    const sweep::Site site = sweep::makeSite(options, seed);
+    sweep::Site site = sweep::makeSite(options, seed);
+    site.scenario.robust.margin = margin;
     return sim::runTrial(site.scenario, site.scenario.obstacles, controller(name), site.zAtTick, {}, nullptr, seed);
 }
 
@@ -51,11 +53,14 @@ TEST_CASE("MuJoCo plant: without the robust margin a -plus controller touches, w
     const std::uint64_t seed = 14738220001615421785ull;
     for (const char* name : {"circular-plus", "elliptical-plus"}) {
         CAPTURE(name);
-        const sim::TrialMetrics without = runSite(seed, false, name);
+        const sim::TrialMetrics without = runSite(seed, false, false, name);
         CHECK(without.contacts > 0);
         CHECK(without.contactDepthMaxM > 0.005);
         CHECK(without.robustMarginM == 0.0);
-        const sim::TrialMetrics with = runSite(seed, true, name);
+        const sim::TrialMetrics estimateOnly = runSite(seed, true, false, name);
+        CHECK(estimateOnly.contacts > 0);  // the estimate alone does not keep it clear
+        CHECK(estimateOnly.robustMarginM == 0.0);
+        const sim::TrialMetrics with = runSite(seed, true, true, name);
         CHECK(with.contacts == 0);
         CHECK(with.violationTimeS == 0.0);
         CHECK(with.robustMarginM > 0.05);
@@ -91,8 +96,7 @@ TEST_CASE("scenario: [plant], [imperfections] and [robust] errors name the file 
           std::string::npos);
     CHECK(parseError(base + "[plant]\nmjcf = \"no-such-robot.xml\"\n").find("plant.mjcf: no such file") !=
           std::string::npos);
-    CHECK(parseError(base + "[imperfections]\nactuator_lag_s = 0.1\n").find("need [plant] model") !=
-          std::string::npos);
+    CHECK(parseError(base + "[imperfections]\nactuator_lag_s = 0.1\n").find("need [plant] model") != std::string::npos);
     CHECK(parseError(base + "[imperfections]\nodom_latency_s = [0.05, 0.01]\n").find("odom_latency_s") !=
           std::string::npos);
     CHECK(parseError(base + "[imperfections]\nodom_noise = 1\n").find("unknown key 'imperfections.odom_noise'") !=

@@ -247,8 +247,9 @@ Site makeSite(const SiteOptions& options, std::uint64_t seed) {
         sim::Scenario grown = s;
         for (auto& o : grown.obstacles) o.radiusM += site.robustMarginM;
         grown.controller.wallClearanceM += site.robustMarginM;
-        site.solvableWithMargin =
-            sim::GridOracle(sim::gridWorldOf(grown, options.clearanceM, options.cellM)).solve(start, s.waypoints).solvable;
+        site.solvableWithMargin = sim::GridOracle(sim::gridWorldOf(grown, options.clearanceM, options.cellM))
+                                      .solve(start, s.waypoints)
+                                      .solvable;
     };
     s.robust.enabled = options.robust;
     if (options.imperfect) {
@@ -665,6 +666,11 @@ int sitesMain(int argc, char** argv) {
         return *exit;
     }
     options.site.plant = plant == "mujoco" ? sim::PlantModel::Mujoco : sim::PlantModel::Unicycle;
+#ifndef EARSHOT_HAVE_MUJOCO
+    if (options.site.plant == sim::PlantModel::Mujoco) {
+        return sim::commandFailure(app.get_name(), "--plant mujoco: this build has no MuJoCo (libmujoco-dev)");
+    }
+#endif
     options.site.risk = risk == "off"         ? SiteOptions::Risk::Off
                         : risk == "on"        ? SiteOptions::Risk::On
                         : risk == "switching" ? SiteOptions::Risk::Switching

@@ -19,10 +19,10 @@ enum class SiteRisk { Off, On, Switching };
 
 struct SiteOptions {
     enum class Risk { Mixed, Off, On, Switching } risk = Risk::Mixed;  ///< Mixed: a third each
-    int maxInteriorWalls = 2;     ///< 0..2 walls across the room, each with one doorway
-    double clearanceM = 0.05;     ///< the oracle's planning clearance
-    double cellM = 0.05;          ///< the oracle's cell size
-    double meanRiskPhaseS = 4.0;  ///< switching risk: mean length of the ON / OFF phases
+    int maxInteriorWalls = 2;                           ///< 0..2 walls across the room, each with one doorway
+    double clearanceM = 0.05;                           ///< the oracle's planning clearance
+    double cellM = 0.05;                                ///< the oracle's cell size
+    double meanRiskPhaseS = 4.0;                        ///< switching risk: mean length of the ON / OFF phases
     sim::PlantModel plant = sim::PlantModel::Unicycle;  ///< the robot: exact unicycle or MuJoCo
     /// Imperfect robot: odometry noise up to 2 cm / 1 deg / 0.05 m/s, latency 0-50 ms and drive
     /// lag 0-150 ms, drawn per site ([imperfections] ranges).
@@ -93,7 +93,7 @@ struct SiteControllerTotals {
     long unsolvableReached = 0;        ///< reached anyway (e.g. margins below full under low risk)
     long unsolvableUnreachable30 = 0;  ///< declared unreachable within 30 s
     long unsolvableUnreachableLater = 0;
-    long unsolvableTimeLimit = 0;                ///< ran to the time limit, never declared unreachable
+    long unsolvableTimeLimit = 0;  ///< ran to the time limit, never declared unreachable
     // Physical contacts (MuJoCo plant), over all sites.
     long contactSites = 0;
     long contacts = 0;

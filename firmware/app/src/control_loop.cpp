@@ -60,10 +60,15 @@ inline void ControlLoop::brake(float speedMps) {
     outputs_.uNom = outputs_.u;
 }
 
-inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps) {
+inline void ControlLoop::actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps,
+                                           bool braked) {
     command_ = actuatorCommand(outputs_, startUs);
     if (estimator_.integratesSpeed()) {
-        command_.velocityMps = estimator_.speedCommand(speedMps, outputs_.u.x(), dtS_, config_.filter.nominal.aMax);
+        if (braked || outputs_.status == safety::FilterStatus::InvalidInput) {
+            estimator_.restartSetpoint(command_.velocityMps);
+        } else {
+            command_.velocityMps = estimator_.speedCommand(speedMps, outputs_.u.x(), dtS_, config_.filter.nominal.aMax);
+        }
     }
     if (actuator_.write(command_) != hal::Status::Ok) {
         math::saturatingAdd(actuatorErrors_);
@@ -140,7 +145,9 @@ TickOutcome ControlLoop::tick(const RiskSample& risk) {
     }
 
     // 6. Actuator and telemetry.
-    actuateAndPublish(startUs, odom, state.v);
+    const bool braked =
+        outcome == TickOutcome::Braked || outcome == TickOutcome::GoalReached || outcome == TickOutcome::Unreachable;
+    actuateAndPublish(startUs, odom, state.v, braked);
 
     const std::uint32_t execUs = elapsedUs(execStartUs, execClock_.nowUs());
     stats_.execution.add(execUs);

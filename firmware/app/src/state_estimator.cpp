@@ -23,28 +23,36 @@ void StateEstimator::noteCommand(const hal::ActuatorCommand& command, std::uint6
 void StateEstimator::integrate(UnicycleState& s, float& omega, const SentCommand& c, float durationS) const {
     const float h = durationS / static_cast<float>(kSubsteps);
     const bool velocityDrive = config_.drive == safety::DriveResponse::Velocity;
-    // Velocity drive: speed and yaw rate approach the command with time constant lagS (exactly
-    // discretised); a zero lag follows it at once.
-    const float follow = velocityDrive && config_.lagS > 0.0f ? 1.0f - std::exp(-h / config_.lagS) : 1.0f;
+    // Velocity drive: speed and yaw rate approach the command with time constant lagS, exactly:
+    // y(t) = y_cmd + (y0 - y_cmd) e^(-t/lag), whose integral over h is y_cmd h + (y0 - y_cmd) lag
+    // (1 - e^(-h/lag)). A zero lag takes the command at once. The distance and the turn of each
+    // sub-step are exact; the path bends at the sub-step's mean heading.
+    const bool lagging = velocityDrive && config_.lagS > 0.0f;
+    const float follow = lagging ? 1.0f - math::expNeg(h / config_.lagS) : 1.0f;
+    if (!lagging) {
+        omega = c.omega;  // the drive takes the yaw rate at once: no ramp from the previous one
+    }
     for (int k = 0; k < kSubsteps; ++k) {
-        float v1 = 0.0f;
-        float w1 = 0.0f;
-        if (velocityDrive) {
-            v1 = s.v + follow * (c.velocity - s.v);
-            w1 = omega + follow * (c.omega - omega);
+        float distance = 0.0f;
+        float turn = 0.0f;
+        if (lagging) {
+            distance = c.velocity * h + (s.v - c.velocity) * config_.lagS * follow;
+            turn = c.omega * h + (omega - c.omega) * config_.lagS * follow;
+            s.v += follow * (c.velocity - s.v);
+            omega += follow * (c.omega - omega);
+        } else if (velocityDrive) {
+            distance = c.velocity * h;
+            turn = c.omega * h;
+            s.v = c.velocity;
         } else {
-            v1 = s.v + c.accel * h;
-            w1 = c.omega;
+            distance = s.v * h + 0.5f * c.accel * h * h;
+            turn = c.omega * h;
+            s.v += c.accel * h;
         }
-        // Midpoint rule on the heading and speed of the sub-step.
-        const float vMid = 0.5f * (s.v + v1);
-        const float thetaMid = s.theta + 0.5f * h * (omega + w1) * 0.5f;
-        const math::SinCos sc = math::sinCos(thetaMid);
-        s.x += vMid * sc.cos * h;
-        s.y += vMid * sc.sin * h;
-        s.theta = math::wrapAngle(s.theta + 0.5f * (omega + w1) * h);
-        s.v = v1;
-        omega = w1;
+        const math::SinCos sc = math::sinCos(s.theta + 0.5f * turn);
+        s.x += distance * sc.cos;
+        s.y += distance * sc.sin;
+        s.theta = math::wrapAngle(s.theta + turn);
     }
 }
 
@@ -72,13 +80,26 @@ UnicycleState StateEstimator::predict(const UnicycleState& from, float& omega, s
     return s;
 }
 
+void StateEstimator::restartSetpoint(float commandMps) {
+    setpoint_ = commandMps;
+    haveSetpoint_ = true;
+}
+
 float StateEstimator::speedCommand(float vMps, float accelMps2, float dtS, float aMax) {
+    const float direct = vMps + accelMps2 * dtS;
     if (!integratesSpeed()) {
-        return vMps + accelMps2 * dtS;
+        return direct;
     }
-    const float lead = aMax * config_.setpointLeadS;
+    const float lead = aMax * (config_.setpointLeadS > 0.0f ? config_.setpointLeadS : 0.0f);
     const float base = haveSetpoint_ ? setpoint_ : vMps;
-    setpoint_ = math::clampFinite(base + accelMps2 * dtS, vMps - lead, vMps + lead);
+    // The window always holds v + a dt, so a zero lead is the plain command.
+    const float lo = direct < vMps - lead ? direct : vMps - lead;
+    const float hi = direct > vMps + lead ? direct : vMps + lead;
+    float next = math::clampFinite(base + accelMps2 * dtS, lo, hi);
+    // Never across zero where the plain command does not go: no reversing from a lag.
+    if (direct >= 0.0f && next < 0.0f) next = 0.0f;
+    if (direct <= 0.0f && next > 0.0f) next = 0.0f;
+    setpoint_ = next;
     haveSetpoint_ = true;
     return setpoint_;
 }

@@ -102,7 +102,7 @@ struct ImperfectionSpec {
     Drawn latencyS;
     Drawn dropoutProbability;
     double dropoutMeanS = 0.05;
-    Drawn lagS;  ///< first-order drive lag (speed and yaw rate)
+    Drawn lagS;                   ///< first-order drive lag (speed and yaw rate)
     double accelLimitMps2 = 0.0;  ///< drive rate limits (0: none)
     double yawAccelLimitRadps2 = 0.0;
     double deadbandMps = 0.0;
@@ -130,6 +130,7 @@ struct TrialImperfections {
 /// margin"). Bounds < 0 are derived from the trial's imperfections.
 struct RobustSpec {
     bool enabled = true;  ///< applies when the trial has imperfections or the MuJoCo plant
+    bool margin = true;   ///< false: the estimate only, without the margin (to see what the margin buys)
     double positionErrorM = -1.0;
     double headingErrorRad = -1.0;
     double speedErrorMps = -1.0;
@@ -177,7 +178,7 @@ struct Scenario {
     AudioSpec audio;
     MetricParams metrics;
     PlantIntegrator integrator = PlantIntegrator::Exact;  ///< [plant] integrator
-    PlantModel plant = PlantModel::Unicycle;               ///< [plant] model
+    PlantModel plant = PlantModel::Unicycle;              ///< [plant] model
     MujocoSpec mujoco;
     ImperfectionSpec imperfections;
     RobustSpec robust;

@@ -31,7 +31,7 @@ struct ControllerSummary {
     long long qpInfeasibleSteps = 0;                              ///< summed over trials
     long long invalidInputSteps = 0;
     long long wallContacts = 0;
-    long long contacts = 0;        ///< physical contacts (MuJoCo plant), summed over trials
+    long long contacts = 0;  ///< physical contacts (MuJoCo plant), summed over trials
     int trialsWithContact = 0;
     double contactDepthMaxM = 0.0;
     int trialsWithViolation = 0;  ///< trials with any physical-radius violation

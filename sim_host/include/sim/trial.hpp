@@ -42,7 +42,7 @@ struct TrialMetrics {
     std::uint32_t contacts = 0;
     double contactDepthMaxM = 0.0;
     double contactTimeS = 0.0;
-    double robustMarginM = 0.0;  ///< the margin the robot was grown by (docs/math.md, "Robust margin")
+    double robustMarginM = 0.0;           ///< the margin the robot was grown by (docs/math.md, "Robust margin")
     std::uint32_t odometryLostTicks = 0;  ///< ticks braked for unusable odometry (drop-outs included)
     std::uint32_t ticks = 0;
     std::uint32_t audioFaultTicks = 0;  ///< ticks the loop enforced z = 1 for a faulted audio path

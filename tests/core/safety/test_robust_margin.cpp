@@ -2,7 +2,7 @@
 // The robust margin's terms against a double-precision simulation of a lagging velocity drive:
 // on random worst-case command histories (bang-bang accelerations, turn-rate reversals, random
 // periods, lags and limits) the drive's path never departs from the filter's model by more than
-// the terms say, and removing a term makes some case exceed it.
+// the terms say, and without the lag term some braking case overruns.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -20,9 +20,9 @@ struct Case {
 };
 
 struct Deviation {
-    double along = 0.0;    ///< max |s_drive - s_model| (distance travelled)
-    double heading = 0.0;  ///< max |theta_drive - theta_model|
-    double position = 0.0; ///< max |p_drive - p_model| within one horizon of a common state
+    double along = 0.0;     ///< max |s_drive - s_model| (distance travelled)
+    double heading = 0.0;   ///< max |theta_drive - theta_model|
+    double position = 0.0;  ///< max |p_drive - p_model| within one horizon of a common state
 };
 
 /// Runs `ticks` ticks: the model is the filter's unicycle (a, omega held per tick); the drive
@@ -54,7 +54,7 @@ Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang
         setpoint += a * c.dt;
         // Window: model and drive start this tick from the same pose (the drive keeps its lag state).
         double pxm = 0.0, pym = 0.0, pxa = 0.0, pya = 0.0;
-        double thmW = tha, thaW = tha;
+        double thmW = tha;
         double vmW = va;
         for (int i = 0; i < fine; ++i) {
             const double vm1 = vm + a * h;
@@ -81,7 +81,6 @@ Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang
             tha = tha1;
             vmW = vmW1;
             thmW = thmW1;
-            (void)thaW;
             d.along = std::max(d.along, std::fabs(sa - sm));
             d.heading = std::max(d.heading, std::fabs(tha - thm));
             d.position = std::max(d.position, std::hypot(pxa - pxm, pya - pym));
@@ -151,7 +150,7 @@ TEST_CASE("robust margin: within one horizon the heading trails by at most 2 ome
     double worst = 0.0;
     for (int n = 0; n < 2000; ++n) {
         const Case c = drawCase(rng);
-        const double w0 = (2.0 * u01(rng) - 1.0) * c.omegaMax;  // the drive's yaw rate now
+        const double w0 = (2.0 * u01(rng) - 1.0) * c.omegaMax;       // the drive's yaw rate now
         const double w = u01(rng) < 0.5 ? -c.omegaMax : c.omegaMax;  // the new command
         const int fine = 400;
         const double h = c.dt / fine;
@@ -177,7 +176,6 @@ TEST_CASE("robust margin: within one horizon the drive's position stays inside t
         const Deviation d = simulate(c, rng, 40, n % 2 == 1);
         const double total = static_cast<double>(termsOf(c).total);
         CHECK(d.position <= total * (1.0 + 1e-6) + 1e-9);
-        CHECK(d.heading >= 0.0);
         worstRatio = std::max(worstRatio, d.position / total);
     }
     CHECK(worstRatio > 0.05);
@@ -204,6 +202,12 @@ TEST_CASE("robust margin: terms from the bounds") {
     CHECK(v.lagAlong == doctest::Approx(0.2 * 0.5).epsilon(1e-6));
     CHECK(v.lagAcross == doctest::Approx(2.0 * 1.0 * 0.5 * 0.5 * horizon * horizon).epsilon(1e-6));
     CHECK(v.speedStep == doctest::Approx(2.5 * 0.01 / 2.0).epsilon(1e-6));
+    // Dead-bands: a speed error d_v and a yaw-rate error d_omega over the horizon.
+    b.deadbandMps = 0.02f;
+    b.deadbandRadps = 0.05f;
+    const safety::RobustMarginTerms d = safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f);
+    CHECK(d.estimate - v.estimate ==
+          doctest::Approx(horizon * 0.02 + 0.5 * 0.5 * 0.05 * horizon * horizon).epsilon(1e-4));
     // Non-finite or negative bounds count as zero.
     b = {};
     b.positionErrorM = std::nanf("");

@@ -24,7 +24,11 @@ RobustMarginTerms robustMargin(const UncertaintyBounds& bounds, float vMaxMps, f
     // plus the uncompensated latency.
     const float horizon = dt + latency;
     RobustMarginTerms t;
-    t.estimate = ep + horizon * (ev + vMax * eTheta);
+    // A dead-band is a speed and a yaw-rate error while it holds: the latter turns the heading
+    // by up to d_omega s, the path by v_max d_omega s^2 / 2.
+    const float dv = nonNegative(bounds.deadbandMps);
+    const float dOmega = nonNegative(bounds.deadbandRadps);
+    t.estimate = ep + horizon * (ev + dv + vMax * eTheta) + 0.5f * vMax * dOmega * horizon * horizon;
     // A first-order lag is state the filter does not see: the drive realises the planned
     // acceleration tau late, so it stops up to tau * (speed change) further than planned.
     t.lagAlong = tau * span;

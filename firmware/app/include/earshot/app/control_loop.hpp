@@ -82,8 +82,9 @@ public:
 private:
     void noteTickStart(std::uint64_t startUs);
     void brake(float speedMps);
-    /// speedMps: the speed the tick's command starts from (the estimate, or the braking speed).
-    void actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps);
+    /// speedMps: the speed the tick's command starts from (the estimate, or the braking speed);
+    /// braked: the tick sent the braking command.
+    void actuateAndPublish(std::uint64_t startUs, const hal::OdomSample& odom, float speedMps, bool braked);
 
     LoopConfig config_;
     float dtS_;

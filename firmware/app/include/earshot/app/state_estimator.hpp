@@ -47,8 +47,12 @@ public:
     void reset() { haveEstimate_ = false; }
 
     /// The speed command for acceleration accelMps2 over dtS from estimated speed vMps: v + a dt,
-    /// or for Velocity drives the integrated set-point (bounded by aMax * setpointLeadS about v).
+    /// or for Velocity drives the integrated set-point (within aMax * setpointLeadS of v, and on
+    /// the same side of zero as v + a dt).
     [[nodiscard]] float speedCommand(float vMps, float accelMps2, float dtS, float aMax);
+    /// A braking tick (lost odometry, goal, no route, invalid input) sends its own command; the
+    /// set-point restarts from it, so a lost sensor never leaves the robot driving or reversing.
+    void restartSetpoint(float commandMps);
     [[nodiscard]] bool integratesSpeed() const {
         return config_.enabled && config_.drive == safety::DriveResponse::Velocity;
     }

@@ -43,6 +43,30 @@ inline constexpr float kHalfPi = 1.57079632679489661923f;
     return shifted - kPi;
 }
 
+/// e^(-x) for x >= 0 from + - x / only, so host and MCU agree bit for bit (libm's expf differs
+/// between C libraries): the argument is halved to <= 1/8, where the (2, 2) Pade approximant
+/// is within 5e-8 relative, then squared back (each squaring doubles the relative error: within
+/// 1e-6 absolute everywhere, 2e-5 relative up to x = 5). NaN or x < 0 returns 1; x > 88 returns 0.
+[[nodiscard]] inline float expNeg(float x) {
+    if (!(x > 0.0f)) {
+        return 1.0f;
+    }
+    if (x > 88.0f) {
+        return 0.0f;
+    }
+    int halvings = 0;
+    while (x > 0.125f && halvings < 16) {
+        x *= 0.5f;
+        ++halvings;
+    }
+    const float x2 = x * x;
+    float y = (12.0f - 6.0f * x + x2) / (12.0f + 6.0f * x + x2);
+    for (int i = 0; i < halvings; ++i) {
+        y *= y;
+    }
+    return y;
+}
+
 /// Clamp that maps NaN to the lower bound, so a NaN can never pass through a saturation.
 [[nodiscard]] inline float clampFinite(float x, float lo, float hi) {
     if (!(x >= lo)) {

@@ -22,13 +22,15 @@ struct UncertaintyBounds {
     /// Odometry latency the estimate is not compensated for (0 when the loop predicts over the
     /// sample's age; the bound of the latency otherwise).
     float latencyS = 0.0f;
-    float lagS = 0.0f;  ///< first-order time constant of the drive's speed and yaw-rate response
+    float lagS = 0.0f;           ///< first-order time constant of the drive's speed and yaw-rate response
+    float deadbandMps = 0.0f;    ///< the drive ignores speed commands below this
+    float deadbandRadps = 0.0f;  ///< ... and yaw-rate commands below this
     DriveResponse drive = DriveResponse::Acceleration;
 };
 
 /// What the margin is made of (each term >= 0; margin = their sum).
 struct RobustMarginTerms {
-    float estimate = 0.0f;    ///< position error, plus speed and heading error over the horizon
+    float estimate = 0.0f;   ///< position error, plus speed and heading (and dead-band) error over the horizon
     float lagAlong = 0.0f;   ///< the lag's late braking: tau * speed span
     float lagAcross = 0.0f;  ///< heading lag over the horizon H: 2 omega_max v_max int_0^H min(s, tau) ds
     float speedStep = 0.0f;  ///< Velocity drives: the speed step leads the ramp by a_max dt^2 / 2
