@@ -163,6 +163,11 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     config.estimator.headingGain = gain;
     config.estimator.speedGain = gain;
     earshot::app::growRobot(config, robustMarginOf(sc, controller, trial).total);
+    // The zero-order-hold allowance the filter keeps from every obstacle (holdMarginM), kept from
+    // the walls too: a physical robot touches a wall at exactly its clearance.
+    for (int i = 0; i < config.walls.size(); ++i) {
+        config.walls[i].clearanceM += config.filter.holdMarginM;
+    }
     return config;
 }
 

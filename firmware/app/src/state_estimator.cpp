@@ -9,6 +9,9 @@
 namespace earshot::app {
 
 void StateEstimator::noteCommand(const hal::ActuatorCommand& command, std::uint64_t timeUs) {
+    if (!config_.enabled) {
+        return;  // nothing predicts: the tick stays as short as without the estimate
+    }
     SentCommand& c = history_[next_];
     c.timeUs = timeUs;
     c.accel = command.accelMps2;
