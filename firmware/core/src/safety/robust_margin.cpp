@@ -21,7 +21,7 @@ RobustMarginTerms robustMargin(const UncertaintyBounds& bounds, float vMaxMps, f
     const float span = vMax + nonNegative(vReverseMps);
     const float dt = nonNegative(dtS);
     // The horizon over which an error acts before a newer measurement corrects it: one tick
-    // plus the uncompensated latency.
+    // plus the latency over which the predicted sample's errors act.
     const float horizon = dt + latency;
     RobustMarginTerms t;
     // A dead-band is a speed and a yaw-rate error while it holds: the latter turns the heading

@@ -19,8 +19,8 @@ struct UncertaintyBounds {
     float positionErrorM = 0.0f;  ///< |p_hat - p| of the (latency-compensated) estimate
     float headingErrorRad = 0.0f;
     float speedErrorMps = 0.0f;
-    /// Odometry latency the estimate is not compensated for (0 when the loop predicts over the
-    /// sample's age; the bound of the latency otherwise).
+    /// Odometry latency: the estimate predicts over the sample's age, but the sample's speed and
+    /// heading errors act over it as over the tick.
     float latencyS = 0.0f;
     float lagS = 0.0f;           ///< first-order time constant of the drive's speed and yaw-rate response
     float deadbandMps = 0.0f;    ///< the drive ignores speed commands below this
