@@ -69,7 +69,7 @@ std::string checkParams(const MujocoRobotParams& p) {
 // The built-in robot, its chassis frame at the axle midpoint (x forward, z up), wheel centres at
 // height r. Every size derives from the parameters:
 //   chassis  mass m - 2 m_w as an explicit inertial, a solid box 2R long, b wide, 0.2 m high
-//            (the visible box; it collides with nothing), centre of mass 2 cm behind and 5 cm
+//            (the visible box; it collides with nothing), centre of mass 3 cm behind and 5 cm
 //            above the axle;
 //   wheels   solid discs of radius r, 4 cm wide, mass m_w = 5 % of m each, at y = +-b/2, hinge
 //            axis +y (positive spin rolls forward). The disc (a cylinder) is drawn; the floor
