@@ -381,7 +381,7 @@ TrialMetrics runTrial(const Scenario& sc, const std::vector<ObstacleSpec>& obsta
         m.waypointsReached = static_cast<int>(planner->waypointIndex());
     }
     plant.reportContacts(m);
-    m.robustMarginM = robustMarginOf(sc, controller, &imperfections).total;
+    m.robustMarginM = static_cast<double>(robustMarginOf(sc, controller, &imperfections).total);
     const earshot::app::OdometryFaults& of = loop.faults().odometry;
     m.odometryLostTicks = of.notReady + of.invalid + of.stale + of.error + of.implausible + of.holdTicks;
     m.execMaxUs = loop.stats().execution.maxUs();

@@ -239,7 +239,7 @@ Site makeSite(const SiteOptions& options, std::uint64_t seed) {
     const auto finishRobot = [&] {
         const sim::TrialImperfections drawn = sim::drawImperfections(s.imperfections, seed);
         const auto plus = static_cast<std::size_t>(sim::findController("circular-plus"));
-        site.robustMarginM = sim::robustMarginOf(s, sim::kControllers[plus], &drawn).total;
+        site.robustMarginM = static_cast<double>(sim::robustMarginOf(s, sim::kControllers[plus], &drawn).total);
         if (!site.oracle.solvable || site.robustMarginM <= 0.0) {
             site.solvableWithMargin = site.oracle.solvable;
             return;
