@@ -29,7 +29,12 @@ public:
         if (node != nullptr && node->source().begin.line > 0) {
             where += ":" + std::to_string(node->source().begin.line);
         }
-        throw TomlFailure{where + ": " + what};
+        // One line even when the message quotes a value holding a line break.
+        std::string message = where + ": " + what;
+        for (char& c : message) {
+            if (c == '\n' || c == '\r') c = ' ';
+        }
+        throw TomlFailure{message};
     }
 
     void allowOnly(const toml::table& table, std::initializer_list<std::string_view> keys,
