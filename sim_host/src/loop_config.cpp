@@ -157,7 +157,8 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     config.estimator.enabled = true;
     config.estimator.drive = bounds.drive;
     config.estimator.lagS = bounds.lagS;
-    config.estimator.setpointLeadS = bounds.lagS + config.period.seconds();
+    config.estimator.setpointWindowMps =
+        earshot::safety::setpointWindow(bounds, config.filter.nominal.aMax, config.period.seconds());
     const auto gain = static_cast<float>(sc.robust.estimatorGain);
     config.estimator.positionGain = gain;
     config.estimator.headingGain = gain;

@@ -173,39 +173,81 @@ TEST_CASE("state estimator: the velocity set-point integrates a and stays near t
     app::EstimatorConfig cfg;
     cfg.enabled = true;
     cfg.drive = safety::DriveResponse::Velocity;
-    cfg.lagS = 0.1f;
-    cfg.setpointLeadS = 0.2f;
+    cfg.lagS = 0.0f;  // no lead: the command is the set-point
+    cfg.setpointWindowMps = 0.3f;
     app::StateEstimator est(cfg);
-    // The measured speed lags (0.5 stays): the set-point still falls a dt per tick.
-    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
-    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.3f));
-    CHECK(est.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.2f));
-    // ... but never more than aMax * setpointLeadS = 0.5 from the estimate (no wind-up).
+    // The measured speed lags (1.0 stays): the set-point still falls a dt per tick ...
+    CHECK(est.speedCommand(1.0f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.9f));
+    CHECK(est.speedCommand(1.0f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.8f));
+    CHECK(est.speedCommand(1.0f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.7f));
+    // ... but restarts within the window 0.3 of the estimate (no wind-up).
     for (int k = 0; k < 10; ++k) {
-        (void)est.speedCommand(0.5f, -2.5f, 0.1f, 2.5f);
+        CHECK(est.speedCommand(1.0f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.6f));
     }
-    CHECK(est.speedCommand(0.5f, -2.5f, 0.1f, 2.5f) == doctest::Approx(0.0f));
-    CHECK(est.speedCommand(0.5f, std::nanf(""), 0.1f, 2.5f) == doctest::Approx(0.0f));  // NaN: the lower bound
+    // A non-finite acceleration brakes at aMax.
+    CHECK(est.speedCommand(1.0f, std::nanf(""), 0.1f, 2.5f) == doctest::Approx(0.7f - 0.25f));
 }
 
 TEST_CASE("state estimator: the set-point never reverses where v + a dt does not, and restarts on braking") {
     app::EstimatorConfig cfg;
     cfg.enabled = true;
     cfg.drive = safety::DriveResponse::Velocity;
-    cfg.lagS = 0.1f;
-    cfg.setpointLeadS = 0.2f;
+    cfg.setpointWindowMps = 0.2f;
     app::StateEstimator est(cfg);
     (void)est.speedCommand(0.15f, -1.0f, 0.1f, 1.0f);  // 0.05
     // The drive lags (still 0.15 m/s): the integrated set-point would go to -0.05; v + a dt = 0.05.
     CHECK(est.speedCommand(0.15f, -1.0f, 0.1f, 1.0f) == 0.0f);
-    // A braking tick restarts the set-point from its command; the next tick integrates from it.
+    // A braking tick restarts the set-point from its command; the next tick integrates from it,
+    // restarted within the window of the estimate 0.3.
     est.restartSetpoint(0.0f);
-    CHECK(est.speedCommand(0.3f, 0.5f, 0.1f, 1.0f) == doctest::Approx(0.1f));  // 0.05, but within the lead of 0.3
-    // A zero lead is the plain command.
-    cfg.setpointLeadS = 0.0f;
+    CHECK(est.speedCommand(0.3f, 0.5f, 0.1f, 1.0f) == doctest::Approx(0.15f));
+    // A zero window is the plain command.
+    cfg.setpointWindowMps = 0.0f;
     app::StateEstimator plain(cfg);
     CHECK(plain.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
     CHECK(plain.speedCommand(0.5f, -1.0f, 0.1f, 2.5f) == doctest::Approx(0.4f));
+}
+
+TEST_CASE("state estimator: the led command brings a lagging drive onto the set-point at every tick's end") {
+    // A double-precision first-order lag driven with the commands, on random lags, periods and
+    // accelerations: it ends every tick at the set-point (to float rounding), where the plain
+    // set-point leaves it trailing by up to about tau * a.
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    double worstLed = 0.0, worstPlain = 0.0;
+    for (int n = 0; n < 300; ++n) {
+        const double tau = 0.005 + 0.145 * u01(rng);
+        const double dt = 0.01 + 0.09 * u01(rng);
+        const double aMax = 0.5 + 2.5 * u01(rng);
+        app::EstimatorConfig cfg;
+        cfg.enabled = true;
+        cfg.drive = safety::DriveResponse::Velocity;
+        cfg.lagS = static_cast<float>(tau);
+        cfg.setpointWindowMps = static_cast<float>(2.0 * aMax * dt);
+        app::StateEstimator led(cfg);
+        led.restartSetpoint(0.5f);
+        double drive = 0.5, plainDrive = 0.5, plainSetpoint = 0.5;
+        const double decay = std::exp(-dt / tau);
+        for (int k = 0; k < 60; ++k) {
+            // Speeds stay within [0.2, 2] m/s.
+            const double a = std::clamp((2.0 * u01(rng) - 1.0) * aMax, (0.2 - drive) / dt, (2.0 - drive) / dt);
+            // Every other tick coasts (a = 0): the command is then the set-point itself.
+            const bool coast = k % 2 == 1;
+            const double setpointBefore = drive;  // where the drive should be at this tick's start
+            const float command = led.speedCommand(static_cast<float>(drive), coast ? 0.0f : static_cast<float>(a),
+                                                   static_cast<float>(dt), static_cast<float>(aMax));
+            if (coast) {
+                worstLed = std::max(worstLed, std::fabs(static_cast<double>(command) - setpointBefore));
+            }
+            drive = command + (drive - command) * decay;
+            const double ap = coast ? 0.0 : a;
+            plainSetpoint = plainSetpoint + ap * dt;
+            plainDrive = plainSetpoint + (plainDrive - plainSetpoint) * decay;
+            worstPlain = std::max(worstPlain, std::fabs(plainDrive - plainSetpoint) / (aMax * tau));
+        }
+    }
+    CHECK(worstLed < 2e-4);
+    CHECK(worstPlain > 0.3);  // without the lead the drive trails by a good part of tau * a
 }
 
 TEST_CASE("math::expNeg against the double-precision exponential") {

@@ -5,6 +5,8 @@
 // one line naming the file and the key.
 #include <doctest/doctest.h>
 
+#include <cmath>
+
 #include <string>
 
 #include "sim/controllers.hpp"
@@ -107,13 +109,16 @@ TEST_CASE("scenario: [plant], [imperfections] and [robust] errors name the file 
 TEST_CASE("robust margin: from the trial's imperfections, zero for the paper's controllers and an ideal robot") {
     sim::Scenario s;
     std::string error;
-    REQUIRE(sim::parseScenario(std::string(kBase) + "[plant]\nmodel = \"mujoco\"\n[imperfections]\n"
-                                                    "odom_position_sigma_m = 0.02\nactuator_lag_s = 0.1\n",
+    REQUIRE(sim::parseScenario(std::string(kBase) +
+                                   "[plant]\nmodel = \"mujoco\"\n[imperfections]\n"
+                                   "odom_position_sigma_m = 0.02\nodom_speed_sigma_mps = 0.03\nactuator_lag_s = 0.1\n",
                                "robot.toml", s, error));
     const sim::TrialImperfections drawn = sim::drawImperfections(s.imperfections, 1);
     CHECK(drawn.lagS == 0.1);
     const auto plus = sim::robustMarginOf(s, controller("circular-plus"), &drawn);
-    CHECK(plus.lagAlong == doctest::Approx(0.1 * 0.5).epsilon(1e-6));
+    // The led velocity set-point: the lag times twice the speed error (3 sigma, averaged by the
+    // estimate's gain 0.5 to sigma / sqrt(3)).
+    CHECK(plus.lagAlong == doctest::Approx(0.1 * 2.0 * 3.0 * 0.03 / std::sqrt(3.0)).epsilon(1e-5));
     CHECK(plus.estimate > 0.02f);  // 3.5 sigma, averaged by the estimate's gain
     CHECK(sim::robustMarginOf(s, controller("circular"), &drawn).total == 0.0f);
     const auto config = sim::loopConfig(s, s.obstacles, controller("circular-plus"), &drawn);

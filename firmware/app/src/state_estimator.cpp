@@ -89,22 +89,25 @@ void StateEstimator::restartSetpoint(float commandMps) {
 }
 
 float StateEstimator::speedCommand(float vMps, float accelMps2, float dtS, float aMax) {
-    const float direct = vMps + accelMps2 * dtS;
     if (!integratesSpeed()) {
-        return direct;
+        return vMps + accelMps2 * dtS;
     }
-    const float lead = aMax * (config_.setpointLeadS > 0.0f ? config_.setpointLeadS : 0.0f);
-    const float base = haveSetpoint_ ? setpoint_ : vMps;
-    // The window always holds v + a dt, so a zero lead is the plain command.
-    const float lo = direct < vMps - lead ? direct : vMps - lead;
-    const float hi = direct > vMps + lead ? direct : vMps + lead;
-    float next = math::clampFinite(base + accelMps2 * dtS, lo, hi);
+    const float a = math::isFinite(accelMps2) ? accelMps2 : -aMax;  // no usable plan: brake
+    const float direct = vMps + a * dtS;
+    const float window = config_.setpointWindowMps > 0.0f ? config_.setpointWindowMps : 0.0f;
+    // The set-point is where the drive should be now; kept within the window of the estimate,
+    // a stalled or slipping robot does not wind it up. A zero window is the plain command.
+    const float base = math::clampFinite(haveSetpoint_ ? setpoint_ : vMps, vMps - window, vMps + window);
+    float next = base + a * dtS;
     // Never across zero where the plain command does not go: no reversing from a lag.
     if (direct >= 0.0f && next < 0.0f) next = 0.0f;
     if (direct <= 0.0f && next > 0.0f) next = 0.0f;
     setpoint_ = next;
     haveSetpoint_ = true;
-    return setpoint_;
+    // y(dt) = u + (base - u) e^(-dt/lag) = next for the command u below. The lead may pass zero
+    // for part of a tick that brakes to a stop; the drive's speed does not.
+    const float follow = config_.lagS > 0.0f && dtS > 0.0f ? 1.0f - math::expNeg(dtS / config_.lagS) : 1.0f;
+    return follow > 0.0f ? base + (next - base) / follow : next;
 }
 
 UnicycleState StateEstimator::update(const hal::OdomSample& sample, std::uint64_t nowUs) {

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// The robust margin's terms against a double-precision simulation of a lagging velocity drive:
-// on random worst-case command histories (bang-bang accelerations, turn-rate reversals, random
-// periods, lags and limits) the drive's path never departs from the filter's model by more than
-// the terms say, and without the lag term some braking case overruns.
+// The robust margin's terms against a double-precision simulation of a lagging velocity drive
+// given the led set-point (app::StateEstimator::speedCommand): on random worst-case command
+// histories (bang-bang accelerations, turn-rate reversals, random periods, lags and limits) the
+// drive's path never departs from the filter's model by more than the terms say; without the
+// lag term, or without the lead, some braking case overruns.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -25,9 +26,14 @@ struct Deviation {
     double position = 0.0;  ///< max |p_drive - p_model| within one horizon of a common state
 };
 
+/// The led speed command: a first-order lag tau that starts the tick at `from` ends it at `to`.
+double ledCommand(double from, double to, double dt, double tau) {
+    return tau > 0.0 ? from + (to - from) / (1.0 - std::exp(-dt / tau)) : to;
+}
+
 /// Runs `ticks` ticks: the model is the filter's unicycle (a, omega held per tick); the drive
-/// gets the integrated speed set-point v_set += a dt and omega, and follows both with the first-
-/// order lag tau (exact per fine step). Position deviation is measured over windows of one tick
+/// gets the led command of the integrated speed set-point v_set += a dt, and omega, and follows
+/// both with the first-order lag tau (exact per fine step). Position deviation is measured over windows of one tick
 /// started from a common state.
 Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang) {
     std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -51,6 +57,7 @@ Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang
         }
         // The model's speed stays in [0, vMax] (the filter's nominal never exceeds it).
         a = std::clamp(a, -vm / c.dt, (c.vMax - vm) / c.dt);
+        const double command = ledCommand(setpoint, setpoint + a * c.dt, c.dt, c.tau);
         setpoint += a * c.dt;
         // Window: model and drive start this tick from the same pose (the drive keeps its lag state).
         double pxm = 0.0, pym = 0.0, pxa = 0.0, pya = 0.0;
@@ -61,9 +68,9 @@ Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang
             const double thm1 = thm + w * h;
             // Exact first-order responses: y(t) = target + (y0 - target) e^{-t/tau}; the
             // integral over h is target h + (y0 - target) tau (1 - e^{-h/tau}).
-            const double va1 = va + follow * (setpoint - va);
+            const double va1 = va + follow * (command - va);
             const double wa1 = wa + follow * (w - wa);
-            const double ds = setpoint * h + (va - setpoint) * c.tau * follow;
+            const double ds = command * h + (va - command) * c.tau * follow;
             const double tha1 = tha + w * h + (wa - w) * c.tau * follow;
             sm += 0.5 * (vm + vm1) * h;
             sa += ds;
@@ -108,40 +115,68 @@ Case drawCase(std::mt19937_64& rng) {
     return c;
 }
 
+/// What braking at a_max from the set-point v0 to a stop covers: the filter's model (a held per
+/// tick, the last tick's a just enough to stop) in `model`, a lagging drive that starts off the
+/// set-point by e0 as the return value; led: the commands lead the set-point.
+double brakingDistance(const Case& c, double v0, double e0, bool led, double& model) {
+    const int fine = 400;
+    const double h = c.dt / fine;
+    const double follow = c.tau > 0.0 ? 1.0 - std::exp(-h / c.tau) : 1.0;
+    double va = v0 + e0, sa = 0.0, setpoint = v0;
+    model = 0.0;
+    for (int k = 0; k < 100000 && (setpoint > 0.0 || std::fabs(va) > 1e-9); ++k) {
+        const double next = std::max(0.0, setpoint - c.aMax * c.dt);
+        model += 0.5 * (setpoint + next) * c.dt;
+        const double command = led ? ledCommand(setpoint, next, c.dt, c.tau) : next;
+        setpoint = next;
+        for (int i = 0; i < fine; ++i) {
+            const double va1 = va + follow * (command - va);
+            sa += command * h + (va - command) * c.tau * follow;
+            va = va1;
+        }
+    }
+    return sa;
+}
+
 }  // namespace
 
 TEST_CASE("robust margin: braking with a lagging velocity drive stops within the along-path terms") {
-    // The filter plans to brake at a_max from v0 (the model stops after v0^2 / (2 a_max)); the
-    // drive gets the integrated set-point v0 - (k + 1) a_max dt at tick k and follows it with
-    // the lag tau, from v0 (any earlier lag state has the drive slower or equal).
+    // The filter plans to brake at a_max from v0 (its model stops after about v0^2 / (2 a_max));
+    // the drive starts off the set-point by up to the estimate's speed error plus the set-point's
+    // window (the worst its error can be, safety::setpointWindow) and follows the led commands.
     std::mt19937_64 rng(20261225);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
     double worstRatio = 0.0;
     double worstWithoutLag = 0.0;
+    double worstWithoutLead = 0.0;
     for (int n = 0; n < 2000; ++n) {
         const Case c = drawCase(rng);
-        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        safety::UncertaintyBounds b;
+        b.lagS = static_cast<float>(c.tau);
+        b.speedErrorMps = static_cast<float>(0.1 * u01(rng));
+        b.drive = safety::DriveResponse::Velocity;
+        const safety::RobustMarginTerms t =
+            safety::robustMargin(b, static_cast<float>(c.vMax), 0.0f, static_cast<float>(c.aMax),
+                                 static_cast<float>(c.omegaMax), static_cast<float>(c.dt));
+        const double worstError = static_cast<double>(
+            b.speedErrorMps + safety::setpointWindow(b, static_cast<float>(c.aMax), static_cast<float>(c.dt)));
         const double v0 = c.vMax * (0.2 + 0.8 * u01(rng));
-        const double modelStop = v0 * v0 / (2.0 * c.aMax);
-        const int fine = 400;
-        const double h = c.dt / fine;
-        const double follow = c.tau > 0.0 ? 1.0 - std::exp(-h / c.tau) : 1.0;
-        double va = v0, sa = 0.0, setpoint = v0;
-        for (int k = 0; k < 100000 && (setpoint > 0.0 || va > 1e-9); ++k) {
-            setpoint = std::max(0.0, setpoint - c.aMax * c.dt);
-            for (int i = 0; i < fine; ++i) {
-                const double va1 = va + follow * (setpoint - va);
-                sa += setpoint * h + (va - setpoint) * c.tau * follow;
-                va = va1;
-            }
-        }
-        const safety::RobustMarginTerms t = termsOf(c);
-        const double overrun = sa - modelStop;
-        CHECK(overrun <= static_cast<double>(t.lagAlong + t.speedStep) * (1.0 + 1e-6) + 1e-9);
-        worstRatio = std::max(worstRatio, overrun / static_cast<double>(t.lagAlong + t.speedStep));
+        const double e0 = (u01(rng) < 0.5 ? 1.0 : 2.0 * u01(rng) - 1.0) * worstError;
+        const double bound = static_cast<double>(t.lagAlong + t.speedStep);
+        double modelStop = 0.0;
+        const double overrun = brakingDistance(c, v0, e0, true, modelStop) - modelStop;
+        CHECK(overrun <= bound * (1.0 + 1e-5) + 1e-9);
+        if (bound > 0.0) worstRatio = std::max(worstRatio, overrun / bound);
         if (t.speedStep > 0.0f) worstWithoutLag = std::max(worstWithoutLag, overrun / static_cast<double>(t.speedStep));
+        // The same drive given the plain set-point trails it and brakes tau late.
+        if (bound > 0.0) {
+            const double plain = brakingDistance(c, v0, 0.0, false, modelStop);
+            worstWithoutLead = std::max(worstWithoutLead, (plain - modelStop) / bound);
+        }
     }
-    CHECK(worstRatio > 0.6);       // the bound is close on some case
-    CHECK(worstWithoutLag > 1.0);  // without the lag term it fails
+    CHECK(worstRatio > 0.6);        // the bound is close on some case
+    CHECK(worstWithoutLag > 1.0);   // without the lag term it fails
+    CHECK(worstWithoutLead > 1.0);  // the term holds for the led commands only
 }
 
 TEST_CASE("robust margin: within one horizon the heading trails by at most 2 omega_max min(s, tau)") {
@@ -199,9 +234,17 @@ TEST_CASE("robust margin: terms from the bounds") {
     b.drive = safety::DriveResponse::Velocity;
     b.lagS = 0.2f;  // longer than the horizon
     const safety::RobustMarginTerms v = safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f);
-    CHECK(v.lagAlong == doctest::Approx(0.2 * 0.5).epsilon(1e-6));
+    // Led set-point: tau times the speed error plus the window (the speed error).
+    CHECK(safety::setpointWindow(b, 2.5f, 0.1f) == doctest::Approx(0.05).epsilon(1e-6));
+    CHECK(v.lagAlong == doctest::Approx(0.2 * (0.05 + 0.05)).epsilon(1e-6));
     CHECK(v.lagAcross == doctest::Approx(2.0 * 1.0 * 0.5 * 0.5 * horizon * horizon).epsilon(1e-6));
-    CHECK(v.speedStep == doctest::Approx(2.5 * 0.01 / 2.0).epsilon(1e-6));
+    // The led drive's lead on the ramp: a dt (kappa - tau - dt/2), kappa = dt / (1 - e^(-dt/tau)).
+    const double kappa = 0.1 / (1.0 - std::exp(-0.1 / 0.2));
+    CHECK(v.speedStep == doctest::Approx(2.5 * 0.1 * (kappa - 0.2 - 0.05)).epsilon(1e-4));
+    b.lagS = 0.0f;  // no lag: the step, a dt^2 / 2
+    CHECK(safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f).speedStep ==
+          doctest::Approx(2.5 * 0.01 / 2.0).epsilon(1e-6));
+    b.lagS = 0.2f;
     // Dead-bands: a speed error d_v and a yaw-rate error d_omega over the horizon.
     b.deadbandMps = 0.02f;
     b.deadbandRadps = 0.05f;

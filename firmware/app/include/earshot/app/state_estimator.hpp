@@ -20,11 +20,13 @@ struct EstimatorConfig {
     /// moves speed and yaw rate toward the command's v + a dt and omega with time constant lagS.
     safety::DriveResponse drive = safety::DriveResponse::Acceleration;
     float lagS = 0.0f;
-    /// Velocity drives: the speed command integrates the filter's a (v_set += a dt) instead of
-    /// restarting from the measured speed each tick, so a lagging drive brakes at the planned
-    /// rate, only later. The set-point stays within a_max * setpointLeadS of the estimate (a
-    /// stalled or slipping robot does not wind it up); give it the lag bound plus one period.
-    float setpointLeadS = 0.0f;
+    /// Velocity drives: the speed set-point integrates the filter's a (v_set += a dt) instead of
+    /// restarting from the measured speed each tick, and the command leads it so that a drive
+    /// of lag lagS that starts the tick at the old set-point ends it at the new one: the drive
+    /// follows the filter's plan instead of trailing it. Each tick the set-point restarts within
+    /// setpointWindowMps of the estimate (a stalled or slipping robot does not wind it up);
+    /// safety::setpointWindow gives the window the robust margin assumes.
+    float setpointWindowMps = 0.0f;
     /// Weight of a new (predicted) measurement against the predicted estimate, in (0, 1]; 1
     /// uses the measurement alone.
     float positionGain = 1.0f;
@@ -47,8 +49,10 @@ public:
     void reset() { haveEstimate_ = false; }
 
     /// The speed command for acceleration accelMps2 over dtS from estimated speed vMps: v + a dt,
-    /// or for Velocity drives the integrated set-point (within aMax * setpointLeadS of v, and on
-    /// the same side of zero as v + a dt).
+    /// or for Velocity drives the integrated set-point (restarted within setpointWindowMps of v,
+    /// and on the same side of zero as v + a dt) with its lead, v_old + (v_set - v_old) /
+    /// (1 - e^(-dt/lag)), which a first-order lag that starts at v_old reaches exactly at the
+    /// tick's end. A non-finite acceleration brakes at aMax.
     [[nodiscard]] float speedCommand(float vMps, float accelMps2, float dtS, float aMax);
     /// A braking tick (lost odometry, goal, no route, invalid input) sends its own command; the
     /// set-point restarts from it, so a lost sensor never leaves the robot driving or reversing.

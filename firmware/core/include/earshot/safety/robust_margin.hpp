@@ -10,7 +10,9 @@ namespace earshot::safety {
 /// How the drive turns the filter's command into motion.
 enum class DriveResponse : std::uint8_t {
     Acceleration,  ///< the drive applies a (and omega) over the tick: the filter's own model
-    Velocity,      ///< the drive tracks the speed command v + a dt (and omega) through a first-order lag
+    /// The drive tracks a speed command (and omega) through a first-order lag; the loop sends it
+    /// the integrated set-point with a lead that cancels the lag (app::StateEstimator).
+    Velocity,
 };
 
 /// Bounds on the error of the state the filter is given and on the drive's deviation from the
@@ -30,12 +32,21 @@ struct UncertaintyBounds {
 
 /// What the margin is made of (each term >= 0; margin = their sum).
 struct RobustMarginTerms {
-    float estimate = 0.0f;   ///< position error, plus speed and heading (and dead-band) error over the horizon
-    float lagAlong = 0.0f;   ///< the lag's late braking: tau * speed span
+    float estimate = 0.0f;  ///< position error, plus speed and heading (and dead-band) error over the horizon
+    /// The lag's late braking: tau * speed span (Acceleration), or tau * (the drive's largest
+    /// speed error against the led set-point) (Velocity).
+    float lagAlong = 0.0f;
     float lagAcross = 0.0f;  ///< heading lag over the horizon H: 2 omega_max v_max int_0^H min(s, tau) ds
-    float speedStep = 0.0f;  ///< Velocity drives: the speed step leads the ramp by a_max dt^2 / 2
+    /// Velocity drives: within a tick the led drive runs ahead of the model's ramp, by up to
+    /// a_max dt^2 / 2 (no lag) and less the longer the lag.
+    float speedStep = 0.0f;
     float total = 0.0f;
 };
+
+/// Velocity drives: how far the loop lets its speed set-point stray from the estimated speed
+/// (app::EstimatorConfig::setpointWindowMps): the speed error bound, since the drive is that
+/// close to the estimate. The along-path lag term assumes this window.
+[[nodiscard]] float setpointWindow(const UncertaintyBounds& bounds, float aMax, float dtS);
 
 /// The margin for a robot whose speed stays within [-vReverseMps, vMaxMps] and whose inputs are
 /// bounded by aMax, omegaMax, at control period dtS. Non-finite or negative bounds are treated
