@@ -95,6 +95,9 @@ TrialImperfections upperEnds(const ImperfectionSpec& spec) {
     return t;
 }
 
+/// The narrowest planning clearance a robot grown by its robust margin tries (docs/plant.md).
+constexpr float kGrownFallbackClearanceM = 0.01f;
+
 }  // namespace
 
 bool robustApplies(const Scenario& sc, const ControllerSpec& controller) {
@@ -163,7 +166,11 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     config.estimator.positionGain = gain;
     config.estimator.headingGain = gain;
     config.estimator.speedGain = gain;
-    earshot::app::growRobot(config, robustMarginOf(sc, controller, trial).total);
+    const float margin = robustMarginOf(sc, controller, trial).total;
+    earshot::app::growRobot(config, margin);
+    // The narrowest way the planner tries keeps fallbackClearanceM beyond the full margins: for
+    // a grown robot the margin is part of that room, down to a floor.
+    config.route.fallbackClearanceM = std::max(kGrownFallbackClearanceM, config.route.fallbackClearanceM - margin);
     // The zero-order-hold allowance the filter keeps from every obstacle (holdMarginM), kept from
     // the walls too: a physical robot touches a wall at exactly its clearance.
     for (int i = 0; i < config.walls.size(); ++i) {

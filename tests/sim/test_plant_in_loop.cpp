@@ -5,6 +5,7 @@
 // one line naming the file and the key.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <string>
@@ -124,6 +125,9 @@ TEST_CASE("robust margin: from the trial's imperfections, zero for the paper's c
     const auto config = sim::loopConfig(s, s.obstacles, controller("circular-plus"), &drawn);
     CHECK(config.obstacles[0].radiusM == doctest::Approx(0.3f + plus.total));
     CHECK(config.estimator.enabled);
+    // The planner's narrowest way counts the margin as room, down to 1 cm.
+    CHECK(config.route.fallbackClearanceM ==
+          doctest::Approx(std::max(0.01f, earshot::app::RouteParams{}.fallbackClearanceM - plus.total)));
     s.robust.enabled = false;
     CHECK(sim::robustMarginOf(s, controller("circular-plus"), &drawn).total == 0.0f);
 }

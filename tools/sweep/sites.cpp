@@ -334,15 +334,15 @@ std::string siteToml(const Site& site, std::uint64_t seed) {
         out += "[plant]\nmodel = \"mujoco\"\n";
     }
     if (s.imperfections.any()) {
-        // Ranges: earshot-sim draws them per trial, from the trial's seed.
-        const auto& im = s.imperfections;
+        // The values this site drew (its robust margin follows from them); the noise itself is
+        // drawn from the trial's seed.
+        const sim::TrialImperfections im = sim::drawImperfections(s.imperfections, seed);
         appendf(out,
-                "[imperfections]\nodom_position_sigma_m = [%.17g, %.17g]\nodom_heading_sigma_rad = [%.17g, %.17g]\n"
-                "odom_speed_sigma_mps = [%.17g, %.17g]\nodom_latency_s = [%.17g, %.17g]\n",
-                im.positionSigmaM.lo, im.positionSigmaM.hi, im.headingSigmaRad.lo, im.headingSigmaRad.hi,
-                im.speedSigmaMps.lo, im.speedSigmaMps.hi, im.latencyS.lo, im.latencyS.hi);
+                "[imperfections]\nodom_position_sigma_m = %.17g\nodom_heading_sigma_rad = %.17g\n"
+                "odom_speed_sigma_mps = %.17g\nodom_latency_s = %.17g\n",
+                im.positionSigmaM, im.headingSigmaRad, im.speedSigmaMps, im.latencyS);
         if (s.plant == sim::PlantModel::Mujoco) {
-            appendf(out, "actuator_lag_s = [%.17g, %.17g]\n", im.lagS.lo, im.lagS.hi);
+            appendf(out, "actuator_lag_s = %.17g\n", im.lagS);
         }
     }
     if (!s.robust.enabled) {
