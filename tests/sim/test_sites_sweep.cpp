@@ -163,6 +163,27 @@ TEST_CASE("sites: --dump-toml reads back as the same scenario, risk per tick and
     CHECK((checked[0] == 1 && checked[1] == 1 && checked[2] == 1));
 }
 
+TEST_CASE("sites: --dump-toml of an imperfect site writes the imperfections it drew") {
+    sweep::SiteOptions options;
+    options.imperfect = true;
+    for (std::uint64_t i = 0; i < 5; ++i) {
+        const std::uint64_t seed = sim::trialSeed(9, i);
+        CAPTURE(seed);
+        const sweep::Site site = sweep::makeSite(options, seed);
+        const sim::TrialImperfections drawn = sim::drawImperfections(site.scenario.imperfections, seed);
+        sim::Scenario read;
+        std::string error;
+        REQUIRE_MESSAGE(sim::parseScenario(sweep::siteToml(site, seed), "site.toml", read, error), error);
+        // Fixed values, not ranges: a run of the dumped site keeps the site's robust margin.
+        CHECK(read.imperfections.positionSigmaM.lo == drawn.positionSigmaM);
+        CHECK(read.imperfections.positionSigmaM.hi == drawn.positionSigmaM);
+        CHECK(read.imperfections.headingSigmaRad.hi == drawn.headingSigmaRad);
+        CHECK(read.imperfections.speedSigmaMps.hi == drawn.speedSigmaMps);
+        CHECK(read.imperfections.latencyS.hi == drawn.latencyS);
+        CHECK(drawn.positionSigmaM > 0.0);
+    }
+}
+
 TEST_CASE("sites: a small run writes JSON that adds up, the same on 1 and 2 threads") {
     sweep::SitesOptions o;
     o.sites = 40;
