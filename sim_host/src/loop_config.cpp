@@ -160,8 +160,7 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     config.estimator.enabled = true;
     config.estimator.drive = bounds.drive;
     config.estimator.lagS = bounds.lagS;
-    config.estimator.setpointWindowMps =
-        earshot::safety::setpointWindow(bounds, config.filter.nominal.aMax, config.period.seconds());
+    config.estimator.setpointWindowMps = earshot::safety::setpointWindow(bounds);
     const auto gain = static_cast<float>(sc.robust.estimatorGain);
     config.estimator.positionGain = gain;
     config.estimator.headingGain = gain;
@@ -171,6 +170,9 @@ earshot::app::LoopConfig loopConfig(const Scenario& sc, const std::vector<Obstac
     // The narrowest way the planner tries keeps fallbackClearanceM beyond the full margins: for
     // a grown robot the margin is part of that room, down to a floor.
     config.route.fallbackClearanceM = std::max(kGrownFallbackClearanceM, config.route.fallbackClearanceM - margin);
+    if (!(config.route.map.clearanceM > 0.0f)) {
+        config.filter.majorCapM = config.route.fallbackClearanceM;  // ellipses still never cover a planned route
+    }
     // The zero-order-hold allowance the filter keeps from every obstacle (holdMarginM), kept from
     // the walls too: a physical robot touches a wall at exactly its clearance.
     for (int i = 0; i < config.walls.size(); ++i) {

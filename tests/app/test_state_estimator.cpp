@@ -201,6 +201,14 @@ TEST_CASE("state estimator: the set-point never reverses where v + a dt does not
     // restarted within the window of the estimate 0.3.
     est.restartSetpoint(0.0f);
     CHECK(est.speedCommand(0.3f, 0.5f, 0.1f, 1.0f) == doctest::Approx(0.15f));
+    // With a lag the lead of a hard braking tick would ask for reverse: the command stops at zero,
+    // and so does one for a non-finite acceleration.
+    app::EstimatorConfig lagging = cfg;
+    lagging.lagS = 0.15f;
+    app::StateEstimator led(lagging);
+    led.restartSetpoint(0.2f);
+    CHECK(led.speedCommand(0.2f, -1.0f, 0.1f, 1.0f) == 0.0f);  // v + a dt = 0.1, the lead 0.2 - 0.1 / 0.49
+    CHECK(led.speedCommand(0.1f, std::nanf(""), 0.1f, 1.0f) == 0.0f);
     // A zero window is the plain command.
     cfg.setpointWindowMps = 0.0f;
     app::StateEstimator plain(cfg);
@@ -225,12 +233,12 @@ TEST_CASE("state estimator: the led command brings a lagging drive onto the set-
         cfg.lagS = static_cast<float>(tau);
         cfg.setpointWindowMps = static_cast<float>(2.0 * aMax * dt);
         app::StateEstimator led(cfg);
-        led.restartSetpoint(0.5f);
-        double drive = 0.5, plainDrive = 0.5, plainSetpoint = 0.5;
+        led.restartSetpoint(1.5f);
+        double drive = 1.5, plainDrive = 1.5, plainSetpoint = 1.5;
         const double decay = std::exp(-dt / tau);
         for (int k = 0; k < 60; ++k) {
-            // Speeds stay within [0.2, 2] m/s.
-            const double a = std::clamp((2.0 * u01(rng) - 1.0) * aMax, (0.2 - drive) / dt, (2.0 - drive) / dt);
+            // Speeds stay within [1, 3] m/s, where the lead (below a_max (tau + dt)) never reaches zero.
+            const double a = std::clamp((2.0 * u01(rng) - 1.0) * aMax, (1.0 - drive) / dt, (3.0 - drive) / dt);
             // Every other tick coasts (a = 0): the command is then the set-point itself.
             const bool coast = k % 2 == 1;
             const double setpointBefore = drive;  // where the drive should be at this tick's start

@@ -118,16 +118,22 @@ TEST_CASE("robust margin: from the trial's imperfections, zero for the paper's c
     CHECK(drawn.lagS == 0.1);
     const auto plus = sim::robustMarginOf(s, controller("circular-plus"), &drawn);
     // The led velocity set-point: the lag times twice the speed error (3 sigma, averaged by the
-    // estimate's gain 0.5 to sigma / sqrt(3)).
-    CHECK(plus.lagAlong == doctest::Approx(0.1 * 2.0 * 3.0 * 0.03 / std::sqrt(3.0)).epsilon(1e-5));
+    // estimate's gain 0.5 to sigma / sqrt(3)), plus a_max tau^2 / 2 for the stop.
+    CHECK(plus.lagAlong ==
+          doctest::Approx(0.1 * 2.0 * 3.0 * 0.03 / std::sqrt(3.0) + 0.5 * s.controller.aMax * 0.01).epsilon(1e-5));
     CHECK(plus.estimate > 0.02f);  // 3.5 sigma, averaged by the estimate's gain
     CHECK(sim::robustMarginOf(s, controller("circular"), &drawn).total == 0.0f);
     const auto config = sim::loopConfig(s, s.obstacles, controller("circular-plus"), &drawn);
     CHECK(config.obstacles[0].radiusM == doctest::Approx(0.3f + plus.total));
     CHECK(config.estimator.enabled);
-    // The planner's narrowest way counts the margin as room, down to 1 cm.
-    CHECK(config.route.fallbackClearanceM ==
-          doctest::Approx(std::max(0.01f, earshot::app::RouteParams{}.fallbackClearanceM - plus.total)));
+    // The planner's narrowest way counts the margin as room (4 cm beyond the bare robot's full
+    // margins), down to 1 cm beyond the grown robot's.
+    CHECK(plus.total > 0.03f);
+    CHECK(config.route.fallbackClearanceM == doctest::Approx(0.01f));
+    sim::Scenario noMargin = s;
+    noMargin.robust.margin = false;
+    const auto bare = sim::loopConfig(noMargin, noMargin.obstacles, controller("circular-plus"), &drawn);
+    CHECK(bare.route.fallbackClearanceM == doctest::Approx(0.04f));
     s.robust.enabled = false;
     CHECK(sim::robustMarginOf(s, controller("circular-plus"), &drawn).total == 0.0f);
 }

@@ -16,6 +16,7 @@
 
 #include "sim/controllers.hpp"
 #include "sim/json.hpp"
+#include "sim/loop_config.hpp"
 #include "sim/risk_timeline.hpp"
 #include "sim/rng.hpp"
 #include "sim/trial.hpp"
@@ -163,24 +164,26 @@ TEST_CASE("sites: --dump-toml reads back as the same scenario, risk per tick and
     CHECK((checked[0] == 1 && checked[1] == 1 && checked[2] == 1));
 }
 
-TEST_CASE("sites: --dump-toml of an imperfect site writes the imperfections it drew") {
+TEST_CASE("sites: --dump-toml of an imperfect site keeps the robust margin the site drew") {
     sweep::SiteOptions options;
     options.imperfect = true;
+#ifdef EARSHOT_HAVE_MUJOCO
+    options.plant = sim::PlantModel::Mujoco;  // the drive lag too
+#endif
+    const auto plus = static_cast<std::size_t>(sim::findController("circular-plus"));
     for (std::uint64_t i = 0; i < 5; ++i) {
         const std::uint64_t seed = sim::trialSeed(9, i);
         CAPTURE(seed);
         const sweep::Site site = sweep::makeSite(options, seed);
-        const sim::TrialImperfections drawn = sim::drawImperfections(site.scenario.imperfections, seed);
         sim::Scenario read;
         std::string error;
         REQUIRE_MESSAGE(sim::parseScenario(sweep::siteToml(site, seed), "site.toml", read, error), error);
-        // Fixed values, not ranges: a run of the dumped site keeps the site's robust margin.
-        CHECK(read.imperfections.positionSigmaM.lo == drawn.positionSigmaM);
-        CHECK(read.imperfections.positionSigmaM.hi == drawn.positionSigmaM);
-        CHECK(read.imperfections.headingSigmaRad.hi == drawn.headingSigmaRad);
-        CHECK(read.imperfections.speedSigmaMps.hi == drawn.speedSigmaMps);
-        CHECK(read.imperfections.latencyS.hi == drawn.latencyS);
-        CHECK(drawn.positionSigmaM > 0.0);
+        // Fixed values, not ranges: any trial of the dumped site has the site's margin.
+        const sim::TrialImperfections trial = sim::drawImperfections(read.imperfections, seed + 1);
+        CHECK(static_cast<double>(sim::robustMarginOf(read, sim::kControllers[plus], &trial).total) ==
+              doctest::Approx(site.robustMarginM).epsilon(1e-12));
+        CHECK(read.imperfections.positionSigmaM.lo == read.imperfections.positionSigmaM.hi);
+        CHECK(site.robustMarginM > 0.0);
     }
 }
 

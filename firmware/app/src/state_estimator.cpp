@@ -5,6 +5,7 @@
 
 #include "earshot/math/scalar.hpp"
 #include "earshot/math/trig.hpp"
+#include "earshot/safety/braking.hpp"
 
 namespace earshot::app {
 
@@ -92,11 +93,12 @@ float StateEstimator::speedCommand(float vMps, float accelMps2, float dtS, float
     if (!integratesSpeed()) {
         return vMps + accelMps2 * dtS;
     }
-    const float a = math::isFinite(accelMps2) ? accelMps2 : -aMax;  // no usable plan: brake
+    // No usable plan: brake (toward zero, never beyond it).
+    const float a = math::isFinite(accelMps2) ? accelMps2 : safety::brakingCommand(vMps, dtS, aMax).x();
     const float direct = vMps + a * dtS;
     const float window = config_.setpointWindowMps > 0.0f ? config_.setpointWindowMps : 0.0f;
     // The set-point is where the drive should be now; kept within the window of the estimate,
-    // a stalled or slipping robot does not wind it up. A zero window is the plain command.
+    // a stalled or slipping robot does not wind it up. A zero window restarts it at the estimate.
     const float base = math::clampFinite(haveSetpoint_ ? setpoint_ : vMps, vMps - window, vMps + window);
     float next = base + a * dtS;
     // Never across zero where the plain command does not go: no reversing from a lag.
@@ -104,10 +106,14 @@ float StateEstimator::speedCommand(float vMps, float accelMps2, float dtS, float
     if (direct <= 0.0f && next > 0.0f) next = 0.0f;
     setpoint_ = next;
     haveSetpoint_ = true;
-    // y(dt) = u + (base - u) e^(-dt/lag) = next for the command u below. The lead may pass zero
-    // for part of a tick that brakes to a stop; the drive's speed does not.
+    // y(dt) = u + (base - u) e^(-dt/lag) = next for the command u below. Braking hard at low
+    // speed the lead would ask for reverse; the command stays on the plain command's side of
+    // zero, so the drive then stops more slowly than planned (the margin's lag term covers it).
     const float follow = config_.lagS > 0.0f && dtS > 0.0f ? 1.0f - math::expNeg(dtS / config_.lagS) : 1.0f;
-    return follow > 0.0f ? base + (next - base) / follow : next;
+    float command = follow > 0.0f ? base + (next - base) / follow : next;
+    if (direct >= 0.0f && command < 0.0f) command = 0.0f;
+    if (direct <= 0.0f && command > 0.0f) command = 0.0f;
+    return command;
 }
 
 UnicycleState StateEstimator::update(const hal::OdomSample& sample, std::uint64_t nowUs) {

@@ -57,7 +57,7 @@ Deviation simulate(const Case& c, std::mt19937_64& rng, int ticks, bool bangBang
         }
         // The model's speed stays in [0, vMax] (the filter's nominal never exceeds it).
         a = std::clamp(a, -vm / c.dt, (c.vMax - vm) / c.dt);
-        const double command = ledCommand(setpoint, setpoint + a * c.dt, c.dt, c.tau);
+        const double command = std::max(0.0, ledCommand(setpoint, setpoint + a * c.dt, c.dt, c.tau));
         setpoint += a * c.dt;
         // Window: model and drive start this tick from the same pose (the drive keeps its lag state).
         double pxm = 0.0, pym = 0.0, pxa = 0.0, pya = 0.0;
@@ -115,10 +115,14 @@ Case drawCase(std::mt19937_64& rng) {
     return c;
 }
 
+/// How the drive is told to brake: the led set-point (held at or above zero, as the loop sends
+/// it), the plain set-point, or a braking tick's step to zero.
+enum class Braking { Led, Plain, StepToZero };
+
 /// What braking at a_max from the set-point v0 to a stop covers: the filter's model (a held per
 /// tick, the last tick's a just enough to stop) in `model`, a lagging drive that starts off the
-/// set-point by e0 as the return value; led: the commands lead the set-point.
-double brakingDistance(const Case& c, double v0, double e0, bool led, double& model) {
+/// set-point by e0 as the return value.
+double brakingDistance(const Case& c, double v0, double e0, Braking how, double& model) {
     const int fine = 400;
     const double h = c.dt / fine;
     const double follow = c.tau > 0.0 ? 1.0 - std::exp(-h / c.tau) : 1.0;
@@ -127,7 +131,9 @@ double brakingDistance(const Case& c, double v0, double e0, bool led, double& mo
     for (int k = 0; k < 100000 && (setpoint > 0.0 || std::fabs(va) > 1e-9); ++k) {
         const double next = std::max(0.0, setpoint - c.aMax * c.dt);
         model += 0.5 * (setpoint + next) * c.dt;
-        const double command = led ? ledCommand(setpoint, next, c.dt, c.tau) : next;
+        double command = next;
+        if (how == Braking::Led) command = std::max(0.0, ledCommand(setpoint, next, c.dt, c.tau));
+        if (how == Braking::StepToZero) command = 0.0;
         setpoint = next;
         for (int i = 0; i < fine; ++i) {
             const double va1 = va + follow * (command - va);
@@ -143,11 +149,13 @@ double brakingDistance(const Case& c, double v0, double e0, bool led, double& mo
 TEST_CASE("robust margin: braking with a lagging velocity drive stops within the along-path terms") {
     // The filter plans to brake at a_max from v0 (its model stops after about v0^2 / (2 a_max));
     // the drive starts off the set-point by up to the estimate's speed error plus the set-point's
-    // window (the worst its error can be, safety::setpointWindow) and follows the led commands.
+    // window (the worst its error can be, safety::setpointWindow) and follows the led commands,
+    // or a braking tick's step to zero.
     std::mt19937_64 rng(20261225);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     double worstRatio = 0.0;
     double worstWithoutLag = 0.0;
+    double worstWithoutStop = 0.0;
     double worstWithoutLead = 0.0;
     for (int n = 0; n < 2000; ++n) {
         const Case c = drawCase(rng);
@@ -158,25 +166,35 @@ TEST_CASE("robust margin: braking with a lagging velocity drive stops within the
         const safety::RobustMarginTerms t =
             safety::robustMargin(b, static_cast<float>(c.vMax), 0.0f, static_cast<float>(c.aMax),
                                  static_cast<float>(c.omegaMax), static_cast<float>(c.dt));
-        const double worstError = static_cast<double>(
-            b.speedErrorMps + safety::setpointWindow(b, static_cast<float>(c.aMax), static_cast<float>(c.dt)));
+        const double worstError = static_cast<double>(b.speedErrorMps + safety::setpointWindow(b));
         const double v0 = c.vMax * (0.2 + 0.8 * u01(rng));
         const double e0 = (u01(rng) < 0.5 ? 1.0 : 2.0 * u01(rng) - 1.0) * worstError;
         const double bound = static_cast<double>(t.lagAlong + t.speedStep);
         double modelStop = 0.0;
-        const double overrun = brakingDistance(c, v0, e0, true, modelStop) - modelStop;
+        const double overrun = brakingDistance(c, v0, e0, Braking::Led, modelStop) - modelStop;
         CHECK(overrun <= bound * (1.0 + 1e-5) + 1e-9);
-        if (bound > 0.0) worstRatio = std::max(worstRatio, overrun / bound);
+        const double stepped = brakingDistance(c, v0, 0.0, Braking::StepToZero, modelStop) - modelStop;
+        CHECK(stepped <= bound * (1.0 + 1e-5) + 1e-9);
+        if (bound > 0.0) worstRatio = std::max({worstRatio, overrun / bound, stepped / bound});
         if (t.speedStep > 0.0f) worstWithoutLag = std::max(worstWithoutLag, overrun / static_cast<double>(t.speedStep));
+        // The stop term: a drive never told to reverse cannot brake faster than v / tau.
+        const double withoutStop = bound - 0.5 * c.aMax * c.tau * c.tau;
+        if (withoutStop > 0.0) {
+            const double noError = brakingDistance(c, v0, 0.0, Braking::Led, modelStop) - modelStop;
+            worstWithoutStop = std::max(worstWithoutStop, noError / withoutStop);
+        }
         // The same drive given the plain set-point trails it and brakes tau late.
         if (bound > 0.0) {
-            const double plain = brakingDistance(c, v0, 0.0, false, modelStop);
-            worstWithoutLead = std::max(worstWithoutLead, (plain - modelStop) / bound);
+            const double plain = brakingDistance(c, v0, 0.0, Braking::Plain, modelStop) - modelStop;
+            worstWithoutLead = std::max(worstWithoutLead, plain / bound);
         }
     }
     CHECK(worstRatio > 0.6);        // the bound is close on some case
     CHECK(worstWithoutLag > 1.0);   // without the lag term it fails
+    CHECK(worstWithoutStop > 1.0);  // ... and without its stop part
     CHECK(worstWithoutLead > 1.0);  // the term holds for the led commands only
+    MESSAGE("worst overrun / bound " << worstRatio << ", without the stop part " << worstWithoutStop
+                                     << ", plain set-point " << worstWithoutLead);
 }
 
 TEST_CASE("robust margin: within one horizon the heading trails by at most 2 omega_max min(s, tau)") {
@@ -234,9 +252,10 @@ TEST_CASE("robust margin: terms from the bounds") {
     b.drive = safety::DriveResponse::Velocity;
     b.lagS = 0.2f;  // longer than the horizon
     const safety::RobustMarginTerms v = safety::robustMargin(b, 0.5f, 0.0f, 2.5f, 1.0f, 0.1f);
-    // Led set-point: tau times the speed error plus the window (the speed error).
-    CHECK(safety::setpointWindow(b, 2.5f, 0.1f) == doctest::Approx(0.05).epsilon(1e-6));
-    CHECK(v.lagAlong == doctest::Approx(0.2 * (0.05 + 0.05)).epsilon(1e-6));
+    // Led set-point: tau times the speed error plus the window (the speed error), and the stop
+    // a lag never told to reverse makes, a_max tau^2 / 2.
+    CHECK(safety::setpointWindow(b) == doctest::Approx(0.05).epsilon(1e-6));
+    CHECK(v.lagAlong == doctest::Approx(0.2 * (0.05 + 0.05) + 0.5 * 2.5 * 0.2 * 0.2).epsilon(1e-6));
     CHECK(v.lagAcross == doctest::Approx(2.0 * 1.0 * 0.5 * 0.5 * horizon * horizon).epsilon(1e-6));
     // The led drive's lead on the ramp: a dt (kappa - tau - dt/2), kappa = dt / (1 - e^(-dt/tau)).
     const double kappa = 0.1 / (1.0 - std::exp(-0.1 / 0.2));

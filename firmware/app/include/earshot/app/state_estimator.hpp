@@ -17,7 +17,8 @@ namespace earshot::app {
 struct EstimatorConfig {
     bool enabled = false;
     /// The prediction's drive model: Acceleration applies the command's a and omega; Velocity
-    /// moves speed and yaw rate toward the command's v + a dt and omega with time constant lagS.
+    /// moves speed and yaw rate toward the commands sent (the speed command, omega) with time
+    /// constant lagS.
     safety::DriveResponse drive = safety::DriveResponse::Acceleration;
     float lagS = 0.0f;
     /// Velocity drives: the speed set-point integrates the filter's a (v_set += a dt) instead of
@@ -25,7 +26,8 @@ struct EstimatorConfig {
     /// of lag lagS that starts the tick at the old set-point ends it at the new one: the drive
     /// follows the filter's plan instead of trailing it. Each tick the set-point restarts within
     /// setpointWindowMps of the estimate (a stalled or slipping robot does not wind it up);
-    /// safety::setpointWindow gives the window the robust margin assumes.
+    /// safety::setpointWindow gives the window the robust margin assumes. Neither the set-point
+    /// nor the command crosses zero where v + a dt does not.
     float setpointWindowMps = 0.0f;
     /// Weight of a new (predicted) measurement against the predicted estimate, in (0, 1]; 1
     /// uses the measurement alone.
@@ -52,7 +54,8 @@ public:
     /// or for Velocity drives the integrated set-point (restarted within setpointWindowMps of v,
     /// and on the same side of zero as v + a dt) with its lead, v_old + (v_set - v_old) /
     /// (1 - e^(-dt/lag)), which a first-order lag that starts at v_old reaches exactly at the
-    /// tick's end. A non-finite acceleration brakes at aMax.
+    /// tick's end (held on the side of zero v + a dt is on). A non-finite acceleration brakes as
+    /// safety::brakingCommand does.
     [[nodiscard]] float speedCommand(float vMps, float accelMps2, float dtS, float aMax);
     /// A braking tick (lost odometry, goal, no route, invalid input) sends its own command; the
     /// set-point restarts from it, so a lost sensor never leaves the robot driving or reversing.

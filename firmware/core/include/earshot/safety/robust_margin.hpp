@@ -34,7 +34,7 @@ struct UncertaintyBounds {
 struct RobustMarginTerms {
     float estimate = 0.0f;  ///< position error, plus speed and heading (and dead-band) error over the horizon
     /// The lag's late braking: tau * speed span (Acceleration), or tau * (the drive's largest
-    /// speed error against the led set-point) (Velocity).
+    /// speed error against the led set-point) + a_max tau^2 / 2 (Velocity).
     float lagAlong = 0.0f;
     float lagAcross = 0.0f;  ///< heading lag over the horizon H: 2 omega_max v_max int_0^H min(s, tau) ds
     /// Velocity drives: within a tick the led drive runs ahead of the model's ramp, by up to
@@ -46,7 +46,7 @@ struct RobustMarginTerms {
 /// Velocity drives: how far the loop lets its speed set-point stray from the estimated speed
 /// (app::EstimatorConfig::setpointWindowMps): the speed error bound, since the drive is that
 /// close to the estimate. The along-path lag term assumes this window.
-[[nodiscard]] float setpointWindow(const UncertaintyBounds& bounds, float aMax, float dtS);
+[[nodiscard]] float setpointWindow(const UncertaintyBounds& bounds);
 
 /// The margin for a robot whose speed stays within [-vReverseMps, vMaxMps] and whose inputs are
 /// bounded by aMax, omegaMax, at control period dtS. Non-finite or negative bounds are treated
