@@ -134,7 +134,10 @@ earshot::safety::RobustMarginTerms robustMarginOf(const Scenario& sc, const Cont
     if (!robustApplies(sc, controller) || !sc.robust.margin) {
         return {};
     }
-    const float vMax = static_cast<float>(std::max(sc.controller.vDesMps, std::fabs(sc.startVMps)));
+    // The fastest the robot drives: the tracker's v_des, an external planner's clamp, the start.
+    double fastest = std::max(sc.controller.vDesMps, std::fabs(sc.startVMps));
+    if (sc.nominal.external) fastest = std::max(fastest, sc.nominal.vMaxMps);
+    const auto vMax = static_cast<float>(fastest);
     return earshot::safety::robustMargin(uncertaintyBounds(sc, trial), vMax, 0.0f,
                                          static_cast<float>(sc.controller.aMax),
                                          static_cast<float>(sc.controller.omegaMax), controlPeriod(sc).seconds());

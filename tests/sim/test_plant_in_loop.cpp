@@ -134,6 +134,11 @@ TEST_CASE("robust margin: from the trial's imperfections, zero for the paper's c
     noMargin.robust.margin = false;
     const auto bare = sim::loopConfig(noMargin, noMargin.obstacles, controller("circular-plus"), &drawn);
     CHECK(bare.route.fallbackClearanceM == doctest::Approx(0.04f));
+    // An external planner may drive up to its clamp, faster than v_des: the margin takes that.
+    sim::Scenario external = s;
+    external.nominal.external = true;
+    external.nominal.vMaxMps = 2.0 * s.controller.vDesMps;
+    CHECK(sim::robustMarginOf(external, controller("circular-plus"), &drawn).lagAcross > 1.5f * plus.lagAcross);
     s.robust.enabled = false;
     CHECK(sim::robustMarginOf(s, controller("circular-plus"), &drawn).total == 0.0f);
 }

@@ -54,8 +54,8 @@ public:
     /// or for Velocity drives the integrated set-point (restarted within setpointWindowMps of v,
     /// and on the same side of zero as v + a dt) with its lead, v_old + (v_set - v_old) /
     /// (1 - e^(-dt/lag)), which a first-order lag that starts at v_old reaches exactly at the
-    /// tick's end (held on the side of zero v + a dt is on). A non-finite acceleration brakes as
-    /// safety::brakingCommand does.
+    /// tick's end (held on the side of zero v + a dt is on). On Velocity drives a non-finite
+    /// acceleration brakes as safety::brakingCommand does.
     [[nodiscard]] float speedCommand(float vMps, float accelMps2, float dtS, float aMax);
     /// A braking tick (lost odometry, goal, no route, invalid input) sends its own command; the
     /// set-point restarts from it, so a lost sensor never leaves the robot driving or reversing.
