@@ -190,7 +190,7 @@ bool withDetector(const std::string& name, int rateHz, Run&& run) {
         audio::EnergyDetector det(cfg);
         return run(det);
     }
-    audio::RobustConfig cfg;
+    audio::RobustConfig cfg = name == "robust-v1" ? audio::RobustConfig::v1() : audio::RobustConfig{};
     cfg.sampleRateHz = rateHz;
     audio::RobustDetector det(cfg);
     return run(det);
@@ -359,8 +359,8 @@ int detectCommand(int argc, char** argv) {
     CLI::Option* alsa =
         app.add_option("--alsa", opt.alsaDevice, "capture live from this ALSA device (default, hw:1,0, ...), not FILE");
     app.add_option("--seconds", opt.seconds, "--alsa: how long to capture [s] (default 10)")->needs(alsa);
-    app.add_option("--detector", opt.detector, "paper | robust | energy (baseline)")
-        ->check(CLI::IsMember({"paper", "robust", "energy"}));
+    app.add_option("--detector", opt.detector, "paper | robust | robust-v1 (the previous default) | energy (baseline)")
+        ->check(CLI::IsMember({"paper", "robust", "robust-v1", "energy"}));
     app.add_option("--csv", opt.csvPath, "write the CSV here (default: standard output)");
     app.add_option("--rate", opt.rawRateHz, "raw PCM (FILE = -) or --alsa: sample rate [Hz]");
     app.add_option("--format", opt.rawFormat, "raw PCM (FILE = -): u8 s16le s24le s32le f32le f64le");

@@ -22,13 +22,26 @@ CANDIDATES = [
     "/usr/share/openttd/baseset/opensfx/opensfx.cat",
 ]
 
-# Corpus role -> case-insensitive substring of the entry name.
+# Corpus role -> case-insensitive substring of the entry name. Every entry carries its own credit
+# (tools/audio/opensfx.py --list); the collection as a whole is CC BY-SA 3.0.
 CLIPS = {
-    "jackhammer": '"jackhammer"',  # air hammer, CC BY 3.0
-    "sawmill": '"sawmill"',  # circular saw crosscutting, CC BY 3.0
-    "chainsaw": "chainsaw",  # CC BY 3.0
-    "truck": '"truck/old bus start, pull away"',  # CC0 (the entry without the horn)
-    "smithy": "smithy",  # "in the smithy 2", CC BY 3.0
+    "jackhammer": '"jackhammer"',  # air hammer, "air hammer half close.wav" by Bluesy1905, CC BY 3.0
+    "sawmill": '"sawmill"',  # circular saw crosscutting, by Benboncan, CC BY 3.0
+    "chainsaw": "chainsaw",  # "CHAINSAW.wav" by JFBSAUVE, CC BY 3.0
+    "truck": '"truck/old bus start, pull away"',  # "file0375.mp3" by saphix, CC0 (the entry without the horn)
+    "smithy": "smithy",  # "in the smithy 2", by l0calh05t, CC BY 3.0
+    # engines
+    "propeller": '"propeller plane start"',  # piston aero engine start and idle, by Cheeseheadburger, CC BY 3.0
+    "bus_modern": '"modern bus start"',  # London bus diesel approaching and leaving, by icmusic, CC BY 3.0
+    "bus_old": '"old bus start"',  # old bus diesel start, "t_start1.mp3" by roscoetoon, CC BY 3.0
+    "mining": '"mining machinery"',  # "L'ascenseur - Elevator" by Aldor (public domain), CC BY 3.0
+    # impacts
+    "dumpster": '"train/ship breakdown"',  # metal hits in a dumpster, "Dumpster_Diving.wav" by 1sticky8, CC0
+    "gundrop": '"road vehicle breakdown"',  # "Dropping a large gun.wav" by Leady, CC BY 3.0
+    "crash": '"crash"',  # "crash.wav" by sagetyrtle, CC BY 3.0
+    "tree": '"lumber mill: crashing tree"',  # "A Tree Falling Down.wav" by ecfike, CC0
+    # alarms
+    "crossing": '"level crossing"',  # railway crossing bell, "RRCrossing.wav" by Mark_Ian, CC0
 }
 
 

@@ -203,11 +203,17 @@ TEST_CASE("PaperDetector: the state follows the printed rule with 180/400 ms del
     CHECK(transitions >= 2);  // the stream really switches ON and OFF
 }
 
-TEST_CASE("RobustDetector: the state follows hysteresis on the score with 60/200 ms delays") {
+TEST_CASE("RobustDetector: the state follows hysteresis on the score, 60/200 ms delays, 40 ms early release") {
+    // Two bursts: a long one, and one short enough that its ON state is released by the
+    // early-release rule (within 300 ms of turning ON, 40 ms of a score below 0.5).
+    auto x = scene(14.0, 0.02, 0.06, 24.0, 4.0, 9.0, 5);
+    const auto shortBurst = scene(14.0, 0.0, 0.06, 24.0, 11.0, 11.25, 6);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        x[i] += shortBurst[i];
+    }
     audio::RobustDetector det;
-    const auto x = scene(14.0, 0.02, 0.06, 24.0, 4.0, 9.0, 5);
     const auto r = runChunks(det, x, 160);
-    int state = 0, run = 0, transitions = 0;
+    int state = 0, run = 0, low = 0, age = 0, transitions = 0, early = 0;
     for (std::size_t k = 0; k < r.size(); ++k) {
         if (k >= 1) {
             const bool on = r[k].score >= 0.5f;
@@ -219,10 +225,20 @@ TEST_CASE("RobustDetector: the state follows hysteresis on the score with 60/200
                 run = 0;
                 ++transitions;
             }
+            low = r[k].score < 0.5f ? low + 1 : 0;
+            age = state == 1 ? std::min(age + 1, 75) : 0;
+            if (state == 1 && age < 75 && low >= 10) {
+                state = 0;
+                run = 0;
+                age = 0;
+                ++transitions;
+                ++early;
+            }
         }
         REQUIRE(r[k].state == state);
     }
-    CHECK(transitions == 2);
+    CHECK(transitions == 4);
+    CHECK(early == 1);
 }
 
 TEST_CASE("RobustDetector: detects a pulse train within 300 ms and releases within 600 ms") {
@@ -264,6 +280,138 @@ TEST_CASE("A sinusoidally modulated noise (an engine) in the band does not turn 
         on += h.state;
     }
     CHECK(on == 0);
+}
+
+namespace {
+// Fraction of hops ON.
+template <class Detector>
+double onFraction(Detector& det, const std::vector<float>& x) {
+    const auto r = runChunks(det, x, 160);
+    int on = 0;
+    for (const auto& h : r) {
+        on += h.state;
+    }
+    return static_cast<double>(on) / static_cast<double>(r.size());
+}
+}  // namespace
+
+TEST_CASE("An engine firing at 40-90 Hz, whose envelope repeats at in-band multiples, stays OFF") {
+    // Impulsive firing (a narrow pulse per cycle): its crest and pulse shape look like blows,
+    // and its period T0 is below the band, so the band sees 2 T0 or 3 T0. The previous
+    // default (rejectShortPeriods off) is the positive control.
+    double worstOld = 0.0;
+    for (double firingHz : {40.0, 45.0, 50.0, 60.0, 90.0}) {
+        Lcg rng{static_cast<std::uint64_t>(firingHz)};
+        std::vector<float> x(static_cast<std::size_t>(12 * kRate));
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const double t = static_cast<double>(i) / kRate;
+            const double phase = 6.283185307179586 * firingHz * t * (1.0 + 0.01 * std::sin(0.6 * t));
+            const double pulse = 0.2 + 3.0 * std::pow(std::max(0.0, std::cos(phase)), 20.0);
+            x[i] = static_cast<float>(0.02 * rng.normal() + (t > 3.0 ? 0.03 * rng.normal() * pulse : 0.0));
+        }
+        audio::RobustDetector det;
+        audio::RobustDetector old(audio::RobustConfig::v1());
+        const double now = onFraction(det, x);
+        const double before = onFraction(old, x);
+        INFO("firing " << firingHz << " Hz: ON " << now << " (previous default " << before << ")");
+        CHECK(now <= 0.01);
+        worstOld = std::max(worstOld, before);
+    }
+    CHECK(worstOld > 0.2);
+}
+
+TEST_CASE("The band edge holds for the peak's sub-hop position: 34 Hz blows are detected, 38 Hz pulses are not") {
+    // 38 Hz repeats every 6.6 hops, below the band's 7 (35.7 Hz), though lag 7 is a local peak
+    // of rho (a chainsaw's envelope looks like this). The previous default, which takes the
+    // nearest lag, is the positive control.
+    const auto fast = scene(12.0, 0.02, 0.05, 38.0, 3.0, 11.0, 38);
+    const auto edge = scene(12.0, 0.02, 0.05, 34.0, 3.0, 11.0, 34);
+    audio::RobustDetector det;
+    audio::RobustDetector old(audio::RobustConfig::v1());
+    const double fastNow = onFraction(det, fast);
+    const double fastBefore = onFraction(old, fast);
+    audio::RobustDetector det2;
+    const double edgeNow = onFraction(det2, edge);
+    INFO("38 Hz: ON " << fastNow << " (previous default " << fastBefore << "); 34 Hz: ON " << edgeNow);
+    CHECK(fastNow <= 0.01);
+    CHECK(fastBefore > 0.3);
+    CHECK(edgeNow > 0.6);
+}
+
+TEST_CASE("Reverberant slams in quick succession (flutter echo): ON under a fifth of the previous default's time") {
+    // Each slam: a 10 ms noise impact, repeated by a flutter echo (10-70 ms spacing, 0.5-0.8
+    // per reflection, so the echo train looks periodic in the band) over a diffuse tail.
+    Lcg rng{41};
+    const int n = 30 * kRate;
+    std::vector<double> acc(static_cast<std::size_t>(n + 2 * kRate), 0.0);
+    double t = 1.0;
+    while (t < 28.0) {
+        const int group = 2 + static_cast<int>(rng.uniform() * 4.0);
+        for (int g = 0; g < group; ++g) {
+            const int at = static_cast<int>(t * kRate);
+            const double spacing = 0.010 + 0.060 * rng.uniform();
+            const double perEcho = 0.5 + 0.3 * rng.uniform();
+            const double rt60 = 0.3 + 1.2 * rng.uniform();
+            std::vector<double> impact(static_cast<std::size_t>(0.05 * kRate));
+            for (std::size_t i = 0; i < impact.size(); ++i) {
+                impact[i] = rng.normal() * std::exp(-static_cast<double>(i) / (0.01 * kRate));
+            }
+            double gain = 1.0;
+            for (int e = 0; e < 40; ++e, gain *= perEcho) {
+                const int off = at + static_cast<int>(e * spacing * kRate);
+                for (std::size_t i = 0; i < impact.size(); ++i) {
+                    acc[static_cast<std::size_t>(off) + i] += gain * impact[i];
+                }
+            }
+            for (int i = 0; i < static_cast<int>(1.5 * kRate); ++i) {
+                acc[static_cast<std::size_t>(at + i)] += 0.3 * rng.normal() * std::exp(-6.9 * i / (rt60 * kRate));
+            }
+            t += 0.3 + 0.7 * rng.uniform();
+        }
+        t += 1.0 + 2.0 * rng.uniform();
+    }
+    std::vector<float> x(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        x[i] = static_cast<float>(0.01 * rng.normal() + 0.05 * acc[i]);
+    }
+    audio::RobustDetector det;
+    audio::RobustDetector old(audio::RobustConfig::v1());
+    const double now = onFraction(det, x);
+    const double before = onFraction(old, x);
+    INFO("ON " << now << " of the time (previous default " << before << ")");
+    CHECK(now <= 0.02);
+    CHECK(now < 0.2 * before);
+}
+
+TEST_CASE("A gap that ends a hop drops the samples before it: nothing carries into the next hop") {
+    // Two streams that differ only in the samples just before a gap must report identically
+    // from the gap on: those samples belong to a fault hop, which the analysis leaves out.
+    const auto x = scene(4.0, 0.02, 0.06, 24.0, 1.0, 3.5, 8);
+    const int split = 2 * kRate;  // hop-aligned (64-sample hops)
+    audio::RobustDetector a;
+    audio::RobustDetector b;
+    std::vector<audio::HopReport> ra, rb;
+    auto sinkA = [&](const audio::HopReport& h) { ra.push_back(h); };
+    auto sinkB = [&](const audio::HopReport& h) { rb.push_back(h); };
+    a.process(x.data(), split, sinkA);
+    b.process(x.data(), split, sinkB);
+    std::vector<float> loud(10, 0.9f);  // the part-filled first sub-block of the next hop
+    std::vector<float> quiet(10, 0.0f);
+    a.process(loud.data(), 10, sinkA);
+    b.process(quiet.data(), 10, sinkB);
+    a.noteMissing(54, sinkA);
+    b.noteMissing(54, sinkB);
+    const std::size_t gapHop = ra.size() - 1;
+    a.process(x.data() + split, static_cast<int>(x.size()) - split, sinkA);
+    b.process(x.data() + split, static_cast<int>(x.size()) - split, sinkB);
+    REQUIRE(ra.size() == rb.size());
+    CHECK(ra[gapHop].fault == 1);
+    for (std::size_t k = gapHop; k < ra.size(); ++k) {
+        REQUIRE(ra[k].state == rb[k].state);
+        REQUIRE(ra[k].score == rb[k].score);
+        REQUIRE(ra[k].impulsiveness == rb[k].impulsiveness);
+        REQUIRE(ra[k].snrDb == rb[k].snrDb);
+    }
 }
 
 TEST_CASE("Frame lengths of 1 sample to the whole file give identical hop outputs") {

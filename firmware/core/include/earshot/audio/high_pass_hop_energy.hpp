@@ -11,7 +11,8 @@ struct HighPassHopEnergy {
     static constexpr int kSubBlocks = 4;  // fine envelope: 1 ms at 4 ms hops
     struct Hop {
         float energy;
-        float peakSub;  ///< largest sub-block energy of the hop
+        float peakSub;     ///< largest sub-block energy of the hop
+        float energyTilted;  ///< the hop's sum of squares of the band's first difference
     };
     Biquad highPass;
     int subSamples = 16;
@@ -20,30 +21,41 @@ struct HighPassHopEnergy {
     int subIndex = 0;
     float hopSumSq = 0.0f;
     float hopPeakSub = 0.0f;
+    float hopSumSqTilted = 0.0f;
+    float previous = 0.0f;
 
     void add(float x) {
         const float y = highPass.step(x);
+        const float d = y - previous;  // first difference: +6 dB per octave across the band
+        previous = y;
         subSumSq += y * y;
+        hopSumSqTilted += d * d;
         if (++subFill == subSamples && subIndex < kSubBlocks - 1) {
             closeSubBlock();
         }
     }
     void completeHop() { closeSubBlock(); }
-    /// A fault hop restarts the filter (a NaN may have entered its state). The open sub-block is
-    /// not touched: when missing samples end a hop, the samples before the gap in its open
-    /// sub-block carry into the next hop's first sub-block (the existing behaviour, kept bit-exact).
+    /// Ends the hop. A fault hop also restarts the filter (a NaN may have entered its state),
+    /// and drops its open sub-block: when missing samples end a hop, the samples before the gap
+    /// belong to that hop, not to the next one's first sub-block.
     Hop takeHop(bool fault) {
-        const Hop h{hopSumSq, hopPeakSub};
+        const Hop h{hopSumSq, hopPeakSub, hopSumSqTilted};
         hopSumSq = 0.0f;
+        hopSumSqTilted = 0.0f;
         hopPeakSub = 0.0f;
         subIndex = 0;
         if (fault) {
             highPass.clearState();
+            previous = 0.0f;
+            subSumSq = 0.0f;
+            subFill = 0;
         }
         return h;
     }
     void reset() {
         highPass.clearState();
+        previous = 0.0f;
+        hopSumSqTilted = 0.0f;
         subSumSq = 0.0f;
         subFill = 0;
         subIndex = 0;

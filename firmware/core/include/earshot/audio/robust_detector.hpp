@@ -3,6 +3,7 @@
 // The robust jackhammer detector (the product default).
 #include <array>
 
+#include "earshot/audio/envelope_periodicity.hpp"
 #include "earshot/audio/high_pass_hop_energy.hpp"
 #include "earshot/audio/hop_detector.hpp"
 #include "earshot/audio/limits.hpp"
@@ -25,27 +26,47 @@ private:
     friend class HopDetector<RobustDetector, HighPassHopEnergy>;
     void analyseFrame(float framePower, const HighPassHopEnergy::Hop& hop);
 
+    /// Floor values: 8.2 s at the default decimation (the default window is 6 s).
+    static constexpr int kFloorCapacity = 512;
+    struct CrestEntry {
+        float energy;
+        float peakSub;
+    };
     RobustConfig config_;
     // Level.
-    SlidingQuantile<1024> floor_;
+    SlidingQuantile<kFloorCapacity> floor_;
     int floorPhase_ = 0;
     int frozenHops_ = 0;
     int freezeMaxHops_ = 0;
     // Periodicity.
-    float detrendAlpha_ = 0.1f;
-    float envMean_ = 0.0f;
-    bool envMeanInit_ = false;
-    float corrAlpha_ = 0.01f;
-    Ring<float, kMaxLagHops> history_;           // detrended envelope
-    std::array<float, kMaxLagHops + 1> corr_{};  // exponentially weighted sum d_t d_{t-tau}
-    int lagMin_ = 7;
-    int lagMax_ = 18;
+    EnvelopePeriodicity mainBand_;
+    EnvelopePeriodicity tiltedPeriod_;
+    Ring<float, kMaxFrameHops> tiltedFrame_;  // the tilted band's hop energies of the last frame
     // Impulsiveness.
-    Ring<HighPassHopEnergy::Hop, 64> crest_;  // per-hop energy and max sub-block energy
+    Ring<CrestEntry, 64> crest_;  // per-hop energy and max sub-block energy
     float crestAlpha_ = 0.03f;
     float crestDbSmooth_ = 0.0f;
     float shapeAlpha_ = 0.04f;
     float shapeSmooth_ = 0.0f;
+    bool stabilityTest_ = true;
+    float stabilityAlpha_ = 0.04f;
+    int lastPeriod_ = 0;
+    float rateStability_ = 0.0f;  ///< one-pole average of "the period moved by at most a hop"
+    // Steadiness.
+    bool decayTest_ = true;
+    float decayAlpha_ = 0.06f;
+    float smoothPower_ = 0.0f;
+    float periodDecayAlpha_ = 0.06f;
+    float periodDecayDb_ = 0.0f;           ///< smoothed energy loss per period [dB]
+    Ring<float, 2 * kMaxLagHops> hopEnergy_;  // hop energies of the last two longest periods
+    // Confirmation of a young ON state.
+    int confirmHops_ = 75;
+    int earlyOffHops_ = 10;
+    int lowRun_ = 0;
+    int onAge_ = 0;
+    Ring<float, 64> levelHistory_;  // power above the floor over the last decayWindowMs
+    float cachedFloorDb_ = 0.0f;    // floorPower_ = 10^(cachedFloorDb_ / 10): the floor moves every few hops
+    float floorPower_ = 1.0f;
 };
 
 }  // namespace earshot::audio
