@@ -8,6 +8,10 @@ earshot_add_doctest(NAME core_qp SOURCES qp/test_qp.cpp LIBS earshot_core EMBEDD
 earshot_add_doctest(NAME core_audio SOURCES audio/test_features.cpp audio/test_detectors.cpp audio/test_ring.cpp
                     audio/test_fail_safe.cpp LIBS earshot_core
                     EMBEDDED)
+# Direction of arrival: the FFT, GCC-PHAT and the bearing estimator against double-precision
+# oracles (analytic fractional delays, plane waves over the array geometry).
+set(_doa audio/test_fft.cpp audio/test_gcc_phat.cpp audio/test_bearing_estimator.cpp)
+earshot_add_doctest(NAME core_doa SOURCES ${_doa} LIBS earshot_core EMBEDDED)
 set(_safety safety/test_safety_filter.cpp safety/test_walls.cpp safety/test_relaxation.cpp safety/test_recovery.cpp
     safety/test_inflation_governor.cpp safety/test_deadlock_resolver.cpp safety/test_obstacle_selection.cpp
     safety/test_physical_fallback.cpp safety/test_row_culling.cpp safety/test_robust_margin.cpp)
@@ -19,7 +23,7 @@ earshot_add_doctest(NAME core_nav SOURCES ${_nav} LIBS earshot_core EMBEDDED)
 earshot_add_doctest(NAME core_control SOURCES control/test_scheduled_law.cpp LIBS earshot_core EMBEDDED)
 # Long double-precision reference loops (the QP oracle sweep is 1.7 M instances): optimise them
 # even in Debug so ctest stays quick.
-set_source_files_properties(qp/test_qp.cpp audio/test_features.cpp audio/test_detectors.cpp ${_safety}
+set_source_files_properties(qp/test_qp.cpp audio/test_features.cpp audio/test_detectors.cpp ${_doa} ${_safety}
                             timing/test_control_period.cpp ${_nav} control/test_scheduled_law.cpp
                             PROPERTIES COMPILE_OPTIONS "-O2")
 
