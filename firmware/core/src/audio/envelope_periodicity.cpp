@@ -24,8 +24,10 @@ float ramp01(float x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); }
 void EnvelopePeriodicity::configure(float detrendAlpha, float corrAlpha, float lagMinHops, float lagMaxHops,
                                     bool rejectShortPeriods) {
     // Without the short-period tests (the previous default) the band is the nearest lags.
-    const int lagMin = static_cast<int>(rejectShortPeriods ? std::ceil(lagMinHops - kLagSlack) : std::round(lagMinHops));
-    const int lagMax = static_cast<int>(rejectShortPeriods ? std::floor(lagMaxHops + kLagSlack) : std::round(lagMaxHops));
+    const int lagMin =
+        static_cast<int>(rejectShortPeriods ? std::ceil(lagMinHops - kLagSlack) : std::round(lagMinHops));
+    const int lagMax =
+        static_cast<int>(rejectShortPeriods ? std::floor(lagMaxHops + kLagSlack) : std::round(lagMaxHops));
     lagMinExact_ = lagMinHops;
     lagMaxExact_ = lagMaxHops;
     detrendAlpha_ = detrendAlpha;

@@ -2,7 +2,6 @@
 // The robust jackhammer detector (the product default). Math: docs/audio.md.
 #include "earshot/audio/robust_detector.hpp"
 
-#include <array>
 #include <cmath>
 
 #include "earshot/audio/config_check.hpp"
@@ -41,23 +40,28 @@ RobustDetector::RobustDetector(const RobustConfig& config) : HopDetector(config)
     const float rate = static_cast<float>(timing_.sampleRateHz);
     const float hopMs = 1000.0f * static_cast<float>(timing_.hopSamples) / rate;
     // Every float field: finite or default.
-    float* fields[] = {
-        &config_.highPassHz,     &config_.floorWindowS,  &config_.floorQuantile, &config_.floorFreezeMaxS,
-        &config_.snrLowDb,       &config_.snrHighDb,     &config_.detrendMs,     &config_.periodTauMs,
-        &config_.lagMinMs,       &config_.lagMaxMs,      &config_.periodLow,     &config_.periodHigh,
-        &config_.crestWindowMs,  &config_.crestTauMs,    &config_.crestLowDb,    &config_.crestHighDb,
-        &config_.shapeLow,       &config_.shapeHigh,     &config_.shapeTauMs,    &config_.scoreOn,
-        &config_.scoreOff,       &config_.onDelayMs,     &config_.offDelayMs,    &config_.silenceDbfs,
-        &config_.faultTimeoutMs, &config_.faultRecoverMs, &config_.decayWindowMs, &config_.decayLowDb,
-        &config_.decayHighDb, &config_.decaySmoothMs, &config_.periodDecayLowDb,
-        &config_.periodDecayHighDb, &config_.periodDecaySmoothMs, &config_.confirmMs, &config_.earlyOffMs, &config_.earlyOffScore,
-        &config_.stabilityTauMs, &config_.stabilityLow, &config_.stabilityHigh};
-    const float defaults[] = {d.highPassHz,    d.floorWindowS, d.floorQuantile, d.floorFreezeMaxS, d.snrLowDb,
-                              d.snrHighDb,     d.detrendMs,    d.periodTauMs,   d.lagMinMs,        d.lagMaxMs,
-                              d.periodLow,     d.periodHigh,   d.crestWindowMs, d.crestTauMs,      d.crestLowDb,
-                              d.crestHighDb,   d.shapeLow,     d.shapeHigh,     d.shapeTauMs,      d.scoreOn,
-                              d.scoreOff,      d.onDelayMs,    d.offDelayMs,    d.silenceDbfs,     d.faultTimeoutMs,
-                              d.faultRecoverMs, d.decayWindowMs, d.decayLowDb, d.decayHighDb, d.decaySmoothMs, d.periodDecayLowDb, d.periodDecayHighDb, d.periodDecaySmoothMs, d.confirmMs, d.earlyOffMs, d.earlyOffScore, d.stabilityTauMs, d.stabilityLow, d.stabilityHigh};
+    float* fields[] = {&config_.highPassHz,       &config_.floorWindowS,      &config_.floorQuantile,
+                       &config_.floorFreezeMaxS,  &config_.snrLowDb,          &config_.snrHighDb,
+                       &config_.detrendMs,        &config_.periodTauMs,       &config_.lagMinMs,
+                       &config_.lagMaxMs,         &config_.periodLow,         &config_.periodHigh,
+                       &config_.crestWindowMs,    &config_.crestTauMs,        &config_.crestLowDb,
+                       &config_.crestHighDb,      &config_.shapeLow,          &config_.shapeHigh,
+                       &config_.shapeTauMs,       &config_.scoreOn,           &config_.scoreOff,
+                       &config_.onDelayMs,        &config_.offDelayMs,        &config_.silenceDbfs,
+                       &config_.faultTimeoutMs,   &config_.faultRecoverMs,    &config_.decayWindowMs,
+                       &config_.decayLowDb,       &config_.decayHighDb,       &config_.decaySmoothMs,
+                       &config_.periodDecayLowDb, &config_.periodDecayHighDb, &config_.periodDecaySmoothMs,
+                       &config_.confirmMs,        &config_.earlyOffMs,        &config_.earlyOffScore,
+                       &config_.stabilityTauMs,   &config_.stabilityLow,      &config_.stabilityHigh};
+    const float defaults[] = {
+        d.highPassHz,       d.floorWindowS,      d.floorQuantile,       d.floorFreezeMaxS, d.snrLowDb,
+        d.snrHighDb,        d.detrendMs,         d.periodTauMs,         d.lagMinMs,        d.lagMaxMs,
+        d.periodLow,        d.periodHigh,        d.crestWindowMs,       d.crestTauMs,      d.crestLowDb,
+        d.crestHighDb,      d.shapeLow,          d.shapeHigh,           d.shapeTauMs,      d.scoreOn,
+        d.scoreOff,         d.onDelayMs,         d.offDelayMs,          d.silenceDbfs,     d.faultTimeoutMs,
+        d.faultRecoverMs,   d.decayWindowMs,     d.decayLowDb,          d.decayHighDb,     d.decaySmoothMs,
+        d.periodDecayLowDb, d.periodDecayHighDb, d.periodDecaySmoothMs, d.confirmMs,       d.earlyOffMs,
+        d.earlyOffScore,    d.stabilityTauMs,    d.stabilityLow,        d.stabilityHigh};
     static_assert(sizeof(fields) / sizeof(fields[0]) == sizeof(defaults) / sizeof(defaults[0]));
     for (std::size_t i = 0; i < sizeof(defaults) / sizeof(defaults[0]); ++i) {
         *fields[i] = finiteOr(*fields[i], defaults[i], valid_);
@@ -70,7 +74,8 @@ RobustDetector::RobustDetector(const RobustConfig& config) : HopDetector(config)
         config_.floorDecimation = 1;
         valid_ = false;
     }
-    floor_.setWindow(configureTimes(DetectorTimes::of(config_), DetectorTimes::of(d), config_.floorDecimation, kFloorCapacity));
+    floor_.setWindow(
+        configureTimes(DetectorTimes::of(config_), DetectorTimes::of(d), config_.floorDecimation, kFloorCapacity));
     freezeMaxHops_ = timing_.hops(config_.floorFreezeMaxS * 1000.0f, 0);
 
     const float detrendAlpha = alphaFor(config_.detrendMs, hopMs);
@@ -149,7 +154,8 @@ void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop
 
     // A blow train keeps its rate: the chosen period stays within a hop from hop to hop. An
     // aliased comb of peaks (an engine firing above the band) makes it jump between multiples.
-    const bool steadyPeriod = period != 0 && lastPeriod_ != 0 && (period - lastPeriod_ <= 1 && lastPeriod_ - period <= 1);
+    const bool steadyPeriod =
+        period != 0 && lastPeriod_ != 0 && (period - lastPeriod_ <= 1 && lastPeriod_ - period <= 1);
     lastPeriod_ = period;
     rateStability_ += stabilityAlpha_ * ((steadyPeriod ? 1.0f : 0.0f) - rateStability_);
 
@@ -249,9 +255,10 @@ void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop
     // state is confirmed: after that, a level drop (loud speech ending over the tool) must
     // not release it; the level cue itself still does when the tool stops.
     const bool confirmed = gate_.state() != 0 && onAge_ >= confirmHops_;
-    const float sDecay = confirmed ? 1.0f
-                                   : (1.0f - ramp(decayDb, config_.decayLowDb, config_.decayHighDb)) *
-                                         (1.0f - ramp(periodDecayDb_, config_.periodDecayLowDb, config_.periodDecayHighDb));
+    const float sDecay = confirmed
+                             ? 1.0f
+                             : (1.0f - ramp(decayDb, config_.decayLowDb, config_.decayHighDb)) *
+                                   (1.0f - ramp(periodDecayDb_, config_.periodDecayLowDb, config_.periodDecayHighDb));
     const float sLevel = ramp(snrDb, config_.snrLowDb, config_.snrHighDb) * sDecay;
     const float sPeriod = ramp(periodicity, config_.periodLow, config_.periodHigh);
     const float sCrest = ramp(crestDbSmooth_, config_.crestLowDb, config_.crestHighDb);

@@ -11,7 +11,7 @@ struct HighPassHopEnergy {
     static constexpr int kSubBlocks = 4;  // fine envelope: 1 ms at 4 ms hops
     struct Hop {
         float energy;
-        float peakSub;     ///< largest sub-block energy of the hop
+        float peakSub;       ///< largest sub-block energy of the hop
         float energyTilted;  ///< the hop's sum of squares of the band's first difference
     };
     Biquad highPass;

@@ -7,8 +7,8 @@ namespace earshot::audio {
 /// Configuration of RobustDetector. Cue definitions: docs/audio.md.
 struct RobustConfig {
     int sampleRateHz = 16000;
-    float frameMs = 8.0f;       ///< envelope frame (2 hops): keeps 33 Hz blows sharp
-    float hopMs = 4.0f;         ///< 250 Hz envelope rate (Nyquist 125 Hz: no aliasing of 15-45 Hz)
+    float frameMs = 8.0f;        ///< envelope frame (2 hops): keeps 33 Hz blows sharp
+    float hopMs = 4.0f;          ///< 250 Hz envelope rate (Nyquist 125 Hz: no aliasing of 15-45 Hz)
     float highPassHz = 2000.0f;  ///< pre-filter: blows are broadband; engines, rumble and most of speech are not
     /// A second periodicity on the band's first difference (+6 dB per octave): the blows'
     /// clicks reach far above speech and machine noise, so the tilt weighs them more.
@@ -25,8 +25,9 @@ struct RobustConfig {
     float periodTauMs = 200.0f;
     float lagMinMs = 28.0f;  ///< 35.7 Hz
     float lagMaxMs = 72.0f;  ///< 13.9 Hz
-    /// An in-band peak T is discounted by any shorter peak T0 with T near k T0 (k >= 2): an
-    /// envelope period below the band (an engine firing at 36-125 Hz) is the real period.
+    /// Periods shorter than the band are rejected: the band edges hold for a peak's sub-hop
+    /// position, a comb of peaks closer than lagMinMs discounts its members, and an envelope
+    /// that decorrelates within a hop (modulation at 60-125 Hz) has no periodicity.
     bool rejectShortPeriods = true;
     /// Rate stability: one-pole average (time constant stabilityTauMs, 0 turns the test off)
     /// of hops whose period moved by at most one hop; its score ramps from stabilityLow to
@@ -52,11 +53,11 @@ struct RobustConfig {
     float decayWindowMs = 160.0f;
     float decayLowDb = 2.5f;
     float decayHighDb = 5.0f;
-    float decaySmoothMs = 100.0f;  ///< one-pole average of the hop power the decay is measured on
+    float decaySmoothMs = 100.0f;   ///< one-pole average of the hop power the decay is measured on
     float periodDecayLowDb = 1.5f;  ///< ... and the energy lost from one period to the next
     float periodDecayHighDb = 3.0f;
     float periodDecaySmoothMs = 40.0f;
-    // Decision on the combined score (min of the three cue scores).
+    // Decision on the combined score (the min of the cue scores).
     float scoreOn = 0.5f;
     float scoreOff = 0.2f;
     float onDelayMs = 60.0f;
@@ -68,8 +69,7 @@ struct RobustConfig {
     float faultTimeoutMs = 100.0f;
     float faultRecoverMs = 500.0f;
 
-    /// The previous default, kept for before/after comparisons: no short-period test, no
-    /// steadiness cue.
+    /// The previous default, kept for before/after comparisons (docs/audio.md).
     [[nodiscard]] static RobustConfig v1() {
         RobustConfig c;
         c.highPassHz = 700.0f;

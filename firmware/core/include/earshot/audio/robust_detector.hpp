@@ -57,7 +57,7 @@ private:
     float decayAlpha_ = 0.06f;
     float smoothPower_ = 0.0f;
     float periodDecayAlpha_ = 0.06f;
-    float periodDecayDb_ = 0.0f;           ///< smoothed energy loss per period [dB]
+    float periodDecayDb_ = 0.0f;              ///< smoothed energy loss per period [dB]
     Ring<float, 2 * kMaxLagHops> hopEnergy_;  // hop energies of the last two longest periods
     // Confirmation of a young ON state.
     int confirmHops_ = 75;
