@@ -3,6 +3,8 @@
 // DMA-style audio delivery: a periodic interrupt copies the next block of a PCM clip held in
 // flash into a single-producer/single-consumer ring (what a DMA half-transfer interrupt does
 // with microphone data), and DmaAudioSource is the hal::AudioSource the loop drains it through.
+// A clip of several microphones is interleaved frame by frame; blocks, the horizon and lost
+// audio are counted in frames, and the ring only ever holds whole frames.
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -55,40 +57,49 @@ private:
 inline constexpr std::uint32_t kAudioRingSamples = 512;  // 32 ms at 16 kHz, 1 KiB
 using AudioRing = PcmRing<kAudioRingSamples>;
 
-/// The "DMA engine": each interrupt delivers the next blockSamples of the clip into the ring.
+/// The "DMA engine": each interrupt delivers the next blockFrames of the clip into the ring.
 /// A block that does not fit is dropped and counted (the consumer reports it as missing).
 class ClipDma {
 public:
-    ClipDma(const std::int16_t* clip, std::uint32_t clipSamples, AudioRing& ring, std::uint32_t blockSamples)
-        : clip_(clip), clipSamples_(clipSamples), ring_(ring), block_(blockSamples) {}
+    /// clip holds clipFrames frames of `channels` interleaved samples (1 or more).
+    ClipDma(const std::int16_t* clip, std::uint32_t clipFrames, AudioRing& ring, std::uint32_t blockFrames,
+            std::uint32_t channels = 1)
+        : clip_(clip),
+          clipFrames_(clipFrames),
+          ring_(ring),
+          block_(blockFrames),
+          channels_(channels < 1 ? 1 : channels) {}
 
     /// Interrupt context.
     void onInterrupt() {
         const std::uint32_t pos = position_.load(std::memory_order_relaxed);
-        if (pos >= clipSamples_) {
+        if (pos >= clipFrames_) {
             return;
         }
-        const std::uint32_t n = clipSamples_ - pos < block_ ? clipSamples_ - pos : block_;
-        if (!ring_.push(clip_ + pos, n)) {
+        const std::uint32_t n = clipFrames_ - pos < block_ ? clipFrames_ - pos : block_;
+        if (!ring_.push(clip_ + pos * channels_, n * channels_)) {
             dropped_.store(dropped_.load(std::memory_order_relaxed) + n, std::memory_order_release);
         }
         position_.store(pos + n, std::memory_order_release);
     }
-    /// Samples the DMA has moved (delivered or dropped) so far.
+    /// Frames the DMA has moved (delivered or dropped) so far.
     [[nodiscard]] std::uint32_t produced() const { return position_.load(std::memory_order_acquire); }
+    /// Frames dropped because the ring was full.
     [[nodiscard]] std::uint32_t dropped() const { return dropped_.load(std::memory_order_acquire); }
-    [[nodiscard]] bool exhausted() const { return produced() >= clipSamples_; }
+    [[nodiscard]] bool exhausted() const { return produced() >= clipFrames_; }
+    [[nodiscard]] std::uint32_t channels() const { return channels_; }
 
 private:
     const std::int16_t* clip_;
-    std::uint32_t clipSamples_;
+    std::uint32_t clipFrames_;
     AudioRing& ring_;
     std::uint32_t block_;
+    std::uint32_t channels_;
     std::atomic<std::uint32_t> position_{0};
     std::atomic<std::uint32_t> dropped_{0};
 };
 
-/// hal::AudioSource over the DMA ring. Releases samples only up to a horizon (the sample index
+/// hal::AudioSource over the DMA ring. Releases frames only up to a horizon (the frame index
 /// the next control tick is due at), so the detector state at a tick does not depend on how far
 /// the interrupt got while the tick ran: the same samples as the host PIL run, every time.
 class DmaAudioSource final : public hal::AudioSource {
@@ -97,7 +108,7 @@ public:
         : ring_(ring), dma_(dma), rateHz_(sampleRateHz) {}
     ~DmaAudioSource() = default;
 
-    void setHorizon(std::uint32_t samples) { horizon_ = samples; }
+    void setHorizon(std::uint32_t frames) { horizon_ = frames; }
 
     hal::Status read(std::int16_t* buffer, int capacity, hal::AudioRead& out) override {
         out = hal::AudioRead{};
@@ -107,14 +118,16 @@ public:
             reportedDropped_ = dropped;
             consumed_ += static_cast<std::uint32_t>(out.missingSamples);
         }
+        const std::uint32_t channels = dma_.channels();
         const std::uint32_t allowed = horizon_ > consumed_ ? horizon_ - consumed_ : 0u;
-        const std::uint32_t want = capacity > 0 ? static_cast<std::uint32_t>(capacity) : 0u;
-        const std::uint32_t n = ring_.pop(buffer, want < allowed ? want : allowed);
+        const std::uint32_t want = capacity > 0 ? static_cast<std::uint32_t>(capacity) / channels : 0u;
+        const std::uint32_t n = ring_.pop(buffer, (want < allowed ? want : allowed) * channels) / channels;
         consumed_ += n;
-        out.samples = static_cast<int>(n);
+        out.samples = static_cast<int>(n * channels);
         return out.missingSamples > 0 ? hal::Status::Overrun : hal::Status::Ok;
     }
     int sampleRateHz() const override { return rateHz_; }
+    int channels() const override { return static_cast<int>(dma_.channels()); }
 
 private:
     AudioRing& ring_;

@@ -4,6 +4,8 @@
 // Detector is any type with the detector interface of firmware/core audio (PaperDetector,
 // RobustDetector): process(const int16_t*, int, sink), noteMissing(int, sink), state().
 // A template, not a port, because the detector is core code with no virtual interface.
+// A multichannel source (up to kMaxChannels microphones, interleaved) is mixed to mono for the
+// detector: the mean of each frame, rounded to nearest with ties away from zero.
 #include <array>
 #include <cstdint>
 
@@ -20,10 +22,13 @@ struct AudioRiskFaults {
     std::uint32_t backlogTicks = 0;    ///< ticks that left samples pending (chunk budget used up)
     std::uint32_t stallTicks = 0;      ///< ticks with z forced to 1 because the audio stopped
     std::uint32_t failSafeTicks = 0;   ///< ticks with the detector's fail-safe forcing z = 1
+    std::uint32_t channelErrors = 0;   ///< ticks the source had 0 or more than kMaxChannels channels: z = 1
 };
 
-template <class Detector, int kChunkSamples = 256, int kMaxChunksPerTick = 64>
+template <class Detector, int kChunkSamples = 256, int kMaxChunksPerTick = 64, int kMaxChannels = 1>
 class AudioRisk {
+    static_assert(kMaxChannels >= 1);
+
 public:
     /// @param stallTimeoutTicks  ticks in a row without a sample (nor a reported loss) after
     ///        which the audio counts as stopped: z = 1 and faulted() until samples flow again.
@@ -34,11 +39,18 @@ public:
     /// Reads at most kMaxChunksPerTick chunks (bounded work per tick) and returns this tick's
     /// risk for ControlLoop::tick: z = state(), or 1 while the audio is stalled, and faulted().
     RiskSample update() {
+        const int channels = source_.channels();
+        if (channels < 1 || channels > kMaxChannels) {
+            // A source this stage cannot mix: nothing is read, the hazard is assumed.
+            math::saturatingAdd(faults_.channelErrors);
+            stalled_ = true;
+            return RiskSample{1.0f, true};
+        }
         bool heard = false;
         int chunk = 0;
         for (; chunk < kMaxChunksPerTick; ++chunk) {
             hal::AudioRead got{};
-            const hal::Status status = source_.read(buffer_.data(), kChunkSamples, got);
+            const hal::Status status = source_.read(buffer_.data(), kChunkSamples * channels, got);
             if (status == hal::Status::Error) {
                 math::saturatingAdd(faults_.readErrors);
                 break;
@@ -49,12 +61,14 @@ public:
                 math::saturatingAdd(faults_.missingSamples, static_cast<std::uint32_t>(got.missingSamples));
                 detector_.noteMissing(got.missingSamples, [this](const auto& hop) { this->onHop(hop); });
             }
-            if (got.samples <= 0) {
+            const int frames = got.samples / channels;
+            if (frames <= 0) {
                 break;
             }
             heard = true;
-            detector_.process(buffer_.data(), got.samples, [this](const auto& hop) { this->onHop(hop); });
-            if (got.samples < kChunkSamples) {
+            const std::int16_t* mono = channels == 1 ? buffer_.data() : mixToMono(frames, channels);
+            detector_.process(mono, frames, [this](const auto& hop) { this->onHop(hop); });
+            if (frames < kChunkSamples) {
                 break;  // drained
             }
         }
@@ -82,6 +96,19 @@ public:
     [[nodiscard]] std::uint32_t hops() const { return hops_; }
 
 private:
+    // The frame means into mono_, rounded to nearest, ties away from zero (exact in integers).
+    const std::int16_t* mixToMono(int frames, int channels) {
+        for (int f = 0; f < frames; ++f) {
+            int sum = 0;
+            for (int c = 0; c < channels; ++c) {
+                sum += buffer_[static_cast<std::size_t>(f * channels + c)];
+            }
+            const int magnitude = (2 * (sum < 0 ? -sum : sum) + channels) / (2 * channels);
+            mono_[static_cast<std::size_t>(f)] = static_cast<std::int16_t>(sum < 0 ? -magnitude : magnitude);
+        }
+        return mono_.data();
+    }
+
     template <class Hop>
     void onHop(const Hop& hop) {
         math::saturatingAdd(hops_);
@@ -90,7 +117,8 @@ private:
 
     hal::AudioSource& source_;
     Detector& detector_;
-    std::array<std::int16_t, kChunkSamples> buffer_{};
+    std::array<std::int16_t, kChunkSamples * kMaxChannels> buffer_{};
+    std::array<std::int16_t, kMaxChannels == 1 ? 1 : kChunkSamples> mono_{};
     AudioRiskFaults faults_{};
     std::uint32_t hops_ = 0;
     int stallTimeoutTicks_;
