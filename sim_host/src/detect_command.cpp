@@ -359,7 +359,8 @@ int detectCommand(int argc, char** argv) {
     CLI::Option* alsa =
         app.add_option("--alsa", opt.alsaDevice, "capture live from this ALSA device (default, hw:1,0, ...), not FILE");
     app.add_option("--seconds", opt.seconds, "--alsa: how long to capture [s] (default 10)")->needs(alsa);
-    app.add_option("--detector", opt.detector, "paper | robust | robust-v1 (the previous default) | energy (baseline)")
+    app.add_option("--detector", opt.detector,
+                   "paper | robust | robust-v1 (robust, reduced configuration) | energy (baseline)")
         ->check(CLI::IsMember({"paper", "robust", "robust-v1", "energy"}));
     app.add_option("--csv", opt.csvPath, "write the CSV here (default: standard output)");
     app.add_option("--rate", opt.rawRateHz, "raw PCM (FILE = -) or --alsa: sample rate [Hz]");

@@ -26,6 +26,7 @@ public:
     void tick() { released_ += perTick_; }
     hal::Status read(std::int16_t* buffer, int capacity, hal::AudioRead& out) override {
         out = hal::AudioRead{};
+        ++reads_;
         const int total = static_cast<int>(data_.size()) / channels_;
         const int limit = released_ < total ? released_ : total;
         int frames = capacity / channels_;
@@ -38,7 +39,10 @@ public:
         return hal::Status::Ok;
     }
     int sampleRateHz() const override { return 16000; }
-    int channels() const override { return channels_; }
+    int channels() const override { return reported_ >= 0 ? reported_ : channels_; }
+    /// What channels() says (a faulty source may claim what it does not deliver).
+    void reportChannels(int n) { reported_ = n; }
+    [[nodiscard]] int reads() const { return reads_; }
 
 private:
     std::vector<std::int16_t> data_;
@@ -46,6 +50,8 @@ private:
     int perTick_;
     int released_ = 0;
     int position_ = 0;
+    int reported_ = -1;
+    int reads_ = 0;
 };
 
 /// A jackhammer-like burst train on every channel, each with its own noise and gain, so that
@@ -84,31 +90,55 @@ struct RecordingDetector {
 }  // namespace
 
 TEST_CASE("AudioRisk hands the detector each frame's mean, rounded to nearest with ties away from zero") {
-    // Every rounding case: sums of 4 channels that end in .0, .25, .5 and .75, both signs.
-    std::vector<std::int16_t> x;
-    std::vector<std::int16_t> expected;
-    support::Lcg rng{3};
-    for (int f = 0; f < 3000; ++f) {
-        double sum = 0.0;
-        for (int c = 0; c < 4; ++c) {
-            const auto v = static_cast<std::int16_t>(std::lround(rng.uniform() * 65535.0 - 32768.0));
-            x.push_back(v);
-            sum += v;
+    // 2, 3 and 4 channels through a stage that mixes up to 4: every remainder of the sum,
+    // both signs, the extremes, and random frames; the oracle rounds the double mean.
+    for (int channels : {2, 3, 4}) {
+        std::vector<std::int16_t> x;
+        std::vector<std::int16_t> expected;
+        auto frame = [&](const std::vector<int>& v) {
+            double sum = 0.0;
+            for (int c = 0; c < channels; ++c) {
+                const int s = v[static_cast<std::size_t>(c) % v.size()];
+                x.push_back(static_cast<std::int16_t>(s));
+                sum += s;
+            }
+            expected.push_back(static_cast<std::int16_t>(std::lround(sum / channels)));  // ties away from zero
+        };
+        for (int r = -2 * channels; r <= 2 * channels; ++r) {  // sums r, r +- channels: every remainder
+            std::vector<int> v(static_cast<std::size_t>(channels), 0);
+            v[0] = r;
+            frame(v);
+            v[0] = r + 1000 * channels;
+            frame(v);
+            v[0] = r - 1000 * channels;
+            frame(v);
         }
-        expected.push_back(static_cast<std::int16_t>(std::lround(sum / 4.0)));  // lround: ties away from zero
-    }
-    FramesSource source(x, 4, 3000);
-    RecordingDetector det;
-    app::AudioRisk<RecordingDetector, 256, 64, 4> stage(source, det);
-    source.tick();
-    (void)stage.update();
-    REQUIRE(det.samples.size() == expected.size());
-    for (std::size_t i = 0; i < expected.size(); ++i) {
-        REQUIRE(det.samples[i] == expected[i]);
+        frame({32767});
+        frame({-32768});
+        frame({32767, -32768});
+        support::Lcg rng{static_cast<std::uint64_t>(channels)};
+        for (int f = 0; f < 2000; ++f) {
+            std::vector<int> v;
+            for (int c = 0; c < channels; ++c) {
+                v.push_back(static_cast<int>(std::lround(rng.uniform() * 65535.0 - 32768.0)));
+            }
+            frame(v);
+        }
+        FramesSource source(x, channels, static_cast<int>(expected.size()));
+        RecordingDetector det;
+        app::AudioRisk<RecordingDetector, 256, 64, 4> stage(source, det);
+        source.tick();
+        (void)stage.update();
+        INFO(channels << " channels");
+        REQUIRE(det.samples.size() == expected.size());
+        for (std::size_t i = 0; i < expected.size(); ++i) {
+            REQUIRE(det.samples[i] == expected[i]);
+        }
+        CHECK(stage.faults().channelErrors == 0);
     }
 }
 
-TEST_CASE("AudioRisk mixes a 4-channel source to the frame means: hop for hop the mono stream's states") {
+TEST_CASE("AudioRisk with a 4-channel source: tick for tick the risk of the mono stream of its frame means") {
     constexpr int kChannels = 4;
     constexpr int kFrames = 16000 * 7;
     const auto x = scene(kChannels, kFrames);
@@ -141,17 +171,22 @@ TEST_CASE("AudioRisk mixes a 4-channel source to the frame means: hop for hop th
     CHECK(stageMulti.faults().channelErrors == 0);
 }
 
-TEST_CASE("A source with more channels than the stage can mix: nothing read, z = 1, faulted, counted") {
-    FramesSource five(scene(5, 1600), 5, 160);
-    audio::RobustDetector det;
-    app::AudioRisk<audio::RobustDetector, 256, 64, 4> stage(five, det);
-    five.tick();
-    const app::RiskSample s = stage.update();
-    CHECK(s.z == 1.0f);
-    CHECK(s.faulted);
-    CHECK(stage.faulted());
-    CHECK(stage.faults().channelErrors == 1);
-    CHECK(stage.hops() == 0);
+TEST_CASE("A source with more channels than the stage can mix, or none: nothing read, z = 1, faulted, counted") {
+    for (int channels : {5, 0}) {
+        FramesSource source(scene(5, 1600), channels == 0 ? 5 : channels, 160);
+        source.reportChannels(channels);
+        audio::RobustDetector det;
+        app::AudioRisk<audio::RobustDetector, 256, 64, 4> stage(source, det);
+        source.tick();
+        const app::RiskSample s = stage.update();
+        INFO(channels << " channels");
+        CHECK(s.z == 1.0f);
+        CHECK(s.faulted);
+        CHECK(stage.faulted());
+        CHECK(stage.faults().channelErrors == 1);
+        CHECK(stage.hops() == 0);
+        CHECK(source.reads() == 0);
+    }
 }
 
 TEST_CASE("The DMA ring moves whole interleaved frames, and reports dropped blocks in frames") {

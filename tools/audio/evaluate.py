@@ -16,8 +16,8 @@ scene, and scores each hop's state against the labels:
             the end (still ON at the next burst or the end of the file: 'latched')
   false ON  seconds ON outside every burst
 Hard negatives are also totalled per class (the synthetic source, or the real clip), and the
-targets hold per class. The detector judged is `robust`; `robust-v1` (the previous robust
-detector) is its 'before' in a before/after table when both are evaluated. --check exits 1 unless
+targets hold per class. The detector judged is `robust`; `robust-v1` (the robust
+detector's reduced configuration) is its 'before' in a before/after table when both are evaluated. --check exits 1 unless
 `robust` meets every target on every evaluated set. --keep-csv keeps the per-hop CSVs (all cues) in
 WORKDIR/<set>-csv/. Timings go to standard error, never into the written report.
 """
@@ -37,7 +37,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_DETECTORS = "paper,robust,robust-v1,energy"
 JUDGED = "robust"  # the detector the targets apply to
-BEFORE = "robust-v1"  # the previous robust detector, shown beside it
+BEFORE = "robust-v1"  # the robust detector's reduced configuration, shown beside it
 TARGETS = {"correct_snr_ge0": 0.93, "correct_snr_m3": 0.85, "correct_real": 0.90, "latency_s": 0.300,
            "release_s": 0.600, "false_on_class_frac": 0.01}
 JH_KINDS = ("jh", "realjh", "realjh_speech")
@@ -321,6 +321,7 @@ def main():
     sets = [s.strip() for s in a.sets.split(",") if s.strip()]
     preflight(a.sim, detectors, a.workdir)
     sections = []
+    seen_keys = set()
     all_ok = True
     summary_lines = []
     t_all = time.monotonic()
@@ -349,6 +350,7 @@ def main():
         sections.append(report(set_name, scenes, res, detectors))
         if JUDGED in detectors:
             for key, name, val, ok in check_targets(scenes, res, JUDGED):
+                seen_keys.add(key)
                 known = key in a.known_miss
                 all_ok &= ok or known
                 verdict = "ok" if ok else ("FAILED (known miss)" if known else "FAILED")
@@ -363,6 +365,9 @@ def main():
         with open(tmp, "w") as f:
             f.write(text)
         os.replace(tmp, a.write)
+    unknown = [k for k in a.known_miss if JUDGED in detectors and k not in seen_keys]
+    if unknown:
+        fail("--known-miss: no such target in the evaluated sets: %s" % ", ".join(unknown))
     if a.check and not all_ok:
         print("evaluate: the %s detector missed a target (see above)" % JUDGED, file=sys.stderr)
         return 1

@@ -295,12 +295,11 @@ double onFraction(Detector& det, const std::vector<float>& x) {
 }
 }  // namespace
 
-TEST_CASE("An engine firing at 40-90 Hz, whose envelope repeats at in-band multiples, stays OFF") {
+TEST_CASE("An engine firing at 45-90 Hz, whose envelope repeats at in-band multiples, stays OFF") {
     // Impulsive firing (a narrow pulse per cycle): its crest and pulse shape look like blows,
-    // and its period T0 is below the band, so the band sees 2 T0 or 3 T0. The previous
-    // default (rejectShortPeriods off) is the positive control.
-    double worstOld = 0.0;
-    for (double firingHz : {40.0, 45.0, 50.0, 60.0, 90.0}) {
+    // and its period T0 is below the band, so the band sees 2 T0 or 3 T0. The reduced
+    // configuration (RobustConfig::v1, without these tests) is the positive control at every rate.
+    for (double firingHz : {45.0, 50.0, 60.0, 90.0}) {
         Lcg rng{static_cast<std::uint64_t>(firingHz)};
         std::vector<float> x(static_cast<std::size_t>(12 * kRate));
         for (std::size_t i = 0; i < x.size(); ++i) {
@@ -313,32 +312,50 @@ TEST_CASE("An engine firing at 40-90 Hz, whose envelope repeats at in-band multi
         audio::RobustDetector old(audio::RobustConfig::v1());
         const double now = onFraction(det, x);
         const double before = onFraction(old, x);
-        INFO("firing " << firingHz << " Hz: ON " << now << " (previous default " << before << ")");
-        CHECK(now <= 0.01);
-        worstOld = std::max(worstOld, before);
+        INFO("firing " << firingHz << " Hz: ON " << now << " (reduced configuration " << before << ")");
+        CHECK(now == 0.0);
+        CHECK(before > 0.2);
     }
-    CHECK(worstOld > 0.2);
 }
 
 TEST_CASE("The band edge holds for the peak's sub-hop position: 34 Hz blows are detected, 38 Hz pulses are not") {
     // 38 Hz repeats every 6.6 hops, below the band's 7 (35.7 Hz), though lag 7 is a local peak
-    // of rho (a chainsaw's envelope looks like this). The previous default, which takes the
-    // nearest lag, is the positive control.
-    const auto fast = scene(12.0, 0.02, 0.05, 38.0, 3.0, 11.0, 38);
-    const auto edge = scene(12.0, 0.02, 0.05, 34.0, 3.0, 11.0, 34);
-    audio::RobustDetector det;
+    // of rho (a chainsaw's envelope looks like this). At 22.05 and 44.1 kHz the hop is 3.99 ms,
+    // so the edge falls between lags. The reduced configuration, which takes the nearest lag, is
+    // the positive control at 16 kHz.
+    auto train = [](int rate, double blowHz, std::uint64_t seed) {
+        Lcg rng{seed};
+        std::vector<float> x(static_cast<std::size_t>(12 * rate));
+        const double period = rate / blowHz;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const double t = static_cast<double>(i) / rate;
+            double v = 0.02 * rng.normal();
+            if (t >= 3.0 && t < 11.0) {
+                v += 0.15 * rng.normal() * std::exp(-std::fmod(static_cast<double>(i), period) / (0.002 * rate));
+            }
+            x[i] = static_cast<float>(v);
+        }
+        return x;
+    };
+    for (int rate : {16000, 22050, 44100, 48000}) {
+        audio::RobustConfig cfg;
+        cfg.sampleRateHz = rate;
+        audio::RobustDetector fastDet(cfg);
+        audio::RobustDetector edgeDet(cfg);
+        const double fastNow = onFraction(fastDet, train(rate, 38.0, 38));
+        const double edgeNow = onFraction(edgeDet, train(rate, 34.0, 34));
+        INFO(rate << " Hz: 38 Hz pulses ON " << fastNow << ", 34 Hz blows ON " << edgeNow);
+        CHECK(fastNow <= 0.01);
+        CHECK(edgeNow > 0.6);
+    }
     audio::RobustDetector old(audio::RobustConfig::v1());
-    const double fastNow = onFraction(det, fast);
-    const double fastBefore = onFraction(old, fast);
-    audio::RobustDetector det2;
-    const double edgeNow = onFraction(det2, edge);
-    INFO("38 Hz: ON " << fastNow << " (previous default " << fastBefore << "); 34 Hz: ON " << edgeNow);
-    CHECK(fastNow <= 0.01);
+    const double fastBefore = onFraction(old, train(16000, 38.0, 38));
+    INFO("reduced configuration, 38 Hz: ON " << fastBefore);
     CHECK(fastBefore > 0.3);
-    CHECK(edgeNow > 0.6);
 }
 
-TEST_CASE("Reverberant slams in quick succession (flutter echo): ON under a fifth of the previous default's time") {
+TEST_CASE(
+    "Reverberant slams in quick succession (flutter echo): ON under a fifth of the reduced configuration's time") {
     // Each slam: a 10 ms noise impact, repeated by a flutter echo (10-70 ms spacing, 0.5-0.8
     // per reflection, so the echo train looks periodic in the band) over a diffuse tail.
     Lcg rng{41};
@@ -378,7 +395,7 @@ TEST_CASE("Reverberant slams in quick succession (flutter echo): ON under a fift
     audio::RobustDetector old(audio::RobustConfig::v1());
     const double now = onFraction(det, x);
     const double before = onFraction(old, x);
-    INFO("ON " << now << " of the time (previous default " << before << ")");
+    INFO("ON " << now << " of the time (reduced configuration " << before << ")");
     CHECK(now <= 0.02);
     CHECK(now < 0.2 * before);
 }

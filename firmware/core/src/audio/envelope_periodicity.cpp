@@ -15,25 +15,26 @@ constexpr float kDipFraction = 0.5f;
 constexpr float kFastModulationRho = 0.1f;
 constexpr float kFastModulationRamp = 0.2f;
 
-// Lags within this of a band edge round into the band.
-constexpr float kLagSlack = 0.01f;
-
 float ramp01(float x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); }
 }  // namespace
 
 void EnvelopePeriodicity::configure(float detrendAlpha, float corrAlpha, float lagMinHops, float lagMaxHops,
                                     bool rejectShortPeriods) {
-    // Without the short-period tests (the previous default) the band is the nearest lags.
-    const int lagMin =
-        static_cast<int>(rejectShortPeriods ? std::ceil(lagMinHops - kLagSlack) : std::round(lagMinHops));
-    const int lagMax =
-        static_cast<int>(rejectShortPeriods ? std::floor(lagMaxHops + kLagSlack) : std::round(lagMaxHops));
-    lagMinExact_ = lagMinHops;
-    lagMaxExact_ = lagMaxHops;
+    constexpr float kLowest = 2.0f;
+    constexpr auto kHighest = static_cast<float>(kMaxLagHops - 2);
+    const float lo = lagMinHops >= kLowest ? (lagMinHops <= kHighest ? lagMinHops : kHighest) : kLowest;  // NaN: 2
+    const float hi = lagMaxHops >= lo ? (lagMaxHops <= kHighest ? lagMaxHops : kHighest) : lo;
+    lagMinExact_ = lo;
+    lagMaxExact_ = hi;
+    // Candidates are the lags whose peak can lie in the band at a sub-hop position (within half a
+    // hop of it; the exact edges are tested in update()). Without the short-period tests (the
+    // reduced configuration) the band is the nearest lags.
+    lagMin_ = static_cast<int>(rejectShortPeriods ? std::ceil(lo - 0.5f) : std::round(lo));
+    lagMax_ = static_cast<int>(rejectShortPeriods ? std::floor(hi + 0.5f) : std::round(hi));
+    lagMin_ = lagMin_ < 2 ? 2 : (lagMin_ > kMaxLagHops - 2 ? kMaxLagHops - 2 : lagMin_);
+    lagMax_ = lagMax_ < lagMin_ ? lagMin_ : (lagMax_ > kMaxLagHops - 2 ? kMaxLagHops - 2 : lagMax_);
     detrendAlpha_ = detrendAlpha;
     corrAlpha_ = corrAlpha;
-    lagMin_ = lagMin < 2 ? 2 : lagMin;
-    lagMax_ = lagMax < lagMin_ ? lagMin_ : (lagMax > kMaxLagHops - 1 ? kMaxLagHops - 1 : lagMax);
     rejectShortPeriods_ = rejectShortPeriods;
     reset();
 }
@@ -114,7 +115,7 @@ EnvelopePeriodicity::Cue EnvelopePeriodicity::update(float envelope) {
             for (int q = 0; q < peakCount && rejectShortPeriods_; ++q) {
                 const int other = peakLags[static_cast<std::size_t>(q)];
                 const int gap = other > tau ? other - tau : tau - other;
-                if (gap == 0 || gap >= lagMin_) {
+                if (gap == 0 || static_cast<float>(gap) >= lagMinExact_ - 0.5f) {  // gaps of whole hops
                     continue;
                 }
                 const float rOther = corr_[static_cast<std::size_t>(other)] * inv;

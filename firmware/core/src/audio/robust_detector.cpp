@@ -130,6 +130,15 @@ void RobustDetector::reset() {
     rateStability_ = 0.0f;
 }
 
+void RobustDetector::onEveryHop(const HighPassHopEnergy::Hop& hop, bool fault) {
+    // The tilted band's frame holds the same hops as the main band's: a fault hop empties it.
+    if (fault) {
+        tiltedFrame_.clear();
+    } else {
+        tiltedFrame_.push(hop.energyTilted);
+    }
+}
+
 void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop& hop) {
     // --- Periodicity: detrended RMS envelope, exponentially weighted autocorrelation.
     const float env = std::sqrt(framePower);
@@ -137,7 +146,6 @@ void RobustDetector::analyseFrame(float framePower, const HighPassHopEnergy::Hop
     if (config_.tiltedBand) {
         // The tilted band's own envelope: speech and machines weigh less there and the blows'
         // clicks more. The more prominent of the two periods wins.
-        tiltedFrame_.push(hop.energyTilted);
         float energy = 0.0f;
         for (int i = 0; i < tiltedFrame_.size(); ++i) {
             energy += tiltedFrame_.slot(i);

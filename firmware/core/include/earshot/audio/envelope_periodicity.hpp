@@ -18,8 +18,8 @@ public:
         float shape;        ///< (rho(T) + rho(T/2)) / 2 at the chosen peak
         int periodHops;     ///< T, 0 when no peak
     };
-    /// alphas are per-hop one-pole coefficients; the band is [lagMinHops, lagMaxHops], clamped
-    /// to [2, kMaxLagHops - 2].
+    /// alphas are per-hop one-pole coefficients; the band is [lagMinHops, lagMaxHops] in hops
+    /// (fractional), clamped to [2, kMaxLagHops - 2] (a non-finite edge takes the nearest bound).
     void configure(float detrendAlpha, float corrAlpha, float lagMinHops, float lagMaxHops, bool rejectShortPeriods);
     void reset();
     Cue update(float envelope);

@@ -34,7 +34,8 @@ namespace detail {
 /// The streaming interface of the detectors (CRTP): process() for float and int16 frames of any
 /// length, noteMissing(). Front is the per-sample front end (see HopEnergy); Derived supplies
 /// analyseFrame(framePower, const Front::Hop&), called for every frame of frameHops valid hops
-/// (framePower = its mean power), which updates last_ and steps gate_.
+/// (framePower = its mean power), which updates last_ and steps gate_. Derived may also have
+/// onEveryHop(const Front::Hop&, bool fault), called for every hop, faults included.
 template <class Derived, class Front>
 class HopDetector : public HopFramer {
 public:
@@ -108,6 +109,9 @@ private:
     HopReport finishHop() {
         const typename Front::Hop hop = front_.takeHop(hopInvalid_);
         const HopStatus status = endHop(hop.energy);
+        if constexpr (requires(Derived & d) { d.onEveryHop(hop, status.fault); }) {
+            static_cast<Derived*>(this)->onEveryHop(hop, status.fault);  // before the frame's analysis
+        }
         if (status.frameReady) {
             static_cast<Derived*>(this)->analyseFrame(status.framePower, hop);
         }

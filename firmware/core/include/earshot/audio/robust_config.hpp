@@ -69,7 +69,7 @@ struct RobustConfig {
     float faultTimeoutMs = 100.0f;
     float faultRecoverMs = 500.0f;
 
-    /// The previous default, kept for before/after comparisons (docs/audio.md).
+    /// The reduced configuration the before/after comparisons use (docs/audio.md).
     [[nodiscard]] static RobustConfig v1() {
         RobustConfig c;
         c.highPassHz = 700.0f;

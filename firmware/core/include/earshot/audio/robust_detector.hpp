@@ -25,6 +25,7 @@ public:
 private:
     friend class HopDetector<RobustDetector, HighPassHopEnergy>;
     void analyseFrame(float framePower, const HighPassHopEnergy::Hop& hop);
+    void onEveryHop(const HighPassHopEnergy::Hop& hop, bool fault);
 
     /// Floor values: 8.2 s at the default decimation (the default window is 6 s).
     static constexpr int kFloorCapacity = 512;
