@@ -96,6 +96,9 @@ earshot_add_firmware(NAME fw_bench_filter SOURCES src/main_bench_filter.cpp LIBS
 earshot_add_firmware(NAME fw_bench_loop SOURCES src/main_bench_loop.cpp LIBS earshot_app RUN LABELS bench)
 # Route planning and "-plus" ticks over walled sites (16 obstacles, 8 walls), in instructions.
 earshot_add_firmware(NAME fw_bench_route SOURCES src/main_bench_route.cpp LIBS earshot_app RUN LABELS bench)
+# Bearing estimator (CompactBearingEstimator) instructions per second of 4-channel 16 kHz audio,
+# alone and with the RobustDetector on channel 0, over a plane wave synthesised on the target.
+earshot_add_firmware(NAME fw_bench_doa SOURCES src/main_bench_doa.cpp RUN LABELS bench)
 # Negative control for the gates: links malloc/new, a 40 KiB bss array, 100 KiB of code-side
 # constants and a 5 KiB stack frame, so every gate must report a violation on it.
 earshot_add_firmware(NAME fw_gate_canary SOURCES src/main_gate_canary.cpp WILL_FAIL_GATES)

@@ -431,6 +431,158 @@ TEST_CASE("config: out-of-range values are replaced and flagged, an unusable geo
     CHECK(unusable([](audio::BearingConfig& c) { c.mics[3] = {2.0f, 0.0f}; }));  // 64 samples away
 }
 
+namespace {
+
+/// Everything an estimator reports, compared bit for bit (== on floats).
+template <class A, class B>
+void checkIdentical(const A& a, const B& b) {
+    const audio::BearingEstimate& ea = a.estimate();
+    const audio::BearingEstimate& eb = b.estimate();
+    CHECK(ea.bearingRad == eb.bearingRad);
+    CHECK(ea.confidence == eb.confidence);
+    CHECK(ea.mirrorBearingRad == eb.mirrorBearingRad);
+    CHECK(ea.ambiguous == eb.ambiguous);
+    CHECK(ea.valid == eb.valid);
+    CHECK(ea.updates == eb.updates);
+    CHECK(a.steeredPower() == b.steeredPower());
+    CHECK(a.peakToSidelobe() == b.peakToSidelobe());
+    CHECK(a.skippedFrames() == b.skippedFrames());
+    REQUIRE(a.pairCount() == b.pairCount());
+    for (int p = 0; p < a.pairCount(); ++p) {
+        CAPTURE(p);
+        CHECK(a.pairDelaySamples(p) == b.pairDelaySamples(p));
+        CHECK(a.pair(p).weight() == b.pair(p).weight());
+        CHECK(a.pair(p).sidelobeRms() == b.pair(p).sidelobeRms());
+        REQUIRE(a.pair(p).maxLag() == b.pair(p).maxLag());
+        for (int lag = -a.pair(p).maxLag() - 10; lag <= a.pair(p).maxLag() + 10; ++lag) {
+            CHECK(a.pair(p).at(lag) == b.pair(p).at(lag));
+        }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("capacities: the compact instance estimates bit for bit as the default one, within its capacities") {
+    static_assert(audio::kCompactBandBins == 177);  // 500-6000 Hz of 512 points at 16 kHz: bins 16..192
+    MESSAGE("sizeof BearingEstimator " << sizeof(audio::BearingEstimator) << " B, CompactBearingEstimator "
+                                       << sizeof(audio::CompactBearingEstimator) << " B");
+    CHECK(sizeof(audio::CompactBearingEstimator) <= 18500u);
+    CHECK(sizeof(audio::CompactBearingEstimator) < sizeof(audio::BearingEstimator) / 2);
+
+    audio::BearingConfig frame256;
+    frame256.frameSamples = 256;
+    frame256.fftSize = 256;
+    audio::BearingConfig at8k;
+    at8k.sampleRateHz = 8000;
+    audio::BearingConfig narrow;
+    narrow.bandLowHz = 1000.0f;
+    narrow.bandHighHz = 4000.0f;
+    const audio::BearingConfig configs[] = {audio::BearingConfig{}, triangle(), pair(), frame256, at8k, narrow};
+    int index = 0;
+    for (const audio::BearingConfig& cfg : configs) {
+        CAPTURE(index);
+        ++index;
+        audio::BearingEstimator reference(cfg);
+        audio::CompactBearingEstimator compact(cfg);
+        REQUIRE(reference.valid());
+        REQUIRE(compact.valid());
+        CHECK(compact.band().firstBin == reference.band().firstBin);
+        CHECK(compact.band().lastBin == reference.band().lastBin);
+        CHECK(compact.gridSize() == reference.gridSize());
+        // Float input in uneven pieces, a bad sample, a gap, then int16 input.
+        auto x = planeWave(cfg, 2.4 - 0.9 * index, Source::Clicks, 5.0, 40 + static_cast<std::uint64_t>(index),
+                           3u * 4096u + 333u);
+        const int mics = cfg.micCount;
+        const int frames = static_cast<int>(x.size() / static_cast<std::size_t>(mics));
+        x[static_cast<std::size_t>(5000 * mics)] = NAN;
+        for (int i = 0; i < frames; i += 333) {
+            const int n = std::min(333, frames - i);
+            reference.process(x.data() + static_cast<std::ptrdiff_t>(i) * mics, n, mics);
+            compact.process(x.data() + static_cast<std::ptrdiff_t>(i) * mics, n, mics);
+        }
+        checkIdentical(reference, compact);
+        reference.noteMissing(3000);
+        compact.noteMissing(3000);
+        std::vector<std::int16_t> x16(x.size());
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const float v = std::isfinite(x[i]) ? x[i] : 0.0f;
+            x16[i] = static_cast<std::int16_t>(std::lround(std::clamp(v * 32768.0f, -32768.0f, 32767.0f)));
+        }
+        reference.process(x16.data(), frames, mics);
+        compact.process(x16.data(), frames, mics);
+        REQUIRE(compact.estimate().updates >= 10u);
+        checkIdentical(reference, compact);
+    }
+
+    // Beyond a capacity: handled like any out-of-range config (replaced and flagged), or, for a
+    // geometry, unusable.
+    audio::BearingConfig fft1024;
+    fft1024.fftSize = 1024;
+    CHECK_FALSE(audio::CompactBearingEstimator(fft1024).valid());
+    CHECK(audio::CompactBearingEstimator(fft1024).usable());
+    CHECK(audio::CompactBearingEstimator(fft1024).fftSize() == 512);
+    audio::BearingConfig frame1024 = fft1024;
+    frame1024.frameSamples = 1024;
+    CHECK(audio::CompactBearingEstimator(frame1024).frameSamples() == 512);
+    audio::BearingConfig wide;
+    wide.bandLowHz = 100.0f;
+    wide.bandHighHz = 7000.0f;
+    REQUIRE(audio::BearingEstimator(wide).valid());
+    CHECK_FALSE(audio::CompactBearingEstimator(wide).valid());
+    CHECK(audio::CompactBearingEstimator(wide).band().bins() == audio::kCompactBandBins);
+    audio::BearingConfig large;  // a 30 cm square: the diagonal pair is 19.8 samples apart
+    for (auto& m : large.mics) m = {3.0f * m.xM, 3.0f * m.yM};
+    REQUIRE(audio::BearingEstimator(large).usable());
+    CHECK_FALSE(audio::CompactBearingEstimator(large).usable());
+    audio::BearingConfig at48k;  // the default square at 48 kHz: also 19.8 samples
+    at48k.sampleRateHz = 48000;
+    REQUIRE(audio::BearingEstimator(at48k).usable());
+    CHECK_FALSE(audio::CompactBearingEstimator(at48k).usable());
+}
+
+TEST_CASE("capacities: bearingBand() is the band the estimator uses, in constant expressions too") {
+    // The estimator's rule with libm's ceil and floor: [ceil(low N / fs), floor(min(high, fs/2) N / fs)]
+    // from bin 2 to 0.8 Nyquist.
+    auto expected = [](int n, float rate, float low, float high) {
+        const float binsPerHz = static_cast<float>(n) / rate;
+        const float top = std::min(high, 0.5f * rate);
+        const int first = std::max(2, static_cast<int>(std::ceil(low * binsPerHz)));
+        const int last =
+            std::min(static_cast<int>(std::floor(top * binsPerHz)), static_cast<int>(0.8f * static_cast<float>(n / 2)));
+        return audio::BandBins{first, last};
+    };
+    static_assert(audio::bearingBand(512, 16000.0f, 500.0f, 6000.0f).firstBin == 16);
+    static_assert(audio::bearingBand(512, 16000.0f, 500.0f, 6000.0f).lastBin == 192);
+    static_assert(audio::bearingBand(1024, 16000.0f, 500.0f, 6000.0f).count() == 353);
+    for (const int rate : {8000, 16000, 44100, 48000}) {
+        for (const int fftSize : {64, 128, 256, 512, 1024}) {
+            for (const float low : {0.0f, 300.0f, 500.0f, 1234.5f, 3999.9f}) {
+                for (const float high : {2000.0f, 6000.0f, 7999.0f, 30000.0f}) {
+                    if (!(high > low)) continue;
+                    CAPTURE(rate);
+                    CAPTURE(fftSize);
+                    CAPTURE(low);
+                    CAPTURE(high);
+                    const audio::BandBins bins = audio::bearingBand(fftSize, static_cast<float>(rate), low, high);
+                    const audio::BandBins want = expected(fftSize, static_cast<float>(rate), low, high);
+                    CHECK(bins.firstBin == want.firstBin);
+                    CHECK(bins.lastBin == want.lastBin);
+                    audio::BearingConfig cfg;
+                    cfg.sampleRateHz = rate;
+                    cfg.frameSamples = fftSize;
+                    cfg.fftSize = fftSize;
+                    cfg.bandLowHz = low;
+                    cfg.bandHighHz = high;
+                    const audio::BearingEstimator est(cfg);
+                    if (bins.count() < 4 || bins.count() > audio::kMaxBandBins) continue;  // the fallbacks
+                    CHECK(est.band().firstBin == bins.firstBin);
+                    CHECK(est.band().lastBin == bins.lastBin);
+                }
+            }
+        }
+    }
+}
+
 TEST_CASE("no allocation while streaming 4-channel audio") {
     const audio::BearingConfig cfg;
     const auto x = planeWave(cfg, -0.4, Source::Clicks, 5.0, 31);

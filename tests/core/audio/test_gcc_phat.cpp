@@ -132,6 +132,40 @@ TEST_CASE("GccPhat: averaging weight, ageing and silence") {
     CHECK(big.peak().value == 0.0f);
 }
 
+TEST_CASE("GccPhat: capacities clamp the band and the lags, and change no value that fits") {
+    using Compact = audio::BasicGccPhat<audio::kCompactBandBins, audio::kCompactLagSamples>;
+    constexpr int kSmallN = 512;
+    const audio::SpectralBand band{kSmallN, 16, 192};  // 500-6000 Hz at 16 kHz: 177 bins
+    audio::RealFft fft(kSmallN);
+    std::vector<float> work(kSmallN);
+    Lcg rng{4};
+    std::vector<float> a(kSmallN), b(kSmallN);
+    audio::GccPhat full;
+    Compact compact;
+    full.configure(band, 9);
+    compact.configure(band, 9);
+    for (int frame = 0; frame < 6; ++frame) {
+        for (int i = 0; i < kSmallN; ++i) {
+            a[static_cast<std::size_t>(i)] = static_cast<float>(rng.normal());
+            b[static_cast<std::size_t>(i)] = static_cast<float>(rng.normal());
+        }
+        full.accumulate(a.data(), b.data(), 0.7f);
+        compact.accumulate(a.data(), b.data(), 0.7f);
+    }
+    full.correlate(fft, work.data());
+    compact.correlate(fft, work.data());
+    for (int lag = -20; lag <= 20; ++lag) CHECK(full.at(lag) == compact.at(lag));
+    CHECK(full.sidelobeRms() == compact.sidelobeRms());
+    CHECK(full.peak().lagSamples == compact.peak().lagSamples);
+    CHECK(full.interpolate(-3.3f) == compact.interpolate(-3.3f));
+    // Past the compact capacities: at most 177 bins from the first, at most 16 lags.
+    compact.configure(audio::SpectralBand{1024, 10, 400}, 40);
+    CHECK(compact.maxLag() == audio::kCompactLagSamples);
+    full.configure(audio::SpectralBand{1024, 10, 400}, 40);
+    CHECK(full.maxLag() == 40);
+    CHECK(sizeof(Compact) < sizeof(audio::GccPhat) / 2);
+}
+
 namespace {
 
 struct PairCase {

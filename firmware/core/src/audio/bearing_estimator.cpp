@@ -25,8 +25,6 @@ constexpr int kMinFrameSamples = 64;
 constexpr float kMaxIntervalS = 4.0f;
 constexpr float kMaxForgetting = 0.999f;  // at most ~1000 frames in the average
 constexpr float kMinPairDistanceM = 0.005f;
-constexpr float kMaxBandNyquist = 0.8f;  // the interpolation kernel's accurate range
-constexpr int kMinFirstBin = 2;          // DC and the Hann window's leakage of it
 constexpr int kMinBandBins = 4;
 constexpr float kForgetWeight = 0.02f;     // frame weight below which the average is forgotten
 constexpr float kGridStepSamples = 0.75f;  // largest delay change of any pair between grid points
@@ -71,13 +69,14 @@ template <class Sample>
 
 }  // namespace
 
-BearingEstimator::BearingEstimator(const BearingConfig& config) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::BasicBearingEstimator(const BearingConfig& config) {
     using detail::clampCount;
     using detail::finiteOr;
     const BearingConfig defaults;
     rateHz_ = clampCount(config.sampleRateHz, kMinSampleRateHz, kMaxSampleRateHz, valid_);
     const float rate = static_cast<float>(rateHz_);
-    mics_ = clampCount(config.micCount, 2, kMaxMics, valid_);
+    mics_ = clampCount(config.micCount, 2, MaxMics, valid_);
     pairs_ = mics_ * (mics_ - 1) / 2;
     speedMps_ = finiteOr(config.speedOfSoundMps, defaults.speedOfSoundMps, valid_);
     if (!(speedMps_ >= kMinSpeedMps && speedMps_ <= kMaxSpeedMps)) {
@@ -85,17 +84,17 @@ BearingEstimator::BearingEstimator(const BearingConfig& config) {
         valid_ = false;
     }
     frame_ = config.frameSamples;
-    if (!isPowerOfTwo(frame_) || frame_ < kMinFrameSamples || frame_ > kMaxFftSize) {
-        frame_ = defaults.frameSamples;
+    if (!isPowerOfTwo(frame_) || frame_ < kMinFrameSamples || frame_ > MaxFft) {
+        frame_ = minInt(defaults.frameSamples, MaxFft);
         valid_ = false;
     }
     onsetPre_ = 3 * frame_ / 8;
     int n = config.fftSize;
-    if (!isPowerOfTwo(n) || n < frame_ || n > kMaxFftSize) {
+    if (!isPowerOfTwo(n) || n < frame_ || n > MaxFft) {
         n = frame_;
         valid_ = false;
     }
-    (void)fft_.setSize(n);  // a power of two in [64, 1024] by now
+    (void)fft_.setSize(n);  // a power of two in [64, MaxFft] by now
 
     // Interval: whole samples, from one frame to kMaxIntervalS.
     const float interval = finiteOr(config.updateIntervalMs, defaults.updateIntervalMs, valid_) * rate / 1000.0f;
@@ -103,7 +102,7 @@ BearingEstimator::BearingEstimator(const BearingConfig& config) {
     if (!(interval >= static_cast<float>(frame_) && interval <= intervalMax)) {
         valid_ = false;
     }
-    hop_ = static_cast<int>(math::clampFinite(interval, static_cast<float>(frame_), intervalMax) + 0.5f);
+    hop_ = static_cast<int>(std::lround(math::clampFinite(interval, static_cast<float>(frame_), intervalMax)));
 
     float averagingMs = finiteOr(config.averagingMs, defaults.averagingMs, valid_);
     if (!(averagingMs > 0.0f)) {
@@ -116,7 +115,7 @@ BearingEstimator::BearingEstimator(const BearingConfig& config) {
         valid_ = false;
     }
 
-    // Band, in bins: [ceil(low), floor(high)], from bin 2 to 0.8 Nyquist and kMaxBandBins.
+    // Band, in bins: [ceil(low), floor(high)], from bin 2 to 0.8 Nyquist and MaxBandBins.
     const float nyquist = 0.5f * rate;
     float low = finiteOr(config.bandLowHz, defaults.bandLowHz, valid_);
     float high = finiteOr(config.bandHighHz, defaults.bandHighHz, valid_);
@@ -125,19 +124,16 @@ BearingEstimator::BearingEstimator(const BearingConfig& config) {
         high = defaults.bandHighHz;
         valid_ = false;
     }
-    high = high > nyquist ? nyquist : high;
-    const float binsPerHz = static_cast<float>(n) / rate;
-    const int capBin = static_cast<int>(kMaxBandNyquist * static_cast<float>(n / 2));
-    int first = static_cast<int>(std::ceil(low * binsPerHz));
-    int last = minInt(static_cast<int>(std::floor(high * binsPerHz)), capBin);
-    first = first < kMinFirstBin ? kMinFirstBin : first;
+    const BandBins bins = bearingBand(n, rate, low, high);
+    int first = bins.firstBin;
+    int last = bins.lastBin;
     if (last - first + 1 < kMinBandBins) {
-        first = kMinFirstBin;
-        last = capBin;
+        first = detail::kMinBandFirstBin;
+        last = static_cast<int>(detail::kMaxBandNyquist * (0.5f * static_cast<float>(n)));
         valid_ = false;
     }
-    if (last - first + 1 > kMaxBandBins) {
-        last = first + kMaxBandBins - 1;
+    if (last - first + 1 > MaxBandBins) {
+        last = first + MaxBandBins - 1;
         valid_ = false;
     }
     band_ = SpectralBand{n, first, last};
@@ -153,7 +149,8 @@ BearingEstimator::BearingEstimator(const BearingConfig& config) {
     reset();
 }
 
-void BearingEstimator::configureGeometry(const BearingConfig& config) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::configureGeometry(const BearingConfig& config) {
     usable_ = true;
     const float rate = static_cast<float>(rateHz_);
     for (int i = 0; i < mics_; ++i) {
@@ -176,8 +173,7 @@ void BearingEstimator::configureGeometry(const BearingConfig& config) {
             const float distance = std::sqrt(dx * dx + dy * dy);
             const float delay = distance * rate / speedMps_;
             const int maxLag = static_cast<int>(std::ceil(delay)) + 1;
-            if (!(distance >= kMinPairDistanceM) || maxLag > kMaxLagSamples ||
-                maxLag + GccPhat::kHalo > fft_.size() / 4) {
+            if (!(distance >= kMinPairDistanceM) || maxLag > MaxLag || maxLag + Gcc::kHalo > fft_.size() / 4) {
                 usable_ = false;
             }
             const auto ip = static_cast<std::size_t>(p);
@@ -226,8 +222,9 @@ void BearingEstimator::configureGeometry(const BearingConfig& config) {
     axisRad_ = std::atan2(ey, ex);  // once, at configuration
 }
 
-void BearingEstimator::reset() {
-    for (GccPhat& g : gcc_) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::reset() {
+    for (Gcc& g : gcc_) {
         g.reset();
     }
     estimate_ = BearingEstimate{};
@@ -252,16 +249,22 @@ void BearingEstimator::reset() {
     taken_ = false;
 }
 
-void BearingEstimator::process(const std::int16_t* interleaved, int frames, int channels) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::process(const std::int16_t* interleaved, int frames,
+                                                                          int channels) {
     run(interleaved, frames, channels);
 }
 
-void BearingEstimator::process(const float* interleaved, int frames, int channels) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::process(const float* interleaved, int frames,
+                                                                          int channels) {
     run(interleaved, frames, channels);
 }
 
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
 template <class Sample>
-void BearingEstimator::run(const Sample* interleaved, int frames, int channels) {
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::run(const Sample* interleaved, int frames,
+                                                                      int channels) {
     if (!usable_ || interleaved == nullptr || frames <= 0) {
         return;
     }
@@ -285,10 +288,8 @@ namespace {
 
 /// One interleaved frame into the rings at index i; returns channel 0's sample. Every channel
 /// is written by its own statement (the pack expansion), so -Os cannot leave a loop here.
-template <class Sample, int... C>
-[[gnu::always_inline]] inline float storeFrame(const Sample* frame,
-                                               std::array<std::array<float, kMaxFftSize>, kMaxMics>& rings,
-                                               std::size_t i, bool& bad,
+template <class Sample, class Rings, int... C>
+[[gnu::always_inline]] inline float storeFrame(const Sample* frame, Rings& rings, std::size_t i, bool& bad,
                                                std::integer_sequence<int, C...> /*channels*/) {
     const float x[] = {toFloat(frame[C])...};
     if constexpr (std::is_same_v<Sample, float>) {
@@ -307,16 +308,16 @@ template <class Sample, int... C>
 /// channel 0's first difference for the onset detector (a gentle high-pass that keeps rumble
 /// from masking the blows' clicks). Returns the index of the last frame with an invalid sample
 /// (float input: non-finite or beyond +-64, stored as 0), or -1.
-template <int Mics, class Sample>
-int captureFrames(const Sample* in, int n, std::array<std::array<float, kMaxFftSize>, kMaxMics>& rings, int pos,
-                  float& previous, float& energy) {
+template <int Mics, class Sample, class Rings>
+int captureFrames(const Sample* in, int n, Rings& rings, int pos, float& previous, float& energy) {
     int lastBad = -1;
     float prev = previous;
     float e = energy;
     for (int k = 0; k < n; ++k) {
         bool bad = false;
-        const float x0 = storeFrame(in + static_cast<std::ptrdiff_t>(k) * Mics, rings,
-                                    static_cast<std::size_t>(pos + k), bad, std::make_integer_sequence<int, Mics>{});
+        const int index = pos + k;
+        const float x0 = storeFrame(in + static_cast<std::ptrdiff_t>(k) * Mics, rings, static_cast<std::size_t>(index),
+                                    bad, std::make_integer_sequence<int, Mics>{});
         lastBad = bad ? k : lastBad;
         const float d = x0 - prev;
         e += d * d;
@@ -329,14 +330,19 @@ int captureFrames(const Sample* in, int n, std::array<std::array<float, kMaxFftS
 
 }  // namespace
 
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
 template <class Sample>
-void BearingEstimator::capture(const Sample* interleaved, int n, int channels) {
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::capture(const Sample* interleaved, int n,
+                                                                          int channels) {
     (void)channels;  // == mics_ (checked by run)
     int lastBad = -1;
     switch (mics_) {
         case 2: lastBad = captureFrames<2>(interleaved, n, buffers_, ringPos_, previous_, blockEnergy_); break;
-        case 3: lastBad = captureFrames<3>(interleaved, n, buffers_, ringPos_, previous_, blockEnergy_); break;
-        default: lastBad = captureFrames<kMaxMics>(interleaved, n, buffers_, ringPos_, previous_, blockEnergy_); break;
+        case 3:  // mics_ <= MaxMics: no 3 when MaxMics is 2
+            lastBad =
+                captureFrames<(MaxMics < 3 ? MaxMics : 3)>(interleaved, n, buffers_, ringPos_, previous_, blockEnergy_);
+            break;
+        default: lastBad = captureFrames<MaxMics>(interleaved, n, buffers_, ringPos_, previous_, blockEnergy_); break;
     }
     badLeft_ = badLeft_ > n ? badLeft_ - n : 0;
     if (lastBad >= 0) {
@@ -345,14 +351,16 @@ void BearingEstimator::capture(const Sample* interleaved, int n, int channels) {
     }
 }
 
-int BearingEstimator::untilEvent(int available) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+int BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::untilEvent(int available) const {
     int n = minInt(available, kOnsetBlock - blockFill_);
     n = minInt(n, frame_ - ringPos_);
     n = minInt(n, hop_ - sinceStart_);
     return freezeIn_ > 0 ? minInt(n, freezeIn_) : n;
 }
 
-void BearingEstimator::advance(int n) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::advance(int n) {
     ringPos_ = (ringPos_ + n) & (frame_ - 1);
     filled_ = minInt(frame_, filled_ + n);
     blockFill_ += n;
@@ -376,7 +384,8 @@ void BearingEstimator::advance(int n) {
     }
 }
 
-void BearingEstimator::endBlock() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::endBlock() {
     const float e = blockEnergy_;
     blockEnergy_ = 0.0f;
     blockFill_ = 0;
@@ -397,7 +406,8 @@ void BearingEstimator::endBlock() {
     slowEnergy_ += kSlowRate * (e - slowEnergy_);
 }
 
-void BearingEstimator::noteMissing(int frames) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::noteMissing(int frames) {
     if (!usable_ || frames <= 0) {
         return;
     }
@@ -428,7 +438,8 @@ void BearingEstimator::noteMissing(int frames) {
     }
 }
 
-void BearingEstimator::takeFrame() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::takeFrame() {
     taken_ = true;
     freezeIn_ = 0;
     if (filled_ >= frame_ && badLeft_ == 0) {
@@ -439,7 +450,8 @@ void BearingEstimator::takeFrame() {
     filled_ = 0;  // the buffers now hold spectra
 }
 
-void BearingEstimator::skipFrame() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::skipFrame() {
     if (skippedFrames_ < UINT32_MAX) {
         ++skippedFrames_;
     }
@@ -453,8 +465,9 @@ void BearingEstimator::skipFrame() {
     }
 }
 
-void BearingEstimator::forget() {
-    for (GccPhat& g : gcc_) {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::forget() {
+    for (Gcc& g : gcc_) {
         g.reset();
     }
     estimate_.valid = false;
@@ -462,7 +475,8 @@ void BearingEstimator::forget() {
     shapeConfidence_ = 0.0f;
 }
 
-void BearingEstimator::analyse() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::analyse() {
     const int n = fft_.size();
     const int half = frame_ / 2;
     const int step = 2 * (kTurnSteps / frame_);  // cos(2 pi j / frame) = kHalfTurn[j * step]
@@ -471,7 +485,7 @@ void BearingEstimator::analyse() {
         std::rotate(x, x + ringPos_, x + frame_);  // oldest sample first
         // Hann: 0.5 - 0.5 cos(2 pi j / F); the second half uses cos(a + pi) = -cos(a).
         for (int j = 0; j < half; ++j) {
-            const float cj = kHalfTurn[static_cast<std::size_t>(j * step)];
+            const float cj = kHalfTurn[static_cast<std::size_t>(j) * static_cast<std::size_t>(step)];
             x[j] *= 0.5f - 0.5f * cj;
             x[j + half] *= 0.5f + 0.5f * cj;
         }
@@ -488,7 +502,7 @@ void BearingEstimator::analyse() {
     for (int p = 0; p < pairs_; ++p) {
         const auto ip = static_cast<std::size_t>(p);
         gcc_[ip].correlate(fft_, buffers_[0].data());
-        const GccPhat::Peak peak = gcc_[ip].peak();
+        const typename Gcc::Peak peak = gcc_[ip].peak();
         pairDelay_[ip] = peak.lagSamples;
         pairPeak_[ip] = peak.value;
     }
@@ -516,7 +530,9 @@ void BearingEstimator::analyse() {
     updateConfidence();
 }
 
-float BearingEstimator::steeredAccurate(float cosTheta, float sinTheta) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+float BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::steeredAccurate(float cosTheta,
+                                                                                   float sinTheta) const {
     float sum = 0.0f;
     for (int p = 0; p < pairs_; ++p) {
         const auto ip = static_cast<std::size_t>(p);
@@ -525,7 +541,8 @@ float BearingEstimator::steeredAccurate(float cosTheta, float sinTheta) const {
     return sum / static_cast<float>(pairs_);
 }
 
-void BearingEstimator::steer() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::steer() {
     const int stride = kTurnSteps / gridSize_;
     // Coarse: every grid azimuth, cubic interpolation.
     float best = 0.0f;
@@ -607,35 +624,46 @@ void BearingEstimator::steer() {
     estimate_.ambiguous = linear_;
 }
 
-void BearingEstimator::updateConfidence() {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+void BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::updateConfidence() {
     const float weight = gcc_[0].weight();
     const float support = weight >= 0.5f ? 1.0f : 2.0f * weight;
     const float confidence = shapeConfidence_ * support;
     estimate_.confidence = math::clampFinite(confidence, 0.0f, 1.0f);
 }
 
-int BearingEstimator::pairMicA(int pair) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+int BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::pairMicA(int pair) const {
     return pair >= 0 && pair < pairs_ ? pairA_[static_cast<std::size_t>(pair)] : -1;
 }
 
-int BearingEstimator::pairMicB(int pair) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+int BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::pairMicB(int pair) const {
     return pair >= 0 && pair < pairs_ ? pairB_[static_cast<std::size_t>(pair)] : -1;
 }
 
-const GccPhat& BearingEstimator::pair(int pair) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+const typename BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::Gcc&
+BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::pair(int pair) const {
     return gcc_[static_cast<std::size_t>(pair >= 0 && pair < pairs_ ? pair : 0)];
 }
 
-float BearingEstimator::pairDelaySamples(int pair) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+float BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::pairDelaySamples(int pair) const {
     return pair >= 0 && pair < pairs_ ? pairDelay_[static_cast<std::size_t>(pair)] : 0.0f;
 }
 
-float BearingEstimator::expectedDelaySamples(int pair, float bearingRad) const {
+template <int MaxFft, int MaxMics, int MaxBandBins, int MaxLag>
+float BasicBearingEstimator<MaxFft, MaxMics, MaxBandBins, MaxLag>::expectedDelaySamples(int pair,
+                                                                                        float bearingRad) const {
     if (pair < 0 || pair >= pairs_ || !math::isFinite(bearingRad)) {
         return 0.0f;
     }
     const auto ip = static_cast<std::size_t>(pair);
     return delayX_[ip] * std::cos(bearingRad) + delayY_[ip] * std::sin(bearingRad);
 }
+
+template class BasicBearingEstimator<>;
+template class BasicBearingEstimator<kCompactFftSize, kCompactMics, kCompactBandBins, kCompactLagSamples>;
 
 }  // namespace earshot::audio

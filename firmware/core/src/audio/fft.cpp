@@ -23,17 +23,22 @@ struct Complex {
     return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re};
 }
 
-[[gnu::always_inline]] inline Complex load(const float* z, int i) { return {z[2 * i], z[2 * i + 1]}; }
+[[gnu::always_inline]] inline Complex load(const float* z, int i) {
+    const std::ptrdiff_t k = 2 * static_cast<std::ptrdiff_t>(i);
+    return {z[k], z[k + 1]};
+}
 [[gnu::always_inline]] inline void store(float* z, int i, Complex v) {
-    z[2 * i] = v.re;
-    z[2 * i + 1] = v.im;
+    const std::ptrdiff_t k = 2 * static_cast<std::ptrdiff_t>(i);
+    z[k] = v.re;
+    z[k + 1] = v.im;
 }
 
 /// e^{-2 pi i k / 1024} (forward) or its conjugate (inverse), 0 <= k < 512.
 template <bool Inverse>
 [[gnu::always_inline]] inline Complex twiddle(int k) {
-    const float c = kHalfTurn[static_cast<std::size_t>(2 * k)];
-    const float s = kHalfTurn[static_cast<std::size_t>(2 * k + 1)];
+    const std::size_t i = 2 * static_cast<std::size_t>(k);
+    const float c = kHalfTurn[i];
+    const float s = kHalfTurn[i + 1];
     return {c, Inverse ? s : -s};
 }
 

@@ -54,19 +54,22 @@ constexpr double kaiserSinc(double x) {
     return sinc * besselI0(kKaiserBeta * sqrtDouble(1.0 - u * u)) / besselI0(kKaiserBeta);
 }
 
-constexpr std::array<float, (kPhases + 1) * kTaps> makeKernel() {
-    std::array<float, (kPhases + 1) * kTaps> h{};
+constexpr std::size_t kKernelSize = std::size_t{kPhases + 1} * kTaps;
+
+constexpr std::array<float, kKernelSize> makeKernel() {
+    std::array<float, kKernelSize> h{};
     for (int j = 0; j <= kPhases; ++j) {
         const double f = static_cast<double>(j) / static_cast<double>(kPhases);
         for (int t = 0; t < kTaps; ++t) {
-            h[static_cast<std::size_t>(j * kTaps + t)] =
+            const int index = j * kTaps + t;
+            h[static_cast<std::size_t>(index)] =
                 static_cast<float>(kaiserSinc(static_cast<double>(t - kTapsBefore) - f));
         }
     }
     return h;
 }
 
-constexpr std::array<float, (kPhases + 1)* kTaps> kKernel = makeKernel();
+constexpr std::array<float, kKernelSize> kKernel = makeKernel();
 
 constexpr float kTinyMagnitude2 = 1.0e-30f;  // |X_a X_b|^2 below this: no phase to keep
 constexpr float kTinyWeight = 1.0e-12f;
@@ -75,37 +78,40 @@ int minInt(int a, int b) { return a < b ? a : b; }
 
 }  // namespace
 
-void GccPhat::configure(const SpectralBand& band, int maxLagSamples) {
+template <int MaxBandBins, int MaxLag>
+void BasicGccPhat<MaxBandBins, MaxLag>::configure(const SpectralBand& band, int maxLagSamples) {
     const int n = band.fftSize;
     band_.fftSize = (n >= kMinFftSize && n <= kMaxFftSize && (n & (n - 1)) == 0) ? n : kMaxFftSize;
     const int half = band_.fftSize / 2;
     band_.firstBin = band.firstBin < 1 ? 1 : (band.firstBin > half - 1 ? half - 1 : band.firstBin);
     band_.lastBin =
         band.lastBin < band_.firstBin ? band_.firstBin : (band.lastBin > half - 1 ? half - 1 : band.lastBin);
-    if (band_.bins() > kMaxBandBins) {
-        band_.lastBin = band_.firstBin + kMaxBandBins - 1;
+    if (band_.bins() > MaxBandBins) {
+        band_.lastBin = band_.firstBin + MaxBandBins - 1;
     }
     int lagLimit = band_.fftSize / 4 - kHalo;
-    lagLimit = lagLimit > kMaxLagSamples ? kMaxLagSamples : (lagLimit < 1 ? 1 : lagLimit);
+    lagLimit = lagLimit > MaxLag ? MaxLag : (lagLimit < 1 ? 1 : lagLimit);
     maxLag_ = maxLagSamples < 1 ? 1 : (maxLagSamples > lagLimit ? lagLimit : maxLagSamples);
     window_ = maxLag_ + kHalo;
     reset();
 }
 
-void GccPhat::reset() {
+template <int MaxBandBins, int MaxLag>
+void BasicGccPhat<MaxBandBins, MaxLag>::reset() {
     cross_.fill(0.0f);
     lags_.fill(0.0f);
     weight_ = 0.0f;
     sidelobeRms_ = 0.0f;
 }
 
-void GccPhat::accumulate(const float* spectrumA, const float* spectrumB, float lambda) {
+template <int MaxBandBins, int MaxLag>
+void BasicGccPhat<MaxBandBins, MaxLag>::accumulate(const float* spectrumA, const float* spectrumB, float lambda) {
     const float gain = 1.0f - lambda;
     const int bins = band_.bins();
-    const float* a = spectrumA + 2 * band_.firstBin;
-    const float* b = spectrumB + 2 * band_.firstBin;
+    const float* a = spectrumA + std::ptrdiff_t{2} * band_.firstBin;
+    const float* b = spectrumB + std::ptrdiff_t{2} * band_.firstBin;
     float* g = cross_.data();
-    for (int i = 0; i < bins; ++i) {
+    for (std::ptrdiff_t i = 0; i < bins; ++i) {
         const float ar = a[2 * i];
         const float ai = a[2 * i + 1];
         const float br = b[2 * i];
@@ -120,7 +126,8 @@ void GccPhat::accumulate(const float* spectrumA, const float* spectrumB, float l
     weight_ = lambda * weight_ + gain;
 }
 
-void GccPhat::age(float lambda) {
+template <int MaxBandBins, int MaxLag>
+void BasicGccPhat<MaxBandBins, MaxLag>::age(float lambda) {
     const int values = 2 * band_.bins();
     for (int i = 0; i < values; ++i) {
         cross_[static_cast<std::size_t>(i)] *= lambda;
@@ -128,7 +135,8 @@ void GccPhat::age(float lambda) {
     weight_ *= lambda;
 }
 
-void GccPhat::correlate(const RealFft& fft, float* work) {
+template <int MaxBandBins, int MaxLag>
+void BasicGccPhat<MaxBandBins, MaxLag>::correlate(const RealFft& fft, float* work) {
     const int n = band_.fftSize;
     lags_.fill(0.0f);
     sidelobeRms_ = 0.0f;
@@ -152,7 +160,8 @@ void GccPhat::correlate(const RealFft& fft, float* work) {
     // i.e. (2/N) sum over the band of Re(...): N / (2 K weight) makes it the normalised r.
     const float scale = static_cast<float>(n) / (2.0f * static_cast<float>(band_.bins()) * weight_);
     for (int tau = -window_; tau <= window_; ++tau) {
-        lags_[static_cast<std::size_t>(tau + window_)] = work[(tau + n) & (n - 1)] * scale;
+        const int index = tau + window_;
+        lags_[static_cast<std::size_t>(index)] = work[(tau + n) & (n - 1)] * scale;
     }
     const int side = minInt(kSidelobeLags, n / 2 - 1 - window_);
     float sum2 = 0.0f;
@@ -164,14 +173,17 @@ void GccPhat::correlate(const RealFft& fft, float* work) {
     sidelobeRms_ = side > 0 ? std::sqrt(sum2 / static_cast<float>(2 * side)) * scale : 0.0f;
 }
 
-float GccPhat::at(int lag) const {
+template <int MaxBandBins, int MaxLag>
+float BasicGccPhat<MaxBandBins, MaxLag>::at(int lag) const {
     if (lag < -window_ || lag > window_) {
         return 0.0f;
     }
-    return lags_[static_cast<std::size_t>(lag + window_)];
+    const int index = lag + window_;
+    return lags_[static_cast<std::size_t>(index)];
 }
 
-float GccPhat::interpolate(float lag) const {
+template <int MaxBandBins, int MaxLag>
+float BasicGccPhat<MaxBandBins, MaxLag>::interpolate(float lag) const {
     const float limit = static_cast<float>(maxLag_ + 1);
     if (!(lag >= -limit && lag <= limit)) {  // also NaN
         return 0.0f;
@@ -182,7 +194,7 @@ float GccPhat::interpolate(float lag) const {
     int j = static_cast<int>(phase);
     j = j >= kPhases ? kPhases - 1 : j;
     const float a = phase - static_cast<float>(j);
-    const float* h0 = kKernel.data() + j * kTaps;
+    const float* h0 = kKernel.data() + static_cast<std::ptrdiff_t>(j) * kTaps;
     const float* h1 = h0 + kTaps;
     const float* r = lags_.data() + (base - kTapsBefore);
     float v0 = 0.0f;
@@ -194,11 +206,13 @@ float GccPhat::interpolate(float lag) const {
     return v0 + a * (v1 - v0);
 }
 
-GccPhat::Peak GccPhat::peak() const {
+template <int MaxBandBins, int MaxLag>
+typename BasicGccPhat<MaxBandBins, MaxLag>::Peak BasicGccPhat<MaxBandBins, MaxLag>::peak() const {
     int best = -maxLag_;
     float bestValue = at(best);
     for (int lag = -maxLag_ + 1; lag <= maxLag_; ++lag) {
-        const float v = lags_[static_cast<std::size_t>(lag + window_)];
+        const int index = lag + window_;
+        const float v = lags_[static_cast<std::size_t>(index)];
         if (v > bestValue) {
             bestValue = v;
             best = lag;
@@ -216,5 +230,8 @@ GccPhat::Peak GccPhat::peak() const {
     center = center > limit ? limit : (center < -limit ? -limit : center);
     return Peak{center, interpolate(center)};
 }
+
+template class BasicGccPhat<>;
+template class BasicGccPhat<kCompactBandBins, kCompactLagSamples>;
 
 }  // namespace earshot::audio

@@ -17,7 +17,7 @@ struct MicPosition {
 /// Configuration of BearingEstimator. Channel i of the interleaved input is mics[i].
 struct BearingConfig {
     int sampleRateHz = 16000;
-    int micCount = 4;  ///< 2..kMaxMics; the input must have exactly this many channels
+    int micCount = 4;  ///< 2..the estimator's MaxMics (kMaxMics); the input must have exactly this many channels
     /// Default: a 10 cm square centred on the robot origin.
     std::array<MicPosition, kMaxMics> mics{{{0.05f, 0.05f}, {-0.05f, 0.05f}, {-0.05f, -0.05f}, {0.05f, -0.05f}}};
     float speedOfSoundMps = 343.0f;  ///< 250..450

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 
+#include "earshot/audio/bearing_capacity.hpp"
 #include "earshot/audio/bearing_config.hpp"
 #include "earshot/audio/bearing_estimate.hpp"
 #include "earshot/audio/fft.hpp"
@@ -40,16 +41,36 @@ namespace earshot::audio {
 ///  - a config value out of range is replaced by the nearest supported (or the default) value
 ///    and valid() is false; the estimator still runs.
 ///  - a geometry it cannot use (a non-finite position, two microphones closer than 5 mm, a pair
-///    farther apart than kMaxLagSamples - 1 samples of travel) disables it: usable() and
+///    farther apart than MaxLag - 1 samples of travel) disables it: usable() and
 ///    valid() are false and the estimate stays invalid with confidence 0.
 ///
-/// No heap, no recursion, bounded loops; every buffer has a compile-time capacity for kMaxMics
-/// microphones and a 1024-point FFT (sizeof about 38 KB). Cost: about 30 instructions per
-/// sample frame (4 microphones) plus about 0.38 M per analysed frame (4 microphones, 512-point
-/// FFT) on a Cortex-M4.
-class BearingEstimator {
+/// No heap, no recursion, bounded loops. Every buffer has a compile-time capacity: MaxMics
+/// microphones (2..kMaxMics), FFTs of up to MaxFft points (a power of two, 64..kMaxFftSize),
+/// bands of up to MaxBandBins bins and pairs up to MaxLag - 1 samples of travel apart. A config
+/// beyond a capacity is treated like any config out of range (above). The capacities change
+/// what fits, never a result: a config that fits two instances gives bit-identical estimates in
+/// both. Memory is about 4 MaxMics MaxFft bytes of frame rings (they hold the spectra during an
+/// analysis) plus, per pair, 8 MaxBandBins bytes of averaged cross-spectrum and 8 (MaxLag + 10)
+/// bytes of correlation: BearingEstimator (host default, any supported config) is 38.8 KB,
+/// CompactBearingEstimator (the default config's capacities, bearing_capacity.hpp) 18 KB.
+/// Instantiated in bearing_estimator.cpp for those two; other capacities need a line there.
+/// Cost: about 30 instructions per sample frame (4 microphones) plus about 0.38 M per analysed
+/// frame (4 microphones, 512-point FFT) on a Cortex-M4.
+template <int MaxFft = kMaxFftSize, int MaxMics = kMaxMics, int MaxBandBins = kMaxBandBins, int MaxLag = kMaxLagSamples>
+class BasicBearingEstimator {
+    static_assert(MaxFft >= 64 && MaxFft <= kMaxFftSize && (MaxFft & (MaxFft - 1)) == 0,
+                  "MaxFft: a power of two from 64 to kMaxFftSize");
+    static_assert(MaxMics >= 2 && MaxMics <= kMaxMics, "MaxMics: 2 to kMaxMics");
+    static_assert(MaxBandBins >= 4, "MaxBandBins: at least the smallest band (4 bins)");
+    static_assert(MaxLag >= 2, "MaxLag: at least ceil(delay) + 1 of the closest pair");
+
 public:
-    explicit BearingEstimator(const BearingConfig& config = {});
+    /// Pairs the capacity holds: 1, 3 or 6.
+    [[nodiscard]] static constexpr int maxPairs() { return MaxMics * (MaxMics - 1) / 2; }
+    /// The GCC-PHAT of one pair, at this estimator's capacities.
+    using Gcc = BasicGccPhat<MaxBandBins, MaxLag>;
+
+    explicit BasicBearingEstimator(const BearingConfig& config = {});
     /// Forgets the stream and every average; the configuration stays.
     void reset();
 
@@ -81,7 +102,7 @@ public:
     [[nodiscard]] int pairMicA(int pair) const;
     [[nodiscard]] int pairMicB(int pair) const;
     /// The pair's GCC-PHAT (its correlation as of the last estimate).
-    [[nodiscard]] const GccPhat& pair(int pair) const;
+    [[nodiscard]] const Gcc& pair(int pair) const;
     /// Lag of the pair's own correlation peak at the last estimate [samples]: d_a - d_b.
     [[nodiscard]] float pairDelaySamples(int pair) const;
     /// The far-field delay d_a - d_b of the pair for a source at bearingRad [samples].
@@ -107,15 +128,15 @@ private:
     [[nodiscard]] float steeredAccurate(float cosTheta, float sinTheta) const;
     void configureGeometry(const BearingConfig& config);
 
-    std::array<std::array<float, kMaxFftSize>, kMaxMics> buffers_{};  // frame samples, then spectra
-    std::array<GccPhat, kMaxMicPairs> gcc_{};
-    std::array<std::uint8_t, kMaxMicPairs> pairA_{};
-    std::array<std::uint8_t, kMaxMicPairs> pairB_{};
-    std::array<float, kMaxMicPairs> delayX_{};  // tau_p = delayX cos(theta) + delayY sin(theta) [samples]
-    std::array<float, kMaxMicPairs> delayY_{};
-    std::array<float, kMaxMicPairs> pairDelay_{};
-    std::array<float, kMaxMicPairs> pairPeak_{};
-    std::array<float, kMaxMicPairs> pairAtBearing_{};
+    std::array<std::array<float, MaxFft>, MaxMics> buffers_{};  // frame samples, then spectra
+    std::array<Gcc, maxPairs()> gcc_{};
+    std::array<std::uint8_t, maxPairs()> pairA_{};
+    std::array<std::uint8_t, maxPairs()> pairB_{};
+    std::array<float, maxPairs()> delayX_{};  // tau_p = delayX cos(theta) + delayY sin(theta) [samples]
+    std::array<float, maxPairs()> delayY_{};
+    std::array<float, maxPairs()> pairDelay_{};
+    std::array<float, maxPairs()> pairPeak_{};
+    std::array<float, maxPairs()> pairAtBearing_{};
     BearingEstimate estimate_{};
     RealFft fft_{};
     SpectralBand band_{};
@@ -151,5 +172,16 @@ private:
     bool usable_ = false;
     bool valid_ = true;
 };
+
+/// Capacities for every supported config: 4 microphones, FFTs up to 1024 points (38.8 KB).
+using BearingEstimator = BasicBearingEstimator<>;
+/// Capacities of the default config (bearing_capacity.hpp): 4 microphones, FFTs up to 512
+/// points, bands up to 177 bins, pairs up to 0.32 m apart at 16 kHz (18 KB). Same estimates
+/// as BearingEstimator for every config it fits.
+using CompactBearingEstimator =
+    BasicBearingEstimator<kCompactFftSize, kCompactMics, kCompactBandBins, kCompactLagSamples>;
+
+extern template class BasicBearingEstimator<>;
+extern template class BasicBearingEstimator<kCompactFftSize, kCompactMics, kCompactBandBins, kCompactLagSamples>;
 
 }  // namespace earshot::audio

@@ -3,14 +3,18 @@
 // GCC-PHAT of one microphone pair: the exponentially averaged, phase-transform weighted
 // cross-spectrum and its cross-correlation near lag 0.
 #include <array>
+#include <cstddef>
 
+#include "earshot/audio/bearing_capacity.hpp"
 #include "earshot/audio/fft.hpp"
 
 namespace earshot::audio {
 
-/// Largest lag a pair may search, in samples (1.37 m of spacing at 16 kHz, 0.46 m at 48 kHz).
+/// Largest lag a pair may search by default, in samples (1.37 m of spacing at 16 kHz, 0.46 m
+/// at 48 kHz): GccPhat's capacity.
 inline constexpr int kMaxLagSamples = 64;
-/// Most bins a band may hold (500-6000 Hz of a 1024-point FFT at 16 kHz is 353).
+/// Most bins a band may hold by default (500-6000 Hz of a 1024-point FFT at 16 kHz is 353):
+/// GccPhat's capacity.
 inline constexpr int kMaxBandBins = 384;
 
 /// The bins [firstBin, lastBin] of an fftSize-point spectrum that a GCC uses.
@@ -19,6 +23,14 @@ struct SpectralBand {
     int firstBin = 32;
     int lastBin = 384;
     [[nodiscard]] int bins() const { return lastBin - firstBin + 1; }
+};
+
+/// The lag ranges every BasicGccPhat keeps (GccPhat::kHalo etc.).
+struct GccPhatLags {
+    /// Lags kept beyond maxLag for the interpolation kernels.
+    static constexpr int kHalo = 10;
+    /// Lags on each side beyond the kept ones that the sidelobe RMS is taken over.
+    static constexpr int kSidelobeLags = 64;
 };
 
 /// GCC-PHAT of the pair (a, b). Per frame, the cross-spectrum X_a conj(X_b) of each band bin is
@@ -30,21 +42,23 @@ struct SpectralBand {
 /// coherent source and about 1/sqrt(2 K n) RMS for n frames of incoherent noise.
 ///
 /// The peak of r is at tau = d_a - d_b in samples, d the arrival delay at each microphone (a
-/// positive lag: the sound reaches a later than b). Fixed capacity, no heap.
-class GccPhat {
-public:
-    /// Lags kept beyond maxLag for the interpolation kernels.
-    static constexpr int kHalo = 10;
-    /// Lags on each side beyond the kept ones that the sidelobe RMS is taken over.
-    static constexpr int kSidelobeLags = 64;
+/// positive lag: the sound reaches a later than b). Fixed capacity, no heap: MaxBandBins
+/// complex bins of average and 2 (MaxLag + kHalo) + 1 lags (GccPhat: 384 bins and 64 lags,
+/// 3.7 KB). The capacities change what fits, never a result: a band or lag range that fits two
+/// instances gives bit-identical values in both. Instantiated in gcc_phat.cpp for GccPhat and
+/// for CompactBearingEstimator's pairs (bearing_estimator.hpp); other capacities need a line there.
+template <int MaxBandBins = kMaxBandBins, int MaxLag = kMaxLagSamples>
+class BasicGccPhat : public GccPhatLags {
+    static_assert(MaxBandBins >= 1 && MaxLag >= 1, "a GCC needs a bin and a lag");
 
+public:
     struct Peak {
         float lagSamples = 0.0f;  ///< sub-sample lag of the largest r over |lag| <= maxLag
         float value = 0.0f;       ///< r there
     };
 
-    /// band clamped to [1, fftSize/2 - 1] and at most kMaxBandBins bins (from firstBin);
-    /// maxLagSamples clamped to [1, min(kMaxLagSamples, fftSize/4 - kHalo)]. Clears the average.
+    /// band clamped to [1, fftSize/2 - 1] and at most MaxBandBins bins (from firstBin);
+    /// maxLagSamples clamped to [1, min(MaxLag, fftSize/4 - kHalo)]. Clears the average.
     void configure(const SpectralBand& band, int maxLagSamples);
     /// Forgets every frame.
     void reset();
@@ -93,15 +107,18 @@ public:
     [[nodiscard]] float sidelobeRms() const { return sidelobeRms_; }
 
 private:
-    static constexpr int kLagCapacity = 2 * (kMaxLagSamples + kHalo) + 1;
-
-    std::array<float, 2 * kMaxBandBins> cross_{};  // averaged PHAT cross-spectrum (re, im) per band bin
-    std::array<float, kLagCapacity> lags_{};       // r(tau) for tau = -window..window
+    std::array<float, std::size_t{2} * MaxBandBins> cross_{};  // averaged PHAT cross-spectrum (re, im) per band bin
+    std::array<float, std::size_t{2} * (MaxLag + kHalo) + 1> lags_{};  // r(tau) for tau = -window..window
     SpectralBand band_{};
     float weight_ = 0.0f;
     float sidelobeRms_ = 0.0f;
     int maxLag_ = 1;
     int window_ = 1 + kHalo;  // maxLag_ + kHalo
 };
+
+/// The default capacities: any band of a 1024-point FFT the bearing estimator allows, 64 lags.
+using GccPhat = BasicGccPhat<>;
+extern template class BasicGccPhat<>;
+extern template class BasicGccPhat<kCompactBandBins, kCompactLagSamples>;
 
 }  // namespace earshot::audio

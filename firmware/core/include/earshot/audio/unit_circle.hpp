@@ -42,8 +42,9 @@ constexpr std::array<float, kTurnSteps> makeHalfTurn() {
     std::array<float, kTurnSteps> t{};
     for (int k = 0; k < kTurnSteps / 2; ++k) {
         const double a = 2.0 * kPiDouble * static_cast<double>(k) / static_cast<double>(kTurnSteps);
-        t[static_cast<std::size_t>(2 * k)] = static_cast<float>(cosDouble(a));
-        t[static_cast<std::size_t>(2 * k + 1)] = static_cast<float>(sinDouble(a));
+        const std::size_t i = 2 * static_cast<std::size_t>(k);
+        t[i] = static_cast<float>(cosDouble(a));
+        t[i + 1] = static_cast<float>(sinDouble(a));
     }
     return t;
 }
@@ -57,7 +58,7 @@ inline constexpr std::array<float, kTurnSteps> kHalfTurn = detail::makeHalfTurn(
 [[nodiscard, gnu::always_inline]] constexpr float cosTurn(int k) {
     const int r = k & (kTurnSteps - 1);
     const int h = r & (kTurnSteps / 2 - 1);
-    const float c = kHalfTurn[static_cast<std::size_t>(2 * h)];
+    const float c = kHalfTurn[2 * static_cast<std::size_t>(h)];
     return r < kTurnSteps / 2 ? c : -c;
 }
 
@@ -65,7 +66,7 @@ inline constexpr std::array<float, kTurnSteps> kHalfTurn = detail::makeHalfTurn(
 [[nodiscard, gnu::always_inline]] constexpr float sinTurn(int k) {
     const int r = k & (kTurnSteps - 1);
     const int h = r & (kTurnSteps / 2 - 1);
-    const float s = kHalfTurn[static_cast<std::size_t>(2 * h + 1)];
+    const float s = kHalfTurn[2 * static_cast<std::size_t>(h) + 1];
     return r < kTurnSteps / 2 ? s : -s;
 }
 
