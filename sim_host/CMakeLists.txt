@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
-# The SIL simulator `earshot-sim` (subcommands detect, run, merge). Everything but main.cpp goes
-# into the earshot_sim library so the SIL tests can drive it directly.
+# The SIL simulator `earshot-sim` (subcommands detect, run, merge, bearing). Everything but main.cpp
+# goes into the earshot_sim library so the SIL tests can drive it directly.
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -17,6 +17,7 @@ constexpr Subcommand kSubcommands[] = {
     {"detect", sim::detectCommand, "run a jackhammer detector over an audio file or a live ALSA device, write a CSV"},
     {"run", sim::runCommand, "run a scenario (Monte Carlo over controllers), print the table"},
     {"merge", sim::mergeCommand, "merge the JSON summaries of --shard runs"},
+    {"bearing", sim::bearingCommand, "Monte Carlo of the bearing estimator on rendered multichannel sites"},
 };
 
 void usage(std::FILE* out) {

@@ -60,6 +60,19 @@ endif()
 # earshot-sweep (tools/sweep: random obstacle fields through the simulator) and valgrind.
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sweep ${CMAKE_BINARY_DIR}/tools/sweep)
 
+# The multichannel site renderer against geometric oracles, and the bearing Monte Carlo
+# (earshot-sim bearing) on a few rendered sites; its command line end to end.
+earshot_add_doctest(NAME sil_bearing SOURCES test_multichannel_render.cpp test_bearing_study.cpp LIBS earshot_sim)
+earshot_sil_cli_error(bearing_bad_mics "^earshot-sim bearing: --mics must be 2, 3 or 4$" ${_sim} bearing --mics 5)
+earshot_sil_cli_error(bearing_bad_snr "^earshot-sim bearing: --snr-min must not exceed --snr-max$" ${_sim} bearing
+                      --snr-min 8 --snr-max 2)
+earshot_sil_cli_error(bearing_bad_flag "^earshot-sim bearing: .*--bogus" ${_sim} bearing --bogus)
+if(EARSHOT_DEBIAN_PYTHON)
+  add_test(NAME sil_bearing_cli
+           COMMAND ${EARSHOT_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_bearing_cli.py
+                   --sim $<TARGET_FILE:earshot-sim> --workdir ${CMAKE_CURRENT_BINARY_DIR}/bearing_cli)
+endif()
+
 # The grid oracle against hand-worked geometry, and the sites sweep (earshot-sweep sites).
 earshot_add_doctest(NAME grid_oracle SOURCES test_grid_oracle.cpp LIBS earshot_sim)
 earshot_add_doctest(NAME sweep_sites SOURCES test_sites_sweep.cpp LIBS earshot_sweep)

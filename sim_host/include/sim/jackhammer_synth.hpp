@@ -22,4 +22,10 @@ struct SynthSpec {
 
 [[nodiscard]] std::vector<std::int16_t> renderJackhammer(const SynthSpec& spec);
 
+/// The jackhammer alone, unscaled, for one ON interval [startS, endS): the blows renderJackhammer
+/// mixes in (sample 0 is at startS), from the random stream `seed`. The multichannel site
+/// renderer takes its source from here.
+[[nodiscard]] std::vector<double> jackhammerBlows(int sampleRateHz, double startS, double endS, double blowRateHz,
+                                                  std::uint64_t seed);
+
 }  // namespace sim
