@@ -342,15 +342,15 @@ BearingTrial runBearingTrial(const BearingStudyOptions& o, int trial) {
     const audio::BearingEstimate& e = estimator.estimate();
     r.valid = e.valid;
     r.ambiguous = e.ambiguous;
-    r.bearingRad = e.bearingRad;
-    r.mirrorBearingRad = e.mirrorBearingRad;
-    r.confidence = e.confidence;
+    r.bearingRad = static_cast<double>(e.bearingRad);
+    r.mirrorBearingRad = static_cast<double>(e.mirrorBearingRad);
+    r.confidence = static_cast<double>(e.confidence);
     r.updates = e.updates;
     if (e.valid) {
-        r.errorDeg = angleErrorDeg(e.bearingRad, r.trueBearingRad);
+        r.errorDeg = angleErrorDeg(r.bearingRad, r.trueBearingRad);
         r.bestErrorDeg = r.errorDeg;
         if (e.ambiguous) {
-            const double mirror = angleErrorDeg(e.mirrorBearingRad, r.trueBearingRad);
+            const double mirror = angleErrorDeg(r.mirrorBearingRad, r.trueBearingRad);
             r.mirrorNearer = mirror < r.errorDeg;
             r.bestErrorDeg = std::min(mirror, r.errorDeg);
         }

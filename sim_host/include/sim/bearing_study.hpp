@@ -7,6 +7,7 @@
 // with the true bearing. Trial t depends only on (seed, t): results do not depend on --jobs.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -56,8 +57,9 @@ struct BearingTrial {
     int walls = 0;
     double speedMps = 0.0;
     double yawRateRadps = 0.0;
-    int clippedSamples = 0;            ///< int16 saturations
-    double generatorBearingRad = NAN;  ///< the generator's true bearing at the end (NaN: none)
+    int clippedSamples = 0;  ///< int16 saturations
+    double generatorBearingRad =
+        std::numeric_limits<double>::quiet_NaN();  ///< the generator's true bearing at the end (NaN: none)
     // The estimate.
     bool valid = false;
     bool ambiguous = false;
